@@ -1,0 +1,3 @@
+//! Rendering: a CPU rasteriser that writes PNGs headless (the wgpu renderer comes with the editor).
+
+pub mod raster;

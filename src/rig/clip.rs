@@ -1,0 +1,98 @@
+//! An animation clip, resampled to whole frames.
+
+use glam::{Quat, Vec3};
+use serde::{Deserialize, Serialize};
+
+/// Per frame, the local transform of every joint of one skeleton.
+/// Flat arrays indexed `frame * joint_count + joint`.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+pub struct Clip {
+    pub name: String,
+    /// Frames per second.
+    pub fps: f32,
+    pub joint_count: usize,
+    /// Local rotation of every joint, every frame (unit quaternions).
+    pub rotations: Vec<Quat>,
+    /// Local translation of every joint, every frame (metres); joints whose translation the
+    /// file does not animate hold their rest translation.
+    pub translations: Vec<Vec3>,
+    /// Whether the file animates each joint's translation (the root's always counts).
+    pub animated_translation: Vec<bool>,
+}
+
+impl Clip {
+    pub fn frame_count(&self) -> usize {
+        if self.joint_count == 0 {
+            0
+        } else {
+            self.rotations.len() / self.joint_count
+        }
+    }
+
+    /// Length in seconds from the first to the last frame.
+    pub fn duration(&self) -> f32 {
+        (self.frame_count().saturating_sub(1)) as f32 / self.fps
+    }
+
+    pub fn rotations_at(&self, frame: usize) -> &[Quat] {
+        &self.rotations[frame * self.joint_count..(frame + 1) * self.joint_count]
+    }
+
+    pub fn translations_at(&self, frame: usize) -> &[Vec3] {
+        &self.translations[frame * self.joint_count..(frame + 1) * self.joint_count]
+    }
+
+    pub fn rotations_at_mut(&mut self, frame: usize) -> &mut [Quat] {
+        &mut self.rotations[frame * self.joint_count..(frame + 1) * self.joint_count]
+    }
+
+    pub fn translations_at_mut(&mut self, frame: usize) -> &mut [Vec3] {
+        &mut self.translations[frame * self.joint_count..(frame + 1) * self.joint_count]
+    }
+
+    /// A clip of `frames` frames that holds the rest pose of `skeleton`.
+    pub fn rest(skeleton: &super::Skeleton, frames: usize, fps: f32, name: &str) -> Clip {
+        let n = skeleton.len();
+        let mut rotations = Vec::with_capacity(frames * n);
+        let mut translations = Vec::with_capacity(frames * n);
+        for _ in 0..frames {
+            rotations.extend(skeleton.rest_local.iter().map(|t| t.rotation));
+            translations.extend(skeleton.rest_local.iter().map(|t| t.translation));
+        }
+        let animated_translation = (0..n).map(|j| skeleton.parents[j].is_none()).collect();
+        Clip {
+            name: name.to_string(),
+            fps,
+            joint_count: n,
+            rotations,
+            translations,
+            animated_translation,
+        }
+    }
+
+    /// Check the clip fits a skeleton of `joint_count` joints and holds only finite numbers.
+    pub fn validate(&self, joint_count: usize) -> Result<(), String> {
+        if self.joint_count != joint_count {
+            return Err(format!(
+                "clip has {} joints, skeleton has {joint_count}",
+                self.joint_count
+            ));
+        }
+        if !(self.fps.is_finite() && self.fps > 0.0) {
+            return Err(format!("clip frame rate {} is not positive", self.fps));
+        }
+        if self.rotations.len() != self.translations.len()
+            || self.rotations.len() % joint_count.max(1) != 0
+            || self.animated_translation.len() != joint_count
+        {
+            return Err("clip arrays have inconsistent lengths".into());
+        }
+        if let Some(i) = self.rotations.iter().position(|q| !q.is_finite()) {
+            return Err(format!("non-finite rotation at frame {}", i / joint_count.max(1)));
+        }
+        if let Some(i) = self.translations.iter().position(|t| !t.is_finite()) {
+            return Err(format!("non-finite translation at frame {}", i / joint_count.max(1)));
+        }
+        Ok(())
+    }
+}
