@@ -1,1 +1,1012 @@
-//! PLACEHOLDER
+//! glTF 2.0 import (`.glb` and `.gltf`): every skin, every skinned or joint-parented mesh,
+//! every animation resampled to frames. Nodes above the skeleton are baked into its roots, so
+//! the result is in metres, Y up, world space.
+
+use super::FileError;
+use crate::rig::{
+    mesh::{Material, TextureImage},
+    Character, Clip, Skeleton, SkinnedMesh, Transform,
+};
+use base64::Engine;
+use glam::{Affine3A, Mat4, Quat, Vec2, Vec3, Vec3A};
+use gltf::animation::{Interpolation, Property};
+use std::path::{Component, Path, PathBuf};
+
+/// A character read from a glTF file, with the file's animations as clips on its skeleton.
+#[derive(Clone, Debug)]
+pub struct GltfAsset {
+    pub character: Character,
+    pub clips: Vec<Clip>,
+    /// Things the importer skipped or changed (shown by `tangent inspect`).
+    pub warnings: Vec<String>,
+}
+
+/// Read a `.glb` or `.gltf` file.
+pub fn load_gltf(path: &Path) -> Result<GltfAsset, FileError> {
+    let bytes =
+        std::fs::read(path).map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
+    parse_gltf(&bytes, path)
+}
+
+/// Parse glTF bytes; `path` names the file in errors and locates external buffers.
+pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
+    let err = |m: String| FileError::new(path, m);
+    let is_glb_name = path
+        .extension()
+        .map(|e| e.eq_ignore_ascii_case("glb"))
+        .unwrap_or(false);
+    if bytes.len() < 4 {
+        return Err(err("file is empty or truncated".into()));
+    }
+    if bytes.starts_with(b"glTF") {
+        if bytes.len() < 12 {
+            return Err(err("truncated GLB header".into()));
+        }
+        let declared = u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize;
+        if declared > bytes.len() {
+            return Err(err(format!(
+                "truncated GLB: header says {declared} bytes, file has {}",
+                bytes.len()
+            )));
+        }
+    } else if is_glb_name {
+        return Err(err(format!(
+            "not a GLB file: wrong magic {:?} (expected \"glTF\")",
+            String::from_utf8_lossy(&bytes[..4])
+        )));
+    } else if !bytes
+        .iter()
+        .find(|b| !b.is_ascii_whitespace())
+        .is_some_and(|b| *b == b'{')
+    {
+        return Err(err("not a glTF file: neither GLB nor JSON".into()));
+    }
+    let gltf = gltf::Gltf::from_slice_without_validation(bytes)
+        .map_err(|e| err(format!("invalid glTF: {e}")))?;
+    validate_json(gltf.document.as_json()).map_err(err)?;
+    let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
+    let buffers = load_buffers(&gltf, &dir, path)?;
+    check_accessors(&gltf.document, &buffers).map_err(err)?;
+    Importer {
+        doc: &gltf.document,
+        buffers: &buffers,
+        path,
+        dir: &dir,
+        warnings: Vec::new(),
+    }
+    .run()
+}
+
+/// The glTF schema checks (every index in range), except the POSITION min/max that many
+/// exporters leave out and that the importer does not need.
+fn validate_json(root: &gltf_json::Root) -> Result<(), String> {
+    use gltf_json::validation::Validate;
+    let mut errors = Vec::new();
+    root.validate(root, gltf_json::Path::new, &mut |path, error| {
+        let p = path().to_string();
+        let minmax = p.ends_with(".min") || p.ends_with(".max");
+        if !(minmax && matches!(error, gltf_json::validation::Error::Missing)) {
+            errors.push(format!("{p}: {error}"));
+        }
+    });
+    if errors.is_empty() {
+        Ok(())
+    } else {
+        let more = if errors.len() > 3 {
+            format!(" (and {} more)", errors.len() - 3)
+        } else {
+            String::new()
+        };
+        Err(format!(
+            "invalid glTF: {}{more}",
+            errors[..errors.len().min(3)].join("; ")
+        ))
+    }
+}
+
+/// The data of every buffer: the GLB's binary chunk, a data URI, or a file beside the glTF.
+fn load_buffers(gltf: &gltf::Gltf, dir: &Path, path: &Path) -> Result<Vec<Vec<u8>>, FileError> {
+    let mut out = Vec::new();
+    for buffer in gltf.document.buffers() {
+        let data = match buffer.source() {
+            gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
+                FileError::new(
+                    path,
+                    "buffer refers to a GLB binary chunk the file does not have",
+                )
+            })?,
+            gltf::buffer::Source::Uri(uri) => read_uri(uri, dir, path)?,
+        };
+        if data.len() < buffer.length() {
+            return Err(FileError::new(
+                path,
+                format!(
+                    "buffer {} is truncated: {} bytes declared, {} present",
+                    buffer.index(),
+                    buffer.length(),
+                    data.len()
+                ),
+            ));
+        }
+        out.push(data);
+    }
+    Ok(out)
+}
+
+/// Resolve a buffer or image URI: a base64 data URI, or a relative path that stays inside the
+/// glTF's folder. Absolute paths, `..` and other schemes are refused.
+fn read_uri(uri: &str, dir: &Path, path: &Path) -> Result<Vec<u8>, FileError> {
+    if let Some(rest) = uri.strip_prefix("data:") {
+        let (_, payload) = rest
+            .split_once(";base64,")
+            .ok_or_else(|| FileError::new(path, "data URI is not base64"))?;
+        return base64::engine::general_purpose::STANDARD
+            .decode(payload)
+            .map_err(|e| FileError::new(path, format!("bad base64 in data URI: {e}")));
+    }
+    let decoded = percent_decode(uri);
+    let rel = Path::new(&decoded);
+    let outside = decoded.contains("://")
+        || decoded.starts_with('/')
+        || decoded.starts_with('\\')
+        || decoded.get(1..2) == Some(":")
+        || rel
+            .components()
+            .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir));
+    if outside {
+        return Err(FileError::new(
+            path,
+            format!("refusing buffer URI '{uri}': it points outside the file's folder"),
+        ));
+    }
+    let full: PathBuf = dir.join(rel);
+    let canon_dir = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
+    if let Ok(canon) = full.canonicalize() {
+        if !canon.starts_with(&canon_dir) {
+            return Err(FileError::new(
+                path,
+                format!("refusing buffer URI '{uri}': it points outside the file's folder"),
+            ));
+        }
+    }
+    std::fs::read(&full)
+        .map_err(|e| FileError::new(path, format!("cannot read buffer '{uri}': {e}")))
+}
+
+fn percent_decode(s: &str) -> String {
+    let b = s.as_bytes();
+    let mut out = Vec::with_capacity(b.len());
+    let mut i = 0;
+    while i < b.len() {
+        if b[i] == b'%' && i + 2 < b.len() {
+            if let Ok(v) = u8::from_str_radix(&s[i + 1..i + 3], 16) {
+                out.push(v);
+                i += 3;
+                continue;
+            }
+        }
+        out.push(b[i]);
+        i += 1;
+    }
+    String::from_utf8_lossy(&out).into_owned()
+}
+
+/// Every accessor's bytes must lie inside its buffer view, and every view inside its buffer,
+/// so the readers below never index out of range.
+fn check_accessors(doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<(), String> {
+    for view in doc.views() {
+        let end = view.offset().checked_add(view.length());
+        let blen = buffers[view.buffer().index()].len();
+        if end.is_none_or(|e| e > blen) {
+            return Err(format!(
+                "bufferView {} runs past the end of buffer {} ({} bytes)",
+                view.index(),
+                view.buffer().index(),
+                blen
+            ));
+        }
+    }
+    for acc in doc.accessors() {
+        if acc.sparse().is_some() {
+            return Err(format!(
+                "accessor {}: sparse accessors are not supported",
+                acc.index()
+            ));
+        }
+        let Some(view) = acc.view() else { continue };
+        let elem = acc.size();
+        let stride = view.stride().unwrap_or(elem);
+        if acc.count() == 0 {
+            continue;
+        }
+        let need = acc
+            .offset()
+            .checked_add(stride.checked_mul(acc.count() - 1).unwrap_or(usize::MAX))
+            .and_then(|x| x.checked_add(elem));
+        if need.is_none_or(|n| n > view.length()) || stride < elem {
+            return Err(format!(
+                "accessor {} ({} elements) does not fit in bufferView {}",
+                acc.index(),
+                acc.count(),
+                view.index()
+            ));
+        }
+    }
+    Ok(())
+}
+
+struct Importer<'a> {
+    doc: &'a gltf::Document,
+    buffers: &'a [Vec<u8>],
+    path: &'a Path,
+    dir: &'a Path,
+    warnings: Vec<String>,
+}
+
+fn node_local(node: &gltf::Node) -> Affine3A {
+    Affine3A::from_mat4(Mat4::from_cols_array_2d(&node.transform().matrix()))
+}
+
+impl Importer<'_> {
+    fn err(&self, m: impl Into<String>) -> FileError {
+        FileError::new(self.path, m)
+    }
+
+    fn run(mut self) -> Result<GltfAsset, FileError> {
+        let doc = self.doc;
+        let n = doc.nodes().len();
+        let mut parent: Vec<Option<usize>> = vec![None; n];
+        for node in doc.nodes() {
+            for c in node.children() {
+                if parent[c.index()].is_some() || c.index() == node.index() {
+                    return Err(self.err(format!("node {} has more than one parent", c.index())));
+                }
+                parent[c.index()] = Some(node.index());
+            }
+        }
+        // A cycle would make the parent walk below loop: check every chain ends.
+        for start in 0..n {
+            let mut cur = parent[start];
+            let mut steps = 0;
+            while let Some(c) = cur {
+                steps += 1;
+                if steps > n {
+                    return Err(self.err("the node hierarchy has a cycle"));
+                }
+                cur = parent[c];
+            }
+        }
+        let locals: Vec<Affine3A> = doc.nodes().map(|nd| node_local(&nd)).collect();
+        let mut world = vec![Affine3A::IDENTITY; n];
+        let mut done = vec![false; n];
+        for i in 0..n {
+            compute_world(i, &parent, &locals, &mut world, &mut done);
+        }
+        if locals.iter().any(|m| !m.is_finite()) {
+            return Err(self.err("a node transform holds NaN or infinity"));
+        }
+
+        if doc.skins().len() == 0 {
+            return Err(self.err(
+                "the file has no skin: Tangent needs a skinned character (a mesh bound to joints)",
+            ));
+        }
+        let mut is_joint = vec![false; n];
+        for skin in doc.skins() {
+            for j in skin.joints() {
+                is_joint[j.index()] = true;
+            }
+        }
+        let mut joint_above = vec![false; n];
+        let mut joint_below = vec![false; n];
+        for i in 0..n {
+            let mut cur = parent[i];
+            while let Some(c) = cur {
+                if is_joint[c] {
+                    joint_above[i] = true;
+                }
+                cur = parent[c];
+            }
+            if is_joint[i] {
+                let mut cur = Some(i);
+                while let Some(c) = cur {
+                    joint_below[c] = true;
+                    cur = parent[c];
+                }
+            }
+        }
+        let in_skeleton: Vec<bool> = (0..n)
+            .map(|i| is_joint[i] || (joint_below[i] && joint_above[i]))
+            .collect();
+        // Topological order: depth first from each skeleton root, in file order.
+        let mut order = Vec::new();
+        let mut node_to_joint: Vec<Option<usize>> = vec![None; n];
+        let mut stack: Vec<usize> = Vec::new();
+        for i in 0..n {
+            let is_root = in_skeleton[i] && !ancestors(i, &parent).any(|a| in_skeleton[a]);
+            if !is_root {
+                continue;
+            }
+            stack.push(i);
+            while let Some(c) = stack.pop() {
+                node_to_joint[c] = Some(order.len());
+                order.push(c);
+                let kids: Vec<usize> = doc
+                    .nodes()
+                    .nth(c)
+                    .map(|nd| nd.children().map(|k| k.index()).collect())
+                    .unwrap_or_default();
+                for k in kids.into_iter().rev() {
+                    if in_skeleton[k] {
+                        stack.push(k);
+                    }
+                }
+            }
+        }
+        let nodes: Vec<gltf::Node> = doc.nodes().collect();
+        let mut names = Vec::with_capacity(order.len());
+        let mut parents = Vec::with_capacity(order.len());
+        let mut rest_local = Vec::with_capacity(order.len());
+        // For each skeleton root, the baked transform of the nodes above it.
+        let mut above: Vec<Affine3A> = Vec::with_capacity(order.len());
+        for &nd in &order {
+            let name = nodes[nd]
+                .name()
+                .filter(|s| !s.is_empty())
+                .map(str::to_string)
+                .unwrap_or_else(|| format!("joint_{nd}"));
+            names.push(name);
+            let p = ancestors(nd, &parent).find(|a| in_skeleton[*a]);
+            let jp = p.and_then(|p| node_to_joint[p]);
+            parents.push(jp);
+            let baked = match (jp, parent[nd]) {
+                (None, Some(pn)) => world[pn],
+                _ => Affine3A::IDENTITY,
+            };
+            // Between a joint and its skeleton parent there can only be skeleton nodes.
+            above.push(baked);
+            rest_local.push(Transform::from_affine(&(baked * locals[nd])));
+        }
+        // Keep names unique so bone maps and exports can refer to joints by name.
+        dedupe_names(&mut names);
+        let mut skeleton = Skeleton::new(names, parents, rest_local);
+        skeleton
+            .validate()
+            .map_err(|m| self.err(format!("skeleton: {m}")))?;
+
+        let materials = self.materials()?;
+        let meshes = self.meshes(
+            &nodes,
+            &parent,
+            &world,
+            &node_to_joint,
+            &skeleton,
+            &in_skeleton,
+        )?;
+        if meshes.is_empty() {
+            return Err(self.err("the file has skins but no mesh with triangles bound to them"));
+        }
+        // Bind at the node rest pose: positions are world-space at rest.
+        skeleton.inverse_bind = skeleton.global_rest.iter().map(|g| g.inverse()).collect();
+        let clips = self.animations(&nodes, &node_to_joint, &order, &above, &skeleton)?;
+        let name = self
+            .path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "character".into());
+        Ok(GltfAsset {
+            character: Character {
+                name,
+                skeleton,
+                meshes,
+                materials,
+            },
+            clips,
+            warnings: self.warnings,
+        })
+    }
+
+    fn materials(&mut self) -> Result<Vec<Material>, FileError> {
+        let mut out = Vec::new();
+        for m in self.doc.materials() {
+            let pbr = m.pbr_metallic_roughness();
+            let mut texture = None;
+            if let Some(info) = pbr.base_color_texture() {
+                let img = info.texture().source();
+                let loaded = match img.source() {
+                    gltf::image::Source::View { view, mime_type } => {
+                        let data = &self.buffers[view.buffer().index()];
+                        Some((
+                            data[view.offset()..view.offset() + view.length()].to_vec(),
+                            mime_type.to_string(),
+                        ))
+                    }
+                    gltf::image::Source::Uri { uri, mime_type } => {
+                        match read_uri(uri, self.dir, self.path) {
+                            Ok(bytes) => {
+                                let mime = mime_type
+                                    .map(str::to_string)
+                                    .unwrap_or_else(|| guess_mime(&bytes).to_string());
+                                Some((bytes, mime))
+                            }
+                            Err(e) => {
+                                self.warnings
+                                    .push(format!("texture skipped: {}", e.message));
+                                None
+                            }
+                        }
+                    }
+                };
+                texture = loaded.map(|(bytes, mime_type)| TextureImage { mime_type, bytes });
+            }
+            out.push(Material {
+                name: m.name().map(str::to_string),
+                base_color: pbr.base_color_factor(),
+                metallic: pbr.metallic_factor(),
+                roughness: pbr.roughness_factor(),
+                emissive: m.emissive_factor(),
+                double_sided: m.double_sided(),
+                base_color_texture: texture,
+            });
+        }
+        Ok(out)
+    }
+
+    #[allow(clippy::too_many_arguments)]
+    fn meshes(
+        &mut self,
+        nodes: &[gltf::Node],
+        parent: &[Option<usize>],
+        world: &[Affine3A],
+        node_to_joint: &[Option<usize>],
+        skeleton: &Skeleton,
+        in_skeleton: &[bool],
+    ) -> Result<Vec<SkinnedMesh>, FileError> {
+        let buffers = self.buffers;
+        let get = |b: gltf::Buffer| Some(&buffers[b.index()][..]);
+        let mut out = Vec::new();
+        for node in nodes {
+            let Some(mesh) = node.mesh() else { continue };
+            let mesh_name = mesh
+                .name()
+                .map(str::to_string)
+                .unwrap_or_else(|| format!("mesh_{}", mesh.index()));
+            // Skin joints to our joints, and each one's bind transform (world at rest · IBM).
+            let skin_bind: Option<(Vec<u16>, Vec<Affine3A>)> = match node.skin() {
+                Some(skin) => {
+                    let ibms: Vec<Mat4> = match skin.reader(get).read_inverse_bind_matrices() {
+                        Some(it) => it.map(|m| Mat4::from_cols_array_2d(&m)).collect(),
+                        None => vec![Mat4::IDENTITY; skin.joints().len()],
+                    };
+                    if ibms.len() < skin.joints().len() {
+                        return Err(self.err(format!(
+                            "skin {} has fewer inverse bind matrices than joints",
+                            skin.index()
+                        )));
+                    }
+                    let mut map = Vec::new();
+                    let mut bind = Vec::new();
+                    for (k, j) in skin.joints().enumerate() {
+                        let ji = node_to_joint[j.index()].expect("skin joints are in the skeleton");
+                        map.push(ji as u16);
+                        let ibm = Affine3A::from_mat4(ibms[k]);
+                        if !ibm.is_finite() {
+                            return Err(self.err(format!(
+                                "skin {}: inverse bind matrix {k} holds NaN or infinity",
+                                skin.index()
+                            )));
+                        }
+                        bind.push(world[j.index()] * ibm);
+                    }
+                    Some((map, bind))
+                }
+                None => None,
+            };
+            // Rigid binding for meshes without a skin (or primitives without weights).
+            let rigid_joint = std::iter::once(node.index())
+                .chain(ancestors(node.index(), parent))
+                .find(|a| in_skeleton[*a])
+                .and_then(|a| node_to_joint[a]);
+            for (pi, prim) in mesh.primitives().enumerate() {
+                let pname = if mesh.primitives().len() > 1 {
+                    format!("{mesh_name}.{pi}")
+                } else {
+                    mesh_name.clone()
+                };
+                if prim.mode() != gltf::mesh::Mode::Triangles {
+                    self.warnings
+                        .push(format!("{pname}: primitive mode {:?} skipped", prim.mode()));
+                    continue;
+                }
+                let reader = prim.reader(get);
+                let positions: Vec<Vec3> = match reader.read_positions() {
+                    Some(p) => p.map(Vec3::from).collect(),
+                    None => {
+                        self.warnings.push(format!("{pname}: no POSITION, skipped"));
+                        continue;
+                    }
+                };
+                if positions.iter().any(|p| !p.is_finite()) {
+                    return Err(self.err(format!("{pname}: POSITION holds NaN or infinity")));
+                }
+                let nv = positions.len();
+                let normals: Option<Vec<Vec3>> =
+                    reader.read_normals().map(|it| it.map(Vec3::from).collect());
+                let uvs: Option<Vec<Vec2>> = reader
+                    .read_tex_coords(0)
+                    .map(|t| t.into_f32().map(Vec2::from).collect());
+                let indices: Vec<u32> = match reader.read_indices() {
+                    Some(i) => i.into_u32().collect(),
+                    None => (0..nv as u32).collect(),
+                };
+                if let Some(bad) = indices.iter().find(|i| **i as usize >= nv) {
+                    return Err(self.err(format!(
+                        "{pname}: index {bad} is out of range ({nv} vertices)"
+                    )));
+                }
+                let triangles: Vec<[u32; 3]> = indices
+                    .chunks_exact(3)
+                    .map(|c| [c[0], c[1], c[2]])
+                    .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
+                    .collect();
+                // Influences per vertex in skin-joint space.
+                let mut raw: Vec<Vec<(u16, f32)>> = vec![Vec::new(); nv];
+                let mut has_weights = false;
+                if skin_bind.is_some() {
+                    for set in 0..2 {
+                        let (Some(js), Some(ws)) =
+                            (reader.read_joints(set), reader.read_weights(set))
+                        else {
+                            continue;
+                        };
+                        has_weights = true;
+                        let js: Vec<[u16; 4]> = js.into_u16().collect();
+                        let ws: Vec<[f32; 4]> = ws.into_f32().collect();
+                        if js.len() != nv || ws.len() != nv {
+                            return Err(self.err(format!(
+                                "{pname}: JOINTS_{set}/WEIGHTS_{set} count differs from POSITION"
+                            )));
+                        }
+                        for v in 0..nv {
+                            for k in 0..4 {
+                                if !ws[v][k].is_finite() {
+                                    return Err(
+                                        self.err(format!("{pname}: WEIGHTS_{set} holds NaN"))
+                                    );
+                                }
+                                raw[v].push((js[v][k], ws[v][k]));
+                            }
+                        }
+                    }
+                }
+                let mut mesh_out = SkinnedMesh {
+                    name: pname.clone(),
+                    positions: Vec::with_capacity(nv),
+                    normals: Vec::with_capacity(nv),
+                    uvs,
+                    triangles,
+                    joints: Vec::with_capacity(nv),
+                    weights: Vec::with_capacity(nv),
+                    material: prim.material().index(),
+                };
+                match (&skin_bind, has_weights) {
+                    (Some((map, bind)), true) => {
+                        for v in 0..nv {
+                            if let Some((j, _)) = raw[v]
+                                .iter()
+                                .find(|(j, w)| *w > 0.0 && *j as usize >= map.len())
+                            {
+                                return Err(self.err(format!(
+                                    "{pname}: vertex {v} uses joint {j}, the skin has {}",
+                                    map.len()
+                                )));
+                            }
+                            let (js, ws) = SkinnedMesh::normalize_influences(&raw[v], 0);
+                            // Bind-pose world position: the rest skinning of the file.
+                            let mut m = glam::Mat3A::ZERO;
+                            let mut t = Vec3A::ZERO;
+                            let mut jo = [0u16; 8];
+                            for k in 0..8 {
+                                if ws[k] == 0.0 {
+                                    break;
+                                }
+                                let b = &bind[js[k] as usize];
+                                m += b.matrix3 * ws[k];
+                                t += b.translation * ws[k];
+                                jo[k] = map[js[k] as usize];
+                            }
+                            let a = Affine3A {
+                                matrix3: m,
+                                translation: t,
+                            };
+                            mesh_out.positions.push(a.transform_point3(positions[v]));
+                            let nrm = normals.as_ref().map(|n| n[v]).unwrap_or(Vec3::ZERO);
+                            mesh_out.normals.push(transform_normal(&a, nrm));
+                            mesh_out.joints.push(jo);
+                            mesh_out.weights.push(ws);
+                        }
+                    }
+                    _ => {
+                        let Some(j) =
+                            rigid_joint.or(if skin_bind.is_some() { Some(0) } else { None })
+                        else {
+                            self.warnings.push(format!(
+                                "{pname}: not skinned and not under any joint, skipped"
+                            ));
+                            continue;
+                        };
+                        let a = world[node.index()];
+                        for v in 0..nv {
+                            mesh_out.positions.push(a.transform_point3(positions[v]));
+                            let nrm = normals.as_ref().map(|n| n[v]).unwrap_or(Vec3::ZERO);
+                            mesh_out.normals.push(transform_normal(&a, nrm));
+                            let mut jo = [0u16; 8];
+                            let mut wo = [0f32; 8];
+                            jo[0] = j as u16;
+                            wo[0] = 1.0;
+                            mesh_out.joints.push(jo);
+                            mesh_out.weights.push(wo);
+                        }
+                        let _ = skeleton;
+                    }
+                }
+                if normals.is_none() || mesh_out.normals.iter().any(|n| *n == Vec3::ZERO) {
+                    mesh_out.normals = smooth_normals(&mesh_out.positions, &mesh_out.triangles);
+                }
+                if mesh_out.positions.iter().any(|p| !p.is_finite()) {
+                    return Err(self.err(format!("{pname}: skinned bind positions are not finite")));
+                }
+                out.push(mesh_out);
+            }
+        }
+        Ok(out)
+    }
+
+    fn animations(
+        &mut self,
+        nodes: &[gltf::Node],
+        node_to_joint: &[Option<usize>],
+        order: &[usize],
+        above: &[Affine3A],
+        skeleton: &Skeleton,
+    ) -> Result<Vec<Clip>, FileError> {
+        let buffers = self.buffers;
+        let get = |b: gltf::Buffer| Some(&buffers[b.index()][..]);
+        let nj = skeleton.len();
+        let mut clips = Vec::new();
+        for anim in self.doc.animations() {
+            let aname = anim
+                .name()
+                .map(str::to_string)
+                .unwrap_or_else(|| format!("animation_{}", anim.index()));
+            // Channels on skeleton joints, read as (joint, property, times, values, interpolation).
+            struct Track {
+                joint: usize,
+                rotation: bool,
+                times: Vec<f32>,
+                values: Vec<[f32; 4]>,
+                interp: Interpolation,
+            }
+            let mut tracks = Vec::new();
+            for ch in anim.channels() {
+                let target = ch.target();
+                let Some(joint) = node_to_joint[target.node().index()] else {
+                    continue;
+                };
+                let rotation = match target.property() {
+                    Property::Rotation => true,
+                    Property::Translation => false,
+                    _ => continue,
+                };
+                let reader = ch.reader(get);
+                let times: Vec<f32> = reader
+                    .read_inputs()
+                    .ok_or_else(|| self.err(format!("animation '{aname}': missing sampler input")))?
+                    .collect();
+                let values: Vec<[f32; 4]> = match reader.read_outputs() {
+                    Some(gltf::animation::util::ReadOutputs::Rotations(r)) => {
+                        r.into_f32().collect()
+                    }
+                    Some(gltf::animation::util::ReadOutputs::Translations(t)) => {
+                        t.map(|v| [v[0], v[1], v[2], 0.0]).collect()
+                    }
+                    _ => {
+                        return Err(self.err(format!("animation '{aname}': missing sampler output")))
+                    }
+                };
+                let interp = ch.sampler().interpolation();
+                let per_key = if interp == Interpolation::CubicSpline {
+                    3
+                } else {
+                    1
+                };
+                if times.is_empty() || values.len() != times.len() * per_key {
+                    return Err(self.err(format!(
+                        "animation '{aname}': {} keys but {} output values",
+                        times.len(),
+                        values.len()
+                    )));
+                }
+                if times.iter().any(|t| !t.is_finite())
+                    || values.iter().flatten().any(|v| !v.is_finite())
+                {
+                    return Err(self.err(format!("animation '{aname}': NaN or infinity in keys")));
+                }
+                if times.windows(2).any(|w| w[1] < w[0]) {
+                    return Err(
+                        self.err(format!("animation '{aname}': key times are not increasing"))
+                    );
+                }
+                tracks.push(Track {
+                    joint,
+                    rotation,
+                    times,
+                    values,
+                    interp,
+                });
+            }
+            if tracks.is_empty() {
+                self.warnings
+                    .push(format!("animation '{aname}' animates no joint, skipped"));
+                continue;
+            }
+            let t0 = tracks
+                .iter()
+                .map(|t| t.times[0])
+                .fold(f32::INFINITY, f32::min);
+            let t1 = tracks
+                .iter()
+                .map(|t| *t.times.last().unwrap())
+                .fold(f32::NEG_INFINITY, f32::max);
+            let fps = detect_fps(tracks.iter().map(|t| t.times.as_slice()));
+            let frames = ((t1 - t0) * fps + 0.01).floor() as usize + 1;
+            let mut clip = Clip::rest(skeleton, frames, fps, &aname);
+            // The rest pose of roots has the nodes above baked in: undo it while sampling.
+            let node_rest: Vec<Transform> = order
+                .iter()
+                .map(|&nd| Transform::from_affine(&node_local(&nodes[nd])))
+                .collect();
+            let mut local_r: Vec<Quat> = node_rest.iter().map(|t| t.rotation).collect();
+            let mut local_t: Vec<Vec3> = node_rest.iter().map(|t| t.translation).collect();
+            let mut animated_t = vec![false; nj];
+            for t in &tracks {
+                if !t.rotation {
+                    animated_t[t.joint] = true;
+                }
+            }
+            for f in 0..frames {
+                let time = t0 + f as f32 / fps;
+                for (j, nt) in node_rest.iter().enumerate() {
+                    local_r[j] = nt.rotation;
+                    local_t[j] = nt.translation;
+                }
+                for t in &tracks {
+                    let v = sample(&t.times, &t.values, t.interp, time, t.rotation);
+                    if t.rotation {
+                        local_r[t.joint] = Quat::from_array(v).normalize();
+                    } else {
+                        local_t[t.joint] = Vec3::new(v[0], v[1], v[2]);
+                    }
+                }
+                let rot = clip.rotations_at_mut(f);
+                for j in 0..nj {
+                    rot[j] = local_r[j];
+                }
+                let tr = clip.translations_at_mut(f);
+                for j in 0..nj {
+                    tr[j] = local_t[j];
+                }
+                for j in 0..nj {
+                    if skeleton.parents[j].is_none() {
+                        let m = above[j]
+                            * Affine3A::from_scale_rotation_translation(
+                                node_rest[j].scale,
+                                local_r[j],
+                                local_t[j],
+                            );
+                        let tt = Transform::from_affine(&m);
+                        clip.rotations_at_mut(f)[j] = tt.rotation;
+                        clip.translations_at_mut(f)[j] = tt.translation;
+                    }
+                }
+            }
+            for (j, a) in animated_t.iter().enumerate() {
+                clip.animated_translation[j] = *a || skeleton.parents[j].is_none();
+            }
+            clip.validate(nj)
+                .map_err(|m| self.err(format!("animation '{aname}': {m}")))?;
+            clips.push(clip);
+        }
+        Ok(clips)
+    }
+}
+
+fn compute_world(
+    i: usize,
+    parent: &[Option<usize>],
+    locals: &[Affine3A],
+    world: &mut [Affine3A],
+    done: &mut [bool],
+) {
+    if done[i] {
+        return;
+    }
+    let w = match parent[i] {
+        Some(p) => {
+            compute_world(p, parent, locals, world, done);
+            world[p] * locals[i]
+        }
+        None => locals[i],
+    };
+    world[i] = w;
+    done[i] = true;
+}
+
+fn ancestors(i: usize, parent: &[Option<usize>]) -> impl Iterator<Item = usize> + '_ {
+    std::iter::successors(parent[i], move |c| parent[*c])
+}
+
+fn dedupe_names(names: &mut [String]) {
+    let mut seen = std::collections::HashMap::<String, usize>::new();
+    for n in names.iter_mut() {
+        let c = seen.entry(n.clone()).or_insert(0);
+        if *c > 0 {
+            *n = format!("{n}.{c}");
+        }
+        *c += 1;
+    }
+}
+
+fn guess_mime(bytes: &[u8]) -> &'static str {
+    if bytes.starts_with(&[0x89, b'P', b'N', b'G']) {
+        "image/png"
+    } else {
+        "image/jpeg"
+    }
+}
+
+fn transform_normal(a: &Affine3A, n: Vec3) -> Vec3 {
+    let inv_t = a.matrix3.inverse().transpose();
+    Vec3::from(inv_t * Vec3A::from(n)).normalize_or_zero()
+}
+
+/// Area-weighted vertex normals.
+pub fn smooth_normals(positions: &[Vec3], triangles: &[[u32; 3]]) -> Vec<Vec3> {
+    let mut n = vec![Vec3::ZERO; positions.len()];
+    for t in triangles {
+        let [a, b, c] = t.map(|i| positions[i as usize]);
+        let f = (b - a).cross(c - a);
+        for &i in t {
+            n[i as usize] += f;
+        }
+    }
+    n.into_iter()
+        .map(|v| v.try_normalize().unwrap_or(Vec3::Y))
+        .collect()
+}
+
+/// Frame rate from key spacing: the median key interval, rounded to whole frames per second.
+fn detect_fps<'a>(times: impl Iterator<Item = &'a [f32]>) -> f32 {
+    let mut deltas: Vec<f32> = Vec::new();
+    for t in times {
+        deltas.extend(t.windows(2).map(|w| w[1] - w[0]).filter(|d| *d > 1e-4));
+    }
+    if deltas.is_empty() {
+        return 30.0;
+    }
+    deltas.sort_by(f32::total_cmp);
+    let median = deltas[deltas.len() / 2];
+    (1.0 / median).round().clamp(10.0, 120.0)
+}
+
+/// Value of a sampler at `time` (clamped to its keys). Rotations are slerped (LINEAR) or
+/// Hermite-interpolated and normalised (CUBICSPLINE).
+fn sample(
+    times: &[f32],
+    values: &[[f32; 4]],
+    interp: Interpolation,
+    time: f32,
+    rotation: bool,
+) -> [f32; 4] {
+    let cubic = interp == Interpolation::CubicSpline;
+    let value = |k: usize| if cubic { values[3 * k + 1] } else { values[k] };
+    let last = times.len() - 1;
+    if time <= times[0] {
+        return value(0);
+    }
+    if time >= times[last] {
+        return value(last);
+    }
+    let k = times
+        .partition_point(|t| *t <= time)
+        .saturating_sub(1)
+        .min(last - 1);
+    let dt = times[k + 1] - times[k];
+    let s = if dt > 0.0 {
+        (time - times[k]) / dt
+    } else {
+        0.0
+    };
+    match interp {
+        Interpolation::Step => value(k),
+        Interpolation::Linear => {
+            let (a, b) = (value(k), value(k + 1));
+            if rotation {
+                Quat::from_array(a)
+                    .normalize()
+                    .slerp(Quat::from_array(b).normalize(), s)
+                    .to_array()
+            } else {
+                std::array::from_fn(|i| a[i] + (b[i] - a[i]) * s)
+            }
+        }
+        Interpolation::CubicSpline => {
+            let p0 = values[3 * k + 1];
+            let m0 = values[3 * k + 2]; // out-tangent of key k
+            let p1 = values[3 * (k + 1) + 1];
+            let m1 = values[3 * (k + 1)]; // in-tangent of key k+1
+            let (s2, s3) = (s * s, s * s * s);
+            let h00 = 2.0 * s3 - 3.0 * s2 + 1.0;
+            let h10 = s3 - 2.0 * s2 + s;
+            let h01 = -2.0 * s3 + 3.0 * s2;
+            let h11 = s3 - s2;
+            std::array::from_fn(|i| h00 * p0[i] + h10 * dt * m0[i] + h01 * p1[i] + h11 * dt * m1[i])
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn cubic_spline_hits_keys_and_follows_tangents() {
+        // Keys at t=0 (value 0, out-tangent 1) and t=1 (value 1, in-tangent 1): a straight line.
+        let times = [0.0, 1.0];
+        let values = [
+            [0.0; 4],
+            [0.0; 4],
+            [1.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0],
+            [1.0, 0.0, 0.0, 0.0],
+            [0.0; 4],
+        ];
+        for s in [0.0f32, 0.25, 0.5, 0.9] {
+            let v = sample(&times, &values, Interpolation::CubicSpline, s, false);
+            assert!((v[0] - s).abs() < 1e-6, "{s}: {v:?}");
+        }
+    }
+
+    #[test]
+    fn step_holds_and_linear_slerps() {
+        let times = [0.0, 1.0];
+        let a = Quat::IDENTITY.to_array();
+        let b = Quat::from_rotation_y(std::f32::consts::FRAC_PI_2).to_array();
+        let v = sample(&times, &[a, b], Interpolation::Step, 0.7, true);
+        assert_eq!(v, a);
+        let v = Quat::from_array(sample(&times, &[a, b], Interpolation::Linear, 0.5, true));
+        let want = Quat::from_rotation_y(std::f32::consts::FRAC_PI_4);
+        assert!(v.angle_between(want) < 1e-5);
+    }
+
+    #[test]
+    fn fps_from_key_spacing() {
+        let t: Vec<f32> = (0..10).map(|i| i as f32 / 24.0).collect();
+        assert_eq!(detect_fps(std::iter::once(t.as_slice())), 24.0);
+    }
+
+    #[test]
+    fn uris_outside_the_folder_are_refused() {
+        let dir = std::env::temp_dir();
+        for uri in [
+            "../x.bin",
+            "/etc/passwd",
+            "C:/x.bin",
+            "file:///etc/passwd",
+            "a/../../x.bin",
+        ] {
+            let e = read_uri(uri, &dir, Path::new("t.gltf")).unwrap_err();
+            assert!(e.message.contains("outside"), "{uri}: {}", e.message);
+        }
+    }
+}

@@ -88,10 +88,16 @@ impl Clip {
             return Err("clip arrays have inconsistent lengths".into());
         }
         if let Some(i) = self.rotations.iter().position(|q| !q.is_finite()) {
-            return Err(format!("non-finite rotation at frame {}", i / joint_count.max(1)));
+            return Err(format!(
+                "non-finite rotation at frame {}",
+                i / joint_count.max(1)
+            ));
         }
         if let Some(i) = self.translations.iter().position(|t| !t.is_finite()) {
-            return Err(format!("non-finite translation at frame {}", i / joint_count.max(1)));
+            return Err(format!(
+                "non-finite translation at frame {}",
+                i / joint_count.max(1)
+            ));
         }
         Ok(())
     }

@@ -24,7 +24,11 @@ pub struct Skeleton {
 impl Skeleton {
     /// Build a skeleton from names, parents and rest locals; computes `global_rest` and sets the
     /// inverse bind matrices to the inverse of it (meshes bound in the rest pose).
-    pub fn new(names: Vec<String>, parents: Vec<Option<usize>>, rest_local: Vec<Transform>) -> Self {
+    pub fn new(
+        names: Vec<String>,
+        parents: Vec<Option<usize>>,
+        rest_local: Vec<Transform>,
+    ) -> Self {
         let mut s = Skeleton {
             inverse_bind: vec![Affine3A::IDENTITY; names.len()],
             global_rest: vec![Affine3A::IDENTITY; names.len()],
@@ -100,13 +104,18 @@ impl Skeleton {
         for (j, p) in self.parents.iter().enumerate() {
             if let Some(p) = p {
                 if *p >= j {
-                    return Err(format!("joint {j} has parent {p}, not in topological order"));
+                    return Err(format!(
+                        "joint {j} has parent {p}, not in topological order"
+                    ));
                 }
             }
         }
         for (j, t) in self.rest_local.iter().enumerate() {
             if !(t.translation.is_finite() && t.rotation.is_finite() && t.scale.is_finite()) {
-                return Err(format!("joint '{}' has a non-finite rest transform", self.names[j]));
+                return Err(format!(
+                    "joint '{}' has a non-finite rest transform",
+                    self.names[j]
+                ));
             }
         }
         Ok(())
