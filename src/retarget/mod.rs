@@ -1,3 +1,4 @@
-//! Retargeting: the skeletal copy (METHOD.md §2); the solver follows.
+//! Retargeting: the skeletal copy (METHOD.md §2) and the scene it runs in; the solver follows.
 
 pub mod copy;
+pub mod scene;

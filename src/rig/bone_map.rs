@@ -68,3 +68,14 @@ impl BoneMap {
         BoneMap::empty()
     }
 }
+
+impl BoneMap {
+    /// PLACEHOLDER until the bone map files land.
+    pub fn save(&self, _s: &Skeleton, path: &std::path::Path) -> Result<(), crate::io::FileError> {
+        Err(crate::io::FileError::new(path, "not built yet"))
+    }
+    /// PLACEHOLDER until the bone map files land.
+    pub fn load(_s: &Skeleton, path: &std::path::Path) -> Result<BoneMap, crate::io::FileError> {
+        Err(crate::io::FileError::new(path, "not built yet"))
+    }
+}

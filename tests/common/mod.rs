@@ -22,3 +22,53 @@ pub fn character(name: &str) -> Option<PathBuf> {
 pub fn motion(name: &str) -> Option<PathBuf> {
     shared_data().map(|d| d.join("motions").join(name))
 }
+
+use glam::{Quat, Vec3};
+use tangent::rig::{BoneMap, ProfileBone, Skeleton, Transform};
+
+/// A 22-joint humanoid facing +Z with its left side at +X, one joint per profile bone.
+/// `arm_down_deg` lowers both upper arms from the T-pose (45 gives an A-pose) through their
+/// rest rotation; `leg` scales the legs.
+pub fn humanoid(arm_down_deg: f32, leg: f32) -> (Skeleton, BoneMap) {
+    use ProfileBone::*;
+    let a = arm_down_deg.to_radians();
+    let t = |x: f32, y: f32, z: f32| {
+        Transform::from_translation_rotation(Vec3::new(x, y, z), Quat::IDENTITY)
+    };
+    let mut joints: Vec<(ProfileBone, Option<ProfileBone>, Transform)> = vec![
+        (Hips, None, t(0.0, 0.9 * leg + 0.1, 0.0)),
+        (Spine, Some(Hips), t(0.0, 0.1, 0.0)),
+        (Chest, Some(Spine), t(0.0, 0.15, 0.0)),
+        (UpperChest, Some(Chest), t(0.0, 0.15, 0.0)),
+        (Neck, Some(UpperChest), t(0.0, 0.15, 0.0)),
+        (Head, Some(Neck), t(0.0, 0.1, 0.0)),
+    ];
+    for (s, side) in [(1.0f32, "left"), (-1.0, "right")] {
+        let b = |n: &str| ProfileBone::from_name(&format!("{side}_{n}")).unwrap();
+        let down = Quat::from_rotation_z(-s * a);
+        joints.push((b("shoulder"), Some(UpperChest), t(s * 0.05, 0.1, 0.0)));
+        joints.push((
+            b("upper_arm"),
+            Some(b("shoulder")),
+            Transform::from_translation_rotation(Vec3::new(s * 0.12, 0.0, 0.0), down),
+        ));
+        joints.push((b("forearm"), Some(b("upper_arm")), t(s * 0.28, 0.0, 0.0)));
+        joints.push((b("hand"), Some(b("forearm")), t(s * 0.25, 0.0, 0.0)));
+        joints.push((b("thigh"), Some(Hips), t(s * 0.1, -0.05, 0.0)));
+        joints.push((b("shin"), Some(b("thigh")), t(0.0, -0.45 * leg, 0.0)));
+        joints.push((b("foot"), Some(b("shin")), t(0.0, -0.45 * leg, 0.0)));
+        joints.push((b("toe"), Some(b("foot")), t(0.0, -0.05, 0.12)));
+    }
+    let names: Vec<String> = joints.iter().map(|j| format!("j_{}", j.0.name())).collect();
+    let parents: Vec<Option<usize>> = joints
+        .iter()
+        .map(|j| j.1.map(|p| joints.iter().position(|k| k.0 == p).unwrap()))
+        .collect();
+    let rest: Vec<Transform> = joints.iter().map(|j| j.2).collect();
+    let skeleton = Skeleton::new(names, parents, rest);
+    let mut map = BoneMap::empty();
+    for (i, j) in joints.iter().enumerate() {
+        map.set(j.0, Some(i));
+    }
+    (skeleton, map)
+}

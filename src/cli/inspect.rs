@@ -1,0 +1,187 @@
+//! `tangent inspect FILE [--json]`: what a character or motion file holds, and its bone map.
+
+use crate::io::{gltf_import, load};
+use crate::rig::{BoneMap, Character, Clip};
+use serde::Serialize;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct InspectArgs {
+    /// A character (.glb/.gltf) or motion (.bvh).
+    pub file: PathBuf,
+    /// Print JSON instead of text.
+    #[arg(long)]
+    pub json: bool,
+    /// Write the detected bone map to this file (RON, or JSON by extension) for editing.
+    #[arg(long)]
+    pub write_map: Option<PathBuf>,
+}
+
+#[derive(Serialize)]
+pub struct Inspection {
+    pub file: String,
+    pub kind: &'static str,
+    pub name: String,
+    pub height_m: f32,
+    pub joints: Vec<JointInfo>,
+    pub meshes: Vec<MeshInfo>,
+    pub vertices: usize,
+    pub triangles: usize,
+    pub animations: Vec<AnimationInfo>,
+    pub bone_map: BoneMapInfo,
+    pub warnings: Vec<String>,
+}
+
+#[derive(Serialize)]
+pub struct JointInfo {
+    pub name: String,
+    pub parent: Option<String>,
+}
+
+#[derive(Serialize)]
+pub struct MeshInfo {
+    pub name: String,
+    pub vertices: usize,
+    pub triangles: usize,
+}
+
+#[derive(Serialize)]
+pub struct AnimationInfo {
+    pub name: String,
+    pub frames: usize,
+    pub fps: f32,
+    pub seconds: f32,
+}
+
+#[derive(Serialize)]
+pub struct BoneMapInfo {
+    pub convention: String,
+    /// Profile bone → joint name (null when unmapped), in profile order.
+    pub bones: Vec<(String, Option<String>)>,
+    pub unmapped: Vec<String>,
+}
+
+/// Gather the facts `inspect` prints.
+pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character, BoneMap)> {
+    let is_bvh = file
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("bvh"));
+    let (character, clips, warnings, kind): (Character, Vec<Clip>, Vec<String>, &'static str) =
+        if is_bvh {
+            let m = load::load_motion(file, None)?;
+            (m.performer, vec![m.clip], vec![], "motion")
+        } else {
+            let a: gltf_import::GltfAsset = load::load_character(file)?;
+            (a.character, a.clips, a.warnings, "character")
+        };
+    let map = BoneMap::detect(&character.skeleton);
+    let s = &character.skeleton;
+    let info = Inspection {
+        file: file.display().to_string(),
+        kind,
+        name: character.name.clone(),
+        height_m: character.height(),
+        joints: (0..s.len())
+            .map(|j| JointInfo {
+                name: s.names[j].clone(),
+                parent: s.parents[j].map(|p| s.names[p].clone()),
+            })
+            .collect(),
+        meshes: character
+            .meshes
+            .iter()
+            .map(|m| MeshInfo {
+                name: m.name.clone(),
+                vertices: m.positions.len(),
+                triangles: m.triangles.len(),
+            })
+            .collect(),
+        vertices: character.vertex_count(),
+        triangles: character.triangle_count(),
+        animations: clips
+            .iter()
+            .map(|c| AnimationInfo {
+                name: c.name.clone(),
+                frames: c.frame_count(),
+                fps: c.fps,
+                seconds: c.duration(),
+            })
+            .collect(),
+        bone_map: BoneMapInfo {
+            convention: map.convention.clone(),
+            bones: crate::rig::ProfileBone::ALL
+                .iter()
+                .map(|b| {
+                    (
+                        b.name().to_string(),
+                        map.get(*b).map(|j| s.names[j].clone()),
+                    )
+                })
+                .collect(),
+            unmapped: map
+                .unmapped()
+                .iter()
+                .map(|b| b.name().to_string())
+                .collect(),
+        },
+        warnings,
+    };
+    Ok((info, character, map))
+}
+
+pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
+    let (info, character, map) = inspect(&args.file)?;
+    if let Some(out) = &args.write_map {
+        map.save(&character.skeleton, out)?;
+        eprintln!("bone map written to {}", out.display());
+    }
+    if args.json {
+        println!("{}", serde_json::to_string_pretty(&info)?);
+        return Ok(());
+    }
+    println!("{} ({}): {}", info.file, info.kind, info.name);
+    println!("  height {:.3} m", info.height_m);
+    println!("  {} joints", info.joints.len());
+    for j in &info.joints {
+        println!(
+            "    {:<32} <- {}",
+            j.name,
+            j.parent.as_deref().unwrap_or("(root)")
+        );
+    }
+    println!(
+        "  {} meshes, {} vertices, {} triangles",
+        info.meshes.len(),
+        info.vertices,
+        info.triangles
+    );
+    for m in &info.meshes {
+        println!(
+            "    {:<32} {:>7} verts {:>7} tris",
+            m.name, m.vertices, m.triangles
+        );
+    }
+    println!("  {} animations", info.animations.len());
+    for a in &info.animations {
+        println!(
+            "    {:<32} {:>6} frames at {} fps ({:.2} s)",
+            a.name, a.frames, a.fps, a.seconds
+        );
+    }
+    println!("  bone map ({}):", info.bone_map.convention);
+    for (b, j) in &info.bone_map.bones {
+        println!("    {:<16} {}", b, j.as_deref().unwrap_or("-- UNMAPPED --"));
+    }
+    if info.bone_map.unmapped.is_empty() {
+        println!("  every profile bone is mapped");
+    } else {
+        println!(
+            "  unmapped profile bones: {}",
+            info.bone_map.unmapped.join(", ")
+        );
+    }
+    for w in &info.warnings {
+        println!("  warning: {w}");
+    }
+    Ok(())
+}

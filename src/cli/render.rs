@@ -1,0 +1,138 @@
+//! `tangent render`: source and target side by side at some frames, written as one PNG
+//! (a row per frame), with the CPU rasteriser.
+
+use super::SceneArgs;
+use crate::render::raster::{self, Camera, DrawMesh, Line};
+use crate::retarget::scene::Scene;
+use crate::rig::{fk, Character, Clip};
+use glam::{Affine3A, Vec3};
+use image::RgbImage;
+use std::path::PathBuf;
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum View {
+    Front,
+    ThreeQuarter,
+    Side,
+}
+
+#[derive(clap::Args, Debug)]
+pub struct RenderArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Frames to draw, comma separated (default: five spread over the clip).
+    #[arg(long, value_delimiter = ',')]
+    pub frames: Vec<usize>,
+    /// Output PNG.
+    #[arg(long)]
+    pub out: PathBuf,
+    /// Width and height of one frame's row, pixels.
+    #[arg(long, default_value_t = 900)]
+    pub width: u32,
+    #[arg(long, default_value_t = 520)]
+    pub height: u32,
+    #[arg(long, value_enum, default_value = "three-quarter")]
+    pub view: View,
+    /// Draw the skeletons over the meshes.
+    #[arg(long)]
+    pub skeleton: bool,
+}
+
+const SOURCE_COLOR: [f32; 3] = [0.55, 0.68, 0.85];
+const TARGET_COLOR: [f32; 3] = [0.85, 0.62, 0.50];
+
+/// One row: each (character, clip) at `frame`, placed side by side, each centred on its hips.
+pub fn render_frame(
+    items: &[(&Character, &Clip, [f32; 3])],
+    frame: usize,
+    view: View,
+    skeleton: bool,
+    width: u32,
+    height: u32,
+) -> RgbImage {
+    let spacing = items
+        .iter()
+        .map(|(c, _, _)| {
+            let (lo, hi) = c.rest_bounds();
+            (hi.x - lo.x).max(0.6 * (hi.y - lo.y))
+        })
+        .fold(0.0f32, f32::max)
+        * 1.1;
+    let mut posed = Vec::new();
+    let mut lines: Vec<Line> = Vec::new();
+    for (k, (character, clip, _)) in items.iter().enumerate() {
+        let f = frame.min(clip.frame_count().saturating_sub(1));
+        let g: Vec<Affine3A> = fk::global_pose(&character.skeleton, clip, f);
+        let root = g
+            .first()
+            .map(|m| Vec3::from(m.translation))
+            .unwrap_or(Vec3::ZERO);
+        let x = (k as f32 - (items.len() as f32 - 1.0) / 2.0) * spacing;
+        let offset = Vec3::new(x - root.x, 0.0, -root.z);
+        if skeleton {
+            lines.extend(raster::skeleton_lines(
+                &character.skeleton,
+                &g,
+                offset,
+                [255, 230, 90],
+            ));
+        }
+        posed.push((raster::pose_character(character, &g), offset));
+    }
+    let mut meshes: Vec<DrawMesh> = Vec::new();
+    for ((p, offset), (character, _, color)) in posed.iter().zip(items) {
+        meshes.extend(p.draw_meshes(character, *color, *offset));
+    }
+    let (lo, hi) = raster::bounds(&meshes);
+    let lo = lo.min(Vec3::new(lo.x, 0.0, lo.z));
+    let camera = match view {
+        View::Front => Camera::front(lo, hi),
+        View::ThreeQuarter => Camera::three_quarter(lo, hi),
+        View::Side => Camera::framing(lo, hi, Vec3::X),
+    };
+    raster::render(&meshes, &lines, &camera, width, height)
+}
+
+/// Stack rows vertically.
+pub fn stack(rows: &[RgbImage]) -> RgbImage {
+    let w = rows.iter().map(|r| r.width()).max().unwrap_or(1);
+    let h: u32 = rows.iter().map(|r| r.height()).sum();
+    let mut out = RgbImage::new(w, h.max(1));
+    let mut y = 0;
+    for r in rows {
+        image::imageops::overlay(&mut out, r, 0, y as i64);
+        y += r.height();
+    }
+    out
+}
+
+pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    let pb = super::spinner("loading and copying");
+    let scene = Scene::load(&args.scene.spec())?;
+    let n = scene.copy.frame_count();
+    let frames: Vec<usize> = if args.frames.is_empty() {
+        (0..5).map(|i| i * n.saturating_sub(1) / 4).collect()
+    } else {
+        args.frames.clone()
+    };
+    if let Some(bad) = frames.iter().find(|f| **f >= n) {
+        anyhow::bail!("frame {bad} is past the end of the clip ({n} frames)");
+    }
+    pb.set_message("rendering");
+    let items = [
+        (&scene.source, &scene.source_clip, SOURCE_COLOR),
+        (&scene.target, &scene.copy, TARGET_COLOR),
+    ];
+    let rows: Vec<RgbImage> = frames
+        .iter()
+        .map(|&f| render_frame(&items, f, args.view, args.skeleton, args.width, args.height))
+        .collect();
+    raster::save_png(&stack(&rows), &args.out)?;
+    pb.finish_and_clear();
+    println!(
+        "{}: frames {:?} (source left, target right)",
+        args.out.display(),
+        frames
+    );
+    Ok(())
+}

@@ -1,0 +1,73 @@
+//! Opening whatever the user names: a skinned body or a motion, by file extension.
+
+use super::{bvh, gltf_import, FileError};
+use crate::rig::{Character, Clip};
+use std::path::Path;
+
+/// A motion and the skeleton it plays on. For a BVH the character has no mesh.
+#[derive(Clone, Debug)]
+pub struct Motion {
+    pub performer: Character,
+    pub clip: Clip,
+}
+
+/// Load a skinned character (`.glb` / `.gltf`) with its animations.
+pub fn load_character(path: &Path) -> Result<gltf_import::GltfAsset, FileError> {
+    match extension(path).as_str() {
+        "glb" | "gltf" => gltf_import::load_gltf(path),
+        "bvh" => Err(FileError::new(
+            path,
+            "a BVH has no mesh: give a skinned body (.glb/.gltf) here and the BVH as --motion",
+        )),
+        other => Err(FileError::new(
+            path,
+            format!("unknown character format '.{other}': expected .glb or .gltf"),
+        )),
+    }
+}
+
+/// Load a motion: a BVH, or the animation called `animation` (default: the first) of a glTF.
+pub fn load_motion(path: &Path, animation: Option<&str>) -> Result<Motion, FileError> {
+    match extension(path).as_str() {
+        "bvh" => {
+            let (performer, clip) = bvh::load_bvh(path)?;
+            Ok(Motion { performer, clip })
+        }
+        "glb" | "gltf" => {
+            let asset = gltf_import::load_gltf(path)?;
+            let clip = pick_animation(&asset, animation).map_err(|m| FileError::new(path, m))?;
+            Ok(Motion {
+                performer: asset.character,
+                clip,
+            })
+        }
+        other => Err(FileError::new(
+            path,
+            format!("unknown motion format '.{other}': expected .bvh, .glb or .gltf"),
+        )),
+    }
+}
+
+/// The animation called `name`, or the first one.
+pub fn pick_animation(asset: &gltf_import::GltfAsset, name: Option<&str>) -> Result<Clip, String> {
+    let names: Vec<&str> = asset.clips.iter().map(|c| c.name.as_str()).collect();
+    match name {
+        Some(n) => asset
+            .clips
+            .iter()
+            .find(|c| c.name == n)
+            .cloned()
+            .ok_or_else(|| format!("no animation named '{n}' (it has: {})", names.join(", "))),
+        None => asset
+            .clips
+            .first()
+            .cloned()
+            .ok_or_else(|| "the file has no animation: give a motion with --motion".to_string()),
+    }
+}
+
+fn extension(path: &Path) -> String {
+    path.extension()
+        .map(|e| e.to_string_lossy().to_ascii_lowercase())
+        .unwrap_or_default()
+}
