@@ -1,7 +1,648 @@
-//! PLACEHOLDER until the BVH importer lands.
+//! BVH (Biovision hierarchy) import: a skeleton from `HIERARCHY` and a clip from `MOTION`.
+//!
+//! Conventions of the result:
+//! - Units are metres. A file is taken to be in centimetres when the rest skeleton (joint
+//!   offsets with all angles zero, end sites included) spans more than 3.0 units along any axis;
+//!   every offset and position channel is then scaled by 0.01. [`BvhOptions::scale`] overrides
+//!   the guess.
+//! - Axes are kept as the file has them (BVH files are normally Y up).
+//! - The rest pose is the BVH zero pose: every rest rotation is the identity and every rest
+//!   translation is the joint's `OFFSET`. (Many files hold a T-pose in frame 0 instead.)
+//! - Rotation channels compose in the order listed, intrinsically, in degrees:
+//!   `Zrotation Xrotation Yrotation` gives `Rz * Rx * Ry`.
+//! - `End Site`s become joints named `<parent>_End` without channels.
+//! - Position channels (on the root or any other joint) animate that joint's local translation
+//!   and mark it in [`Clip::animated_translation`]. How they combine with `OFFSET` is set by
+//!   [`PositionMode`]; the default decides per joint from the first frame.
+
 use super::FileError;
-use crate::rig::{Character, Clip};
+use crate::rig::{Character, Clip, Skeleton, Transform};
+use glam::{Quat, Vec3};
 use std::path::Path;
+
+/// How a joint's position channels combine with its `OFFSET`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PositionMode {
+    /// Per joint: [`PositionMode::Replace`] when the first frame's position values lie nearer
+    /// the offset than zero, [`PositionMode::Add`] otherwise (they are the same when the offset
+    /// is zero). Files exported by Character Creator / iClone store the root's position as a
+    /// displacement from its offset; files from other tools often store the full position.
+    #[default]
+    Auto,
+    /// Local translation = channel values (the offset is ignored where a channel exists).
+    Replace,
+    /// Local translation = offset + channel values.
+    Add,
+}
+
+/// Options for [`parse_bvh_with_options`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct BvhOptions {
+    /// Factor from file units to metres; `None` guesses centimetres or metres.
+    pub scale: Option<f32>,
+    pub positions: PositionMode,
+    pub rest: RestPose,
+}
+
+/// Which pose becomes the skeleton's rest (the reference the skeletal copy measures from).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum RestPose {
+    /// The zero pose (offsets, no rotation), unless it is degenerate, then the first frame.
+    /// Degenerate: the body does not hang below the root (Character Creator exports point
+    /// every offset along +Y and get the pose from rotations; their frame 0 is a standing
+    /// reference pose).
+    #[default]
+    Auto,
+    ZeroPose,
+    FirstFrame,
+}
+
+/// True when the zero pose has (almost) nothing below the first root: not a standing body.
+fn zero_pose_is_degenerate(skeleton: &Skeleton) -> bool {
+    let ys: Vec<f32> = (0..skeleton.len())
+        .map(|j| skeleton.rest_position(j).y)
+        .collect();
+    let lo = ys.iter().copied().fold(f32::INFINITY, f32::min);
+    let hi = ys.iter().copied().fold(f32::NEG_INFINITY, f32::max);
+    // The hips are the first joint with several children (the root may be a floor node).
+    let hips = (0..skeleton.len())
+        .find(|&j| skeleton.children(j).count() >= 2)
+        .unwrap_or(0);
+    ys[hips] - lo < 0.25 * (hi - lo)
+}
+
+/// Which quantity a channel drives.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Channel {
+    Pos(usize),
+    Rot(usize),
+}
+
+/// A joint as the hierarchy describes it, in file units.
+struct BvhJoint {
+    name: String,
+    parent: Option<usize>,
+    offset: Vec3,
+    channels: Vec<Channel>,
+    /// Index of this joint's first value in a frame line.
+    first_value: usize,
+    /// An `End Site` (no channels, no children).
+    end_site: bool,
+}
+
+/// Read and parse a BVH file; the character and clip take the file stem as their name.
 pub fn load_bvh(path: &Path) -> Result<(Character, Clip), FileError> {
-    Err(FileError::new(path, "BVH import is not built yet"))
+    let text = std::fs::read_to_string(path)
+        .map_err(|e| FileError::new(path, format!("cannot read BVH file: {e}")))?;
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "bvh".to_string());
+    parse_bvh(&text, path, &name)
+}
+
+/// Parse BVH text (`path` is used only in error messages), guessing the units.
+pub fn parse_bvh(text: &str, path: &Path, name: &str) -> Result<(Character, Clip), FileError> {
+    parse_bvh_with_options(text, path, name, BvhOptions::default())
+}
+
+/// Parse BVH text with an explicit factor from file units to metres (`None`: guess).
+pub fn parse_bvh_with_scale(
+    text: &str,
+    path: &Path,
+    name: &str,
+    scale: Option<f32>,
+) -> Result<(Character, Clip), FileError> {
+    parse_bvh_with_options(
+        text,
+        path,
+        name,
+        BvhOptions {
+            scale,
+            ..BvhOptions::default()
+        },
+    )
+}
+
+/// Parse BVH text with all options.
+pub fn parse_bvh_with_options(
+    text: &str,
+    path: &Path,
+    name: &str,
+    options: BvhOptions,
+) -> Result<(Character, Clip), FileError> {
+    let err = |msg: String| FileError::new(path, msg);
+    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).peekable();
+
+    // ---- HIERARCHY ----
+    let joints = parse_hierarchy(&mut lines).map_err(err)?;
+    let value_count: usize = joints.iter().map(|j| j.channels.len()).sum();
+
+    // ---- MOTION header ----
+    let (frames, frame_time, _) = parse_motion_header(&mut lines).map_err(err)?;
+
+    // ---- frame data ----
+    let mut values: Vec<f32> = Vec::with_capacity(frames * value_count);
+    let mut frame = 0usize;
+    let mut last_line = 0usize;
+    for (ln, line) in lines.by_ref() {
+        last_line = ln;
+        if line.trim().is_empty() {
+            continue;
+        }
+        if frame == frames {
+            return Err(err(format!(
+                "line {ln}: more frame lines than the {frames} declared by 'Frames:'"
+            )));
+        }
+        let start = values.len();
+        for tok in line.split_ascii_whitespace() {
+            let v: f32 = tok
+                .parse()
+                .map_err(|_| err(format!("line {ln}: frame {frame}: '{tok}' is not a number")))?;
+            if !v.is_finite() {
+                return Err(err(format!(
+                    "line {ln}: frame {frame}: non-finite value '{tok}'"
+                )));
+            }
+            values.push(v);
+        }
+        let found = values.len() - start;
+        if found != value_count {
+            return Err(err(format!(
+                "line {ln}: frame {frame} has the wrong number of values: expected {value_count} (one per channel), found {found}"
+            )));
+        }
+        frame += 1;
+    }
+    if frame < frames {
+        return Err(err(format!(
+            "file truncated: 'Frames:' declares {frames} frames but only {frame} frame lines are present (last line {last_line})"
+        )));
+    }
+
+    // ---- units ----
+    let scale = match options.scale {
+        Some(s) if s.is_finite() && s > 0.0 => s,
+        Some(s) => return Err(err(format!("scale {s} is not a positive number"))),
+        None => guess_scale(&joints),
+    };
+
+    // ---- skeleton ----
+    let n = joints.len();
+    let names: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
+    let parents: Vec<Option<usize>> = joints.iter().map(|j| j.parent).collect();
+    let rest_local: Vec<Transform> = joints
+        .iter()
+        .map(|j| Transform::from_translation_rotation(j.offset * scale, Quat::IDENTITY))
+        .collect();
+    let skeleton = Skeleton::new(names, parents, rest_local);
+
+    // ---- clip ----
+    // Per joint: whether position channels replace the offset.
+    let replace: Vec<bool> = joints
+        .iter()
+        .map(|j| match options.positions {
+            PositionMode::Replace => true,
+            PositionMode::Add => false,
+            PositionMode::Auto => {
+                if frames == 0 || !j.channels.iter().any(|c| matches!(c, Channel::Pos(_))) {
+                    return false;
+                }
+                let mut p = j.offset;
+                for (k, c) in j.channels.iter().enumerate() {
+                    if let Channel::Pos(a) = c {
+                        p[*a] = values[j.first_value + k];
+                    }
+                }
+                (p - j.offset).length() < p.length()
+            }
+        })
+        .collect();
+    let animated_translation: Vec<bool> = joints
+        .iter()
+        .map(|j| j.parent.is_none() || j.channels.iter().any(|c| matches!(c, Channel::Pos(_))))
+        .collect();
+
+    let mut rotations = Vec::with_capacity(frames * n);
+    let mut translations = Vec::with_capacity(frames * n);
+    for f in 0..frames {
+        let row = &values[f * value_count..(f + 1) * value_count];
+        for (ji, j) in joints.iter().enumerate() {
+            let mut rot = Quat::IDENTITY;
+            let mut pos = if replace[ji] { j.offset } else { Vec3::ZERO };
+            let mut delta = Vec3::ZERO;
+            for (k, c) in j.channels.iter().enumerate() {
+                let v = row[j.first_value + k];
+                match *c {
+                    Channel::Rot(a) => {
+                        let angle = v.to_radians();
+                        let q = match a {
+                            0 => Quat::from_rotation_x(angle),
+                            1 => Quat::from_rotation_y(angle),
+                            _ => Quat::from_rotation_z(angle),
+                        };
+                        rot *= q;
+                    }
+                    Channel::Pos(a) => {
+                        if replace[ji] {
+                            pos[a] = v;
+                        } else {
+                            delta[a] = v;
+                        }
+                    }
+                }
+            }
+            let t = if replace[ji] { pos } else { j.offset + delta };
+            rotations.push(rot.normalize());
+            translations.push(t * scale);
+        }
+    }
+
+    let fps = fps_from_frame_time(frame_time);
+    let clip = Clip {
+        name: name.to_string(),
+        fps,
+        joint_count: n,
+        rotations,
+        translations,
+        animated_translation,
+    };
+
+    skeleton.validate().map_err(err)?;
+    clip.validate(n).map_err(err)?;
+    let first_frame = match options.rest {
+        RestPose::FirstFrame => true,
+        RestPose::ZeroPose => false,
+        RestPose::Auto => zero_pose_is_degenerate(&skeleton),
+    };
+    let skeleton = if first_frame && frames > 0 {
+        let rest: Vec<Transform> = (0..n)
+            .map(|j| Transform::from_translation_rotation(clip.translations[j], clip.rotations[j]))
+            .collect();
+        Skeleton::new(skeleton.names, skeleton.parents, rest)
+    } else {
+        skeleton
+    };
+
+    let character = Character {
+        name: name.to_string(),
+        skeleton,
+        meshes: vec![],
+        materials: vec![],
+    };
+    Ok((character, clip))
+}
+
+/// Frames per second from a frame time; snapped to a whole number when the frame time is that
+/// number's reciprocal printed with limited precision (0.016667 s gives 60), otherwise rounded
+/// to 3 decimals.
+fn fps_from_frame_time(frame_time: f64) -> f32 {
+    let fps = 1.0 / frame_time;
+    let whole = fps.round();
+    if whole > 0.0 && ((fps - whole) / whole).abs() < 2e-4 {
+        whole as f32
+    } else {
+        ((fps * 1000.0).round() / 1000.0) as f32
+    }
+}
+
+/// 0.01 when the rest skeleton spans more than 3 units along some axis (centimetres), else 1.
+fn guess_scale(joints: &[BvhJoint]) -> f32 {
+    let mut global = Vec::with_capacity(joints.len());
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for j in joints {
+        let p = match j.parent {
+            Some(p) => global[p] + j.offset,
+            None => j.offset,
+        };
+        global.push(p);
+        lo = lo.min(p);
+        hi = hi.max(p);
+    }
+    if (hi - lo).max_element() > 3.0 {
+        0.01
+    } else {
+        1.0
+    }
+}
+
+/// Next non-empty line, split into tokens.
+fn next_tokens<'a>(
+    lines: &mut impl Iterator<Item = (usize, &'a str)>,
+) -> Option<(usize, Vec<&'a str>)> {
+    for (ln, line) in lines.by_ref() {
+        let toks: Vec<&str> = line.split_ascii_whitespace().collect();
+        if !toks.is_empty() {
+            return Some((ln, toks));
+        }
+    }
+    None
+}
+
+fn parse_f32(tok: &str, ln: usize, what: &str) -> Result<f32, String> {
+    let v: f32 = tok
+        .parse()
+        .map_err(|_| format!("line {ln}: {what}: '{tok}' is not a number"))?;
+    if !v.is_finite() {
+        return Err(format!("line {ln}: {what}: non-finite value '{tok}'"));
+    }
+    Ok(v)
+}
+
+/// Parse from the start of the file through the `HIERARCHY`; stops, at brace depth zero,
+/// before a `MOTION` line (left for the caller) or at the end of the text.
+fn parse_hierarchy<'a>(
+    lines: &mut std::iter::Peekable<impl Iterator<Item = (usize, &'a str)>>,
+) -> Result<Vec<BvhJoint>, String> {
+    // Skip leading blank lines, expect HIERARCHY.
+    let (ln, toks) = loop {
+        match lines.peek() {
+            None => return Err("empty file: expected 'HIERARCHY'".into()),
+            Some((_, l)) if l.trim().is_empty() => {
+                lines.next();
+            }
+            Some(_) => {
+                let (ln, l) = lines.next().unwrap();
+                break (ln, l.split_ascii_whitespace().collect::<Vec<_>>());
+            }
+        }
+    };
+    if toks[0] != "HIERARCHY" {
+        return Err(format!(
+            "line {ln}: expected 'HIERARCHY', found '{}' (not a BVH file?)",
+            toks[0]
+        ));
+    }
+    let mut rest_toks: Vec<&str> = toks[1..].to_vec();
+    let mut rest_ln = ln;
+
+    let mut joints: Vec<BvhJoint> = Vec::new();
+    // Stack of open blocks: Some(joint index) for ROOT/JOINT/End Site blocks.
+    let mut stack: Vec<usize> = Vec::new();
+    // A joint declared but whose '{' has not been seen yet.
+    let mut pending: Option<usize> = None;
+    let mut value_count = 0usize;
+    let mut last_ln = ln;
+
+    loop {
+        // Tokens of the current line (the remainder of the HIERARCHY line first).
+        let (ln, toks) = if !rest_toks.is_empty() {
+            (rest_ln, std::mem::take(&mut rest_toks))
+        } else {
+            // At depth zero, stop before MOTION.
+            if stack.is_empty() && pending.is_none() {
+                while lines.peek().is_some_and(|(_, l)| l.trim().is_empty()) {
+                    lines.next();
+                }
+                match lines.peek() {
+                    Some((_, l)) if l.split_ascii_whitespace().next() == Some("MOTION") => break,
+                    _ => {}
+                }
+            }
+            match next_tokens(lines) {
+                Some(t) => t,
+                None => {
+                    if !stack.is_empty() || pending.is_some() {
+                        return Err(format!(
+                            "file truncated: end of file inside the HIERARCHY after line {last_ln} ({} unclosed '{{')",
+                            stack.len() + pending.is_some() as usize
+                        ));
+                    }
+                    break;
+                }
+            }
+        };
+        rest_ln = ln;
+        last_ln = ln;
+        let mut i = 0;
+        while i < toks.len() {
+            let tok = toks[i];
+            match tok {
+                "ROOT" | "JOINT" => {
+                    if pending.is_some() {
+                        return Err(format!("line {ln}: expected '{{' before '{tok}'"));
+                    }
+                    if tok == "ROOT" && !stack.is_empty() {
+                        return Err(format!(
+                            "line {ln}: ROOT inside another joint (unbalanced braces?)"
+                        ));
+                    }
+                    if tok == "JOINT" && stack.is_empty() {
+                        return Err(format!(
+                            "line {ln}: JOINT outside any ROOT (unbalanced braces?)"
+                        ));
+                    }
+                    // The name is the rest of the line, except a trailing '{'.
+                    let mut end = toks.len();
+                    if end > i + 1 && toks[end - 1] == "{" {
+                        end -= 1;
+                    }
+                    if end <= i + 1 {
+                        return Err(format!("line {ln}: {tok} without a name"));
+                    }
+                    let name = toks[i + 1..end].join(" ");
+                    let parent = stack.last().copied();
+                    if let Some(p) = parent {
+                        if joints[p].end_site {
+                            return Err(format!("line {ln}: JOINT inside an End Site"));
+                        }
+                    }
+                    joints.push(BvhJoint {
+                        name,
+                        parent,
+                        offset: Vec3::ZERO,
+                        channels: Vec::new(),
+                        first_value: value_count,
+                        end_site: false,
+                    });
+                    pending = Some(joints.len() - 1);
+                    i = end;
+                }
+                "End" => {
+                    if toks.get(i + 1) != Some(&"Site") {
+                        return Err(format!("line {ln}: expected 'End Site'"));
+                    }
+                    if pending.is_some() {
+                        return Err(format!("line {ln}: expected '{{' before 'End Site'"));
+                    }
+                    let Some(&p) = stack.last() else {
+                        return Err(format!(
+                            "line {ln}: End Site outside any joint (unbalanced braces?)"
+                        ));
+                    };
+                    if joints[p].end_site {
+                        return Err(format!("line {ln}: End Site inside an End Site"));
+                    }
+                    joints.push(BvhJoint {
+                        name: format!("{}_End", joints[p].name),
+                        parent: Some(p),
+                        offset: Vec3::ZERO,
+                        channels: Vec::new(),
+                        first_value: value_count,
+                        end_site: true,
+                    });
+                    pending = Some(joints.len() - 1);
+                    i += 2;
+                }
+                "{" => {
+                    let Some(j) = pending.take() else {
+                        return Err(format!(
+                            "line {ln}: unbalanced braces: '{{' without a ROOT, JOINT or End Site"
+                        ));
+                    };
+                    stack.push(j);
+                    i += 1;
+                }
+                "}" => {
+                    if pending.is_some() {
+                        return Err(format!("line {ln}: expected '{{', found '}}'"));
+                    }
+                    if stack.pop().is_none() {
+                        return Err(format!("line {ln}: unbalanced braces: '}}' without '{{'"));
+                    }
+                    i += 1;
+                }
+                "OFFSET" => {
+                    let Some(&j) = stack.last() else {
+                        return Err(format!("line {ln}: OFFSET outside any joint block"));
+                    };
+                    if toks.len() < i + 4 {
+                        return Err(format!(
+                            "line {ln}: OFFSET needs 3 numbers, found {}",
+                            toks.len() - i - 1
+                        ));
+                    }
+                    let x = parse_f32(toks[i + 1], ln, "OFFSET")?;
+                    let y = parse_f32(toks[i + 2], ln, "OFFSET")?;
+                    let z = parse_f32(toks[i + 3], ln, "OFFSET")?;
+                    joints[j].offset = Vec3::new(x, y, z);
+                    i += 4;
+                }
+                "CHANNELS" => {
+                    let Some(&j) = stack.last() else {
+                        return Err(format!("line {ln}: CHANNELS outside any joint block"));
+                    };
+                    if joints[j].end_site {
+                        return Err(format!("line {ln}: CHANNELS in an End Site"));
+                    }
+                    if !joints[j].channels.is_empty() {
+                        return Err(format!(
+                            "line {ln}: second CHANNELS line for joint '{}'",
+                            joints[j].name
+                        ));
+                    }
+                    let Some(count_tok) = toks.get(i + 1) else {
+                        return Err(format!("line {ln}: CHANNELS without a count"));
+                    };
+                    let count: usize = count_tok.parse().map_err(|_| {
+                        format!("line {ln}: channel count '{count_tok}' is not a whole number")
+                    })?;
+                    if count != 3 && count != 6 {
+                        return Err(format!(
+                            "line {ln}: unsupported channel count {count} for joint '{}' (expected 3 or 6)",
+                            joints[j].name
+                        ));
+                    }
+                    let names = &toks[(i + 2).min(toks.len())..];
+                    if names.len() < count {
+                        return Err(format!(
+                            "line {ln}: CHANNELS declares {count} channels but names {}",
+                            names.len()
+                        ));
+                    }
+                    let mut chans = Vec::with_capacity(count);
+                    for &c in &names[..count] {
+                        let ch = match c.to_ascii_lowercase().as_str() {
+                            "xposition" => Channel::Pos(0),
+                            "yposition" => Channel::Pos(1),
+                            "zposition" => Channel::Pos(2),
+                            "xrotation" => Channel::Rot(0),
+                            "yrotation" => Channel::Rot(1),
+                            "zrotation" => Channel::Rot(2),
+                            _ => {
+                                return Err(format!(
+                                    "line {ln}: unknown channel '{c}' (expected Xposition, Yposition, Zposition, Xrotation, Yrotation or Zrotation)"
+                                ))
+                            }
+                        };
+                        if chans.contains(&ch) {
+                            return Err(format!("line {ln}: channel '{c}' listed twice"));
+                        }
+                        chans.push(ch);
+                    }
+                    joints[j].first_value = value_count;
+                    value_count += count;
+                    joints[j].channels = chans;
+                    i += 2 + count;
+                }
+                "MOTION" => {
+                    return Err(format!(
+                        "line {ln}: MOTION inside the HIERARCHY: unbalanced braces ({} unclosed '{{')",
+                        stack.len() + pending.is_some() as usize
+                    ));
+                }
+                other => {
+                    return Err(format!("line {ln}: unexpected '{other}' in the HIERARCHY"));
+                }
+            }
+        }
+    }
+
+    if joints.is_empty() {
+        return Err("empty hierarchy: no ROOT joint before MOTION".into());
+    }
+    Ok(joints)
+}
+
+/// Read `MOTION`, `Frames: n` and `Frame Time: t`; returns (frames, frame time, line).
+fn parse_motion_header<'a>(
+    lines: &mut std::iter::Peekable<impl Iterator<Item = (usize, &'a str)>>,
+) -> Result<(usize, f64, usize), String> {
+    let Some((ln, toks)) = next_tokens(lines) else {
+        return Err("missing MOTION section (file ends after the HIERARCHY)".into());
+    };
+    if toks[0] != "MOTION" {
+        return Err(format!(
+            "line {ln}: expected MOTION, found '{}' (missing MOTION section?)",
+            toks[0]
+        ));
+    }
+    let Some((ln, toks)) = next_tokens(lines) else {
+        return Err(format!(
+            "file truncated after MOTION (line {ln}): expected 'Frames:'"
+        ));
+    };
+    let frames_tok = match toks.as_slice() {
+        ["Frames:", n] => *n,
+        ["Frames", ":", n] => *n,
+        [t, n] if t.eq_ignore_ascii_case("frames:") => *n,
+        _ => return Err(format!("line {ln}: expected 'Frames: <count>'")),
+    };
+    let frames: usize = frames_tok
+        .parse()
+        .map_err(|_| format!("line {ln}: frame count '{frames_tok}' is not a whole number"))?;
+    if frames == 0 {
+        return Err(format!("line {ln}: 'Frames: 0': the file holds no frames"));
+    }
+    let Some((ln, toks)) = next_tokens(lines) else {
+        return Err(format!(
+            "file truncated after 'Frames:' (line {ln}): expected 'Frame Time:'"
+        ));
+    };
+    let time_tok = match toks.as_slice() {
+        ["Frame", "Time:", t] => *t,
+        ["Frame", "Time", ":", t] => *t,
+        _ => return Err(format!("line {ln}: expected 'Frame Time: <seconds>'")),
+    };
+    let frame_time: f64 = time_tok
+        .parse()
+        .map_err(|_| format!("line {ln}: frame time '{time_tok}' is not a number"))?;
+    if !frame_time.is_finite() || frame_time <= 0.0 {
+        return Err(format!(
+            "line {ln}: frame time must be positive, found {time_tok}"
+        ));
+    }
+    Ok((frames, frame_time, ln))
 }

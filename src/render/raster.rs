@@ -384,8 +384,6 @@ struct Tri {
     normal_sign: f32,
     /// Face normal, turned towards the camera (flat shading).
     face_n: Vec3,
-    /// Unit vector towards the camera (headlight).
-    view: Vec3,
 }
 
 /// Rows per band (in supersampled pixels) that one rayon task rasterises.
@@ -409,13 +407,15 @@ pub fn render_with(
     let vp = camera.view_proj(aspect);
     let (cam_right, cam_up, cam_fwd) = camera.basis();
     let perspective = matches!(camera.projection, Projection::Perspective { .. });
+    // Headlight: a directional light along the view direction (flat faces shade evenly).
+    let head = -cam_fwd;
     // Key light from the upper left, in front of the character (camera relative).
     let key = (-cam_fwd * 0.55 + cam_up * 0.75 - cam_right * 0.45).normalize();
 
     // Vertices to screen space: [x, y, z_ndc, 1/w]; 1/w < 0 marks a vertex behind the near plane.
     let to_screen = |p: Vec3| -> [f32; 4] {
         let c = vp * Vec4::new(p.x, p.y, p.z, 1.0);
-        if !(c.w > 0.0 && c.z > 0.0) || !c.is_finite() {
+        if !(c.w > 0.0 && c.z > 0.0 && c.is_finite()) {
             return [0.0, 0.0, 0.0, -1.0];
         }
         let iw = 1.0 / c.w;
@@ -454,7 +454,7 @@ pub fn render_with(
             let (e1x, e1y) = (s1[0] - s0[0], s1[1] - s0[1]);
             let (e2x, e2y) = (s2[0] - s0[0], s2[1] - s0[1]);
             let area = e1x * e2y - e1y * e2x;
-            if !(area.abs() > 1e-9) || !area.is_finite() {
+            if area.is_nan() || area.abs() <= 1e-9 || !area.is_finite() {
                 return None;
             }
             let xmin = s0[0].min(s1[0]).min(s2[0]);
@@ -473,15 +473,14 @@ pub fn render_with(
             let p0 = m.positions[i0 as usize] + m.offset;
             let p1 = m.positions[i1 as usize] + m.offset;
             let p2 = m.positions[i2 as usize] + m.offset;
-            let view = if perspective {
-                (camera.eye - (p0 + p1 + p2) / 3.0)
-                    .try_normalize()
-                    .unwrap_or(-cam_fwd)
+            // Which side faces the camera is decided from the centroid's view direction.
+            let to_eye = if perspective {
+                camera.eye - (p0 + p1 + p2) / 3.0
             } else {
                 -cam_fwd
             };
             let mut face_n = (p1 - p0).cross(p2 - p0).normalize_or_zero();
-            if face_n.dot(view) < 0.0 {
+            if face_n.dot(to_eye) < 0.0 {
                 face_n = -face_n;
             }
             let normal_sign = match normals {
@@ -513,7 +512,6 @@ pub fn render_with(
                 idx: [i0, i1, i2],
                 normal_sign,
                 face_n,
-                view,
             })
         }));
     }
@@ -615,7 +613,7 @@ pub fn render_with(
                             .try_normalize()
                             .unwrap_or(t.face_n);
                         let light =
-                            ambient + k_head * n.dot(t.view).max(0.0) + k_key * n.dot(key).max(0.0);
+                            ambient + k_head * n.dot(head).max(0.0) + k_key * n.dot(key).max(0.0);
                         let albedo = if flat_color {
                             base
                         } else {

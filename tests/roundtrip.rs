@@ -1,0 +1,101 @@
+//! Export then import again: the same joint global transforms, frame by frame.
+
+mod common;
+
+use glam::{Affine3A, Quat, Vec3};
+use tangent::io::{glb_export, gltf_import};
+use tangent::rig::{fk, Character, Clip};
+
+/// Largest position (m) and rotation (rad) difference of the joint globals of two characters'
+/// clips, matching joints by name.
+pub fn global_difference(a: &Character, ca: &Clip, b: &Character, cb: &Clip) -> (f32, f32) {
+    assert_eq!(ca.frame_count(), cb.frame_count(), "frame counts");
+    let mut dp = 0.0f32;
+    let mut dr = 0.0f32;
+    for f in 0..ca.frame_count() {
+        let ga = fk::global_pose(&a.skeleton, ca, f);
+        let gb = fk::global_pose(&b.skeleton, cb, f);
+        for (ja, name) in a.skeleton.names.iter().enumerate() {
+            let jb = b
+                .skeleton
+                .find(name)
+                .unwrap_or_else(|| panic!("joint {name} lost"));
+            let (_, ra, ta) = ga[ja].to_scale_rotation_translation();
+            let (_, rb, tb) = gb[jb].to_scale_rotation_translation();
+            dp = dp.max(ta.distance(tb));
+            dr = dr.max(rotation_angle(ra, rb));
+        }
+    }
+    (dp, dr)
+}
+
+/// Angle between two rotations (rad), precise for small angles (f32 `acos` is not).
+fn rotation_angle(a: Quat, b: Quat) -> f32 {
+    let d = a.inverse() * b;
+    2.0 * Vec3::new(d.x, d.y, d.z).length().min(1.0).asin()
+}
+
+fn roundtrip(c: &Character, clip: &Clip, name: &str) -> (Character, Clip) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join(name);
+    glb_export::export_glb(c, std::slice::from_ref(clip), &out, &[]).unwrap();
+    let back = gltf_import::load_gltf(&out).unwrap_or_else(|e| panic!("{e}"));
+    assert_eq!(back.clips.len(), 1);
+    (back.character, back.clips.into_iter().next().unwrap())
+}
+
+#[test]
+fn cesium_man_survives_export_and_import() {
+    let Some(path) = common::character("CesiumMan.glb") else {
+        return;
+    };
+    let a = gltf_import::load_gltf(&path).unwrap();
+    let clip = &a.clips[0];
+    let (b, cb) = roundtrip(&a.character, clip, "cesium.glb");
+    assert_eq!(b.vertex_count(), a.character.vertex_count());
+    assert_eq!(b.triangle_count(), a.character.triangle_count());
+    assert!(b.materials[0].base_color_texture.is_some(), "texture kept");
+    assert_eq!(cb.fps, clip.fps);
+    let (dp, dr) = global_difference(&a.character, clip, &b, &cb);
+    assert!(dp < 1e-4 && dr < 1e-4, "position {dp} m, rotation {dr} rad");
+}
+
+#[test]
+fn synthetic_clip_survives_export_and_import() {
+    // No shared data needed: a humanoid skeleton with a box per bone.
+    let (s, _) = common::humanoid(30.0, 1.0);
+    let mut mesh = tangent::rig::SkinnedMesh::default();
+    for j in 0..s.len() {
+        let p = s.rest_position(j);
+        let base = mesh.positions.len() as u32;
+        for k in 0..4 {
+            let a = k as f32 * std::f32::consts::FRAC_PI_2;
+            mesh.positions
+                .push(p + Vec3::new(0.03 * a.cos(), 0.0, 0.03 * a.sin()));
+            mesh.normals.push(Vec3::new(a.cos(), 0.0, a.sin()));
+            mesh.joints.push([j as u16, 0, 0, 0, 0, 0, 0, 0]);
+            mesh.weights.push([1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+        }
+        mesh.triangles.push([base, base + 1, base + 2]);
+        mesh.triangles.push([base, base + 2, base + 3]);
+    }
+    let c = Character {
+        name: "box".into(),
+        skeleton: s.clone(),
+        meshes: vec![mesh],
+        materials: vec![],
+    };
+    let mut clip = Clip::rest(&s, 12, 30.0, "wave");
+    for f in 0..12 {
+        for j in 0..s.len() {
+            let r = clip.rotations_at_mut(f);
+            r[j] = r[j]
+                * Quat::from_euler(glam::EulerRot::XYZ, 0.05 * f as f32, -0.03 * j as f32, 0.02);
+        }
+        clip.translations_at_mut(f)[0] += Vec3::new(0.01 * f as f32, 0.0, 0.02);
+    }
+    let (b, cb) = roundtrip(&c, &clip, "synthetic.glb");
+    let (dp, dr) = global_difference(&c, &clip, &b, &cb);
+    assert!(dp < 1e-4 && dr < 1e-4, "position {dp} m, rotation {dr} rad");
+    let _ = Affine3A::IDENTITY;
+}
