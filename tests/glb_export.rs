@@ -3,10 +3,10 @@
 
 #![allow(clippy::needless_range_loop)] // indices mirror the frame * joint layout
 
+mod common;
+
 use glam::{Affine3A, Quat, Vec2, Vec3};
 use std::collections::HashMap;
-use std::path::{Path, PathBuf};
-use std::process::Command;
 use tangent::io::glb_export::{export_glb, glb_bytes};
 use tangent::rig::fk::global_pose_into;
 use tangent::rig::mesh::{TextureImage, MAX_INFLUENCES};
@@ -410,43 +410,6 @@ fn exported_glb_reads_back() {
     }
 }
 
-fn repo_root() -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-}
-
-/// Run the Khronos validator on `file`; `None` (skip) when node or the validator is missing
-/// and CI is not set.
-fn run_validator(file: &Path) -> Option<String> {
-    let root = repo_root();
-    let installed = root.join("tools/node_modules/gltf-validator").is_dir();
-    let node = Command::new("node").arg("--version").output().is_ok();
-    if !(installed && node) {
-        let why = if node {
-            "tools/node_modules is missing (run `npm ci --prefix tools`)"
-        } else {
-            "node is not installed"
-        };
-        if std::env::var_os("CI").is_some() {
-            panic!("CI is set but the glTF validator cannot run: {why}");
-        }
-        eprintln!("skipping the Khronos glTF validator: {why}");
-        return None;
-    }
-    let out = Command::new("node")
-        .arg(root.join("tools/validate_gltf.mjs"))
-        .arg(file)
-        .output()
-        .expect("run node");
-    let text = format!(
-        "{}{}",
-        String::from_utf8_lossy(&out.stdout),
-        String::from_utf8_lossy(&out.stderr)
-    );
-    assert!(out.status.success(), "validator failed:\n{text}");
-    assert!(text.contains(": 0 errors"), "validator output:\n{text}");
-    Some(text)
-}
-
 #[test]
 fn exported_glb_passes_the_khronos_validator() {
     let c = character();
@@ -454,7 +417,7 @@ fn exported_glb_passes_the_khronos_validator() {
     let dir = temp_dir();
     let out = dir.path().join("column.glb");
     export_glb(&c, &[clip], &out, &[]).unwrap();
-    if let Some(report) = run_validator(&out) {
+    if let Some(report) = common::run_validator(&out) {
         println!("{report}");
     }
 }
@@ -617,7 +580,7 @@ fn several_roots_get_a_common_root_node() {
     let dir = temp_dir();
     let out = dir.path().join("two_roots.glb");
     std::fs::write(&out, &bytes).unwrap();
-    if let Some(report) = run_validator(&out) {
+    if let Some(report) = common::run_validator(&out) {
         println!("{report}");
     }
 }

@@ -4,36 +4,7 @@ mod common;
 
 use glam::{Affine3A, Quat, Vec3};
 use tangent::io::{glb_export, gltf_import};
-use tangent::rig::{fk, Character, Clip};
-
-/// Largest position (m) and rotation (rad) difference of the joint globals of two characters'
-/// clips, matching joints by name.
-pub fn global_difference(a: &Character, ca: &Clip, b: &Character, cb: &Clip) -> (f32, f32) {
-    assert_eq!(ca.frame_count(), cb.frame_count(), "frame counts");
-    let mut dp = 0.0f32;
-    let mut dr = 0.0f32;
-    for f in 0..ca.frame_count() {
-        let ga = fk::global_pose(&a.skeleton, ca, f);
-        let gb = fk::global_pose(&b.skeleton, cb, f);
-        for (ja, name) in a.skeleton.names.iter().enumerate() {
-            let jb = b
-                .skeleton
-                .find(name)
-                .unwrap_or_else(|| panic!("joint {name} lost"));
-            let (_, ra, ta) = ga[ja].to_scale_rotation_translation();
-            let (_, rb, tb) = gb[jb].to_scale_rotation_translation();
-            dp = dp.max(ta.distance(tb));
-            dr = dr.max(rotation_angle(ra, rb));
-        }
-    }
-    (dp, dr)
-}
-
-/// Angle between two rotations (rad), precise for small angles (f32 `acos` is not).
-fn rotation_angle(a: Quat, b: Quat) -> f32 {
-    let d = a.inverse() * b;
-    2.0 * Vec3::new(d.x, d.y, d.z).length().min(1.0).asin()
-}
+use tangent::rig::{Character, Clip};
 
 fn roundtrip(c: &Character, clip: &Clip, name: &str) -> (Character, Clip) {
     let dir = tempfile::tempdir().unwrap();
@@ -56,7 +27,7 @@ fn cesium_man_survives_export_and_import() {
     assert_eq!(b.triangle_count(), a.character.triangle_count());
     assert!(b.materials[0].base_color_texture.is_some(), "texture kept");
     assert_eq!(cb.fps, clip.fps);
-    let (dp, dr) = global_difference(&a.character, clip, &b, &cb);
+    let (dp, dr) = common::global_difference(&a.character, clip, &b, &cb);
     assert!(dp < 1e-4 && dr < 1e-4, "position {dp} m, rotation {dr} rad");
 }
 
@@ -95,7 +66,7 @@ fn synthetic_clip_survives_export_and_import() {
         clip.translations_at_mut(f)[0] += Vec3::new(0.01 * f as f32, 0.0, 0.02);
     }
     let (b, cb) = roundtrip(&c, &clip, "synthetic.glb");
-    let (dp, dr) = global_difference(&c, &clip, &b, &cb);
+    let (dp, dr) = common::global_difference(&c, &clip, &b, &cb);
     assert!(dp < 1e-4 && dr < 1e-4, "position {dp} m, rotation {dr} rad");
     let _ = Affine3A::IDENTITY;
 }

@@ -68,7 +68,9 @@ pub fn render_frame(
             .map(|m| Vec3::from(m.translation))
             .unwrap_or(Vec3::ZERO);
         let x = (k as f32 - (items.len() as f32 - 1.0) / 2.0) * spacing;
-        let offset = Vec3::new(x - root.x, 0.0, -root.z);
+        // Stand every body on the grid (y = 0): origins are often mid-body.
+        let floor = character.rest_bounds().0.y;
+        let offset = Vec3::new(x - root.x, -floor, -root.z);
         if skeleton {
             lines.extend(raster::skeleton_lines(
                 &character.skeleton,

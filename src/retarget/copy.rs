@@ -53,7 +53,7 @@ impl<'a> Side<'a> {
             skeleton,
             map,
             rest_rot,
-            facing: facing(skeleton, map),
+            facing: map.facing(skeleton),
             hips,
             hip_height,
         })
@@ -77,25 +77,6 @@ fn global_rotations(skeleton: &Skeleton, local: impl Fn(usize) -> Quat) -> Vec<Q
         };
     }
     out
-}
-
-/// The horizontal direction a character faces at rest: up × (its right side), from the
-/// thighs, else the upper arms, else +Z.
-pub fn facing(skeleton: &Skeleton, map: &BoneMap) -> Vec3 {
-    use ProfileBone::*;
-    for (l, r) in [
-        (LeftThigh, RightThigh),
-        (LeftUpperArm, RightUpperArm),
-        (LeftShoulder, RightShoulder),
-    ] {
-        if let (Some(l), Some(r)) = (map.get(l), map.get(r)) {
-            let right = skeleton.rest_position(r) - skeleton.rest_position(l);
-            if let Some(f) = Vec3::Y.cross(right).with_y(0.0).try_normalize() {
-                return f;
-            }
-        }
-    }
-    Vec3::Z
 }
 
 /// The target's motion as a skeletal copy of `clip` (on `source`) onto `target`.

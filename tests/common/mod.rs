@@ -1,7 +1,9 @@
 //! Helpers shared by the integration tests.
 #![allow(dead_code)]
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use tangent::rig::{fk, Character, Clip};
 
 /// `../shared/data` beside the checkout, or `None` with a message saying the tests that need
 /// it are skipped (a fresh clone has no `../shared`).
@@ -71,4 +73,66 @@ pub fn humanoid(arm_down_deg: f32, leg: f32) -> (Skeleton, BoneMap) {
         map.set(j.0, Some(i));
     }
     (skeleton, map)
+}
+
+/// Largest position (m) and rotation (rad) difference of the joint globals of two characters'
+/// clips, matching joints by name.
+pub fn global_difference(a: &Character, ca: &Clip, b: &Character, cb: &Clip) -> (f32, f32) {
+    assert_eq!(ca.frame_count(), cb.frame_count(), "frame counts");
+    let mut dp = 0.0f32;
+    let mut dr = 0.0f32;
+    for f in 0..ca.frame_count() {
+        let ga = fk::global_pose(&a.skeleton, ca, f);
+        let gb = fk::global_pose(&b.skeleton, cb, f);
+        for (ja, name) in a.skeleton.names.iter().enumerate() {
+            let jb = b
+                .skeleton
+                .find(name)
+                .unwrap_or_else(|| panic!("joint {name} lost"));
+            let (_, ra, ta) = ga[ja].to_scale_rotation_translation();
+            let (_, rb, tb) = gb[jb].to_scale_rotation_translation();
+            dp = dp.max(ta.distance(tb));
+            dr = dr.max(rotation_angle(ra, rb));
+        }
+    }
+    (dp, dr)
+}
+
+/// Angle between two rotations (rad), precise for small angles (f32 `acos` is not).
+pub fn rotation_angle(a: Quat, b: Quat) -> f32 {
+    let d = a.inverse() * b;
+    2.0 * Vec3::new(d.x, d.y, d.z).length().min(1.0).asin()
+}
+
+/// Run the Khronos validator on `file` and assert 0 errors; `None` (skip) when node or the
+/// validator is missing and CI is not set (CI installs both, so there it fails instead).
+pub fn run_validator(file: &Path) -> Option<String> {
+    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
+    let installed = root.join("tools/node_modules/gltf-validator").is_dir();
+    let node = Command::new("node").arg("--version").output().is_ok();
+    if !(installed && node) {
+        let why = if node {
+            "tools/node_modules is missing (run `npm ci --prefix tools`)"
+        } else {
+            "node is not installed"
+        };
+        if std::env::var_os("CI").is_some() {
+            panic!("CI is set but the glTF validator cannot run: {why}");
+        }
+        eprintln!("skipping the Khronos glTF validator: {why}");
+        return None;
+    }
+    let out = Command::new("node")
+        .arg(root.join("tools/validate_gltf.mjs"))
+        .arg(file)
+        .output()
+        .expect("run node");
+    let text = format!(
+        "{}{}",
+        String::from_utf8_lossy(&out.stdout),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(out.status.success(), "validator failed:\n{text}");
+    assert!(text.contains(": 0 errors"), "validator output:\n{text}");
+    Some(text)
 }
