@@ -1,0 +1,143 @@
+//! The `tangent` binary: clear one-line errors and a non-zero exit on bad input, never a
+//! panic; inspect and retarget on real files.
+
+mod common;
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+fn tangent(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_tangent"))
+        .args(args)
+        .output()
+        .expect("run tangent")
+}
+
+/// The command fails with one error line that names `file` and contains `what`.
+fn fails_naming(args: &[&str], file: &str, what: &str) {
+    let out = tangent(args);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "{args:?} succeeded");
+    assert!(!err.contains("panicked"), "{args:?} panicked: {err}");
+    let line = err
+        .lines()
+        .find(|l| l.starts_with("error:"))
+        .unwrap_or_else(|| panic!("no error line: {err}"));
+    assert!(
+        line.contains(file) && line.contains(what),
+        "{args:?}: {line}"
+    );
+}
+
+fn write(dir: &Path, name: &str, bytes: &[u8]) -> String {
+    let p = dir.join(name);
+    std::fs::write(&p, bytes).unwrap();
+    p.display().to_string()
+}
+
+#[test]
+fn bad_files_give_one_clear_error_and_a_non_zero_exit() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let magic = write(d, "magic.glb", b"GLTF\x02\0\0\0\x14\0\0\0\0\0\0\0\0\0\0\0");
+    fails_naming(&["inspect", &magic], "magic.glb", "magic");
+    let trunc = write(d, "trunc.glb", b"glTF\x02\0\0\0\xff\0\0\0");
+    fails_naming(&["inspect", &trunc], "trunc.glb", "truncated");
+    let noskin = write(
+        d,
+        "noskin.gltf",
+        br#"{"asset":{"version":"2.0"},"nodes":[{"name":"a"}]}"#,
+    );
+    fails_naming(&["inspect", &noskin], "noskin.gltf", "no skin");
+    let escape = write(
+        d,
+        "escape.gltf",
+        br#"{"asset":{"version":"2.0"},"buffers":[{"uri":"../../etc/passwd","byteLength":4}],"nodes":[{}],"skins":[{"joints":[0]}]}"#,
+    );
+    fails_naming(&["inspect", &escape], "escape.gltf", "outside");
+    let bvh = write(
+        d,
+        "channels.bvh",
+        b"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 4 Xposition Yposition Zposition Zrotation\n End Site\n {\n OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.033\n0 0 0 0\n",
+    );
+    fails_naming(&["inspect", &bvh], "channels.bvh", "channel");
+    let nan = write(
+        d,
+        "nan.bvh",
+        b"HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 3 Zrotation Xrotation Yrotation\n End Site\n {\n OFFSET 0 1 0\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.033\n0 nan 0\n",
+    );
+    fails_naming(&["inspect", &nan], "nan.bvh", "non-finite");
+    fails_naming(&["inspect", "/no/such/file.glb"], "file.glb", "cannot read");
+    let txt = write(d, "notes.txt", b"hello");
+    fails_naming(&["inspect", &txt], "notes.txt", "unknown");
+}
+
+#[test]
+fn inspect_json_reports_joints_meshes_animations_and_the_bone_map() {
+    let Some(path) = common::character("CesiumMan.glb") else {
+        return;
+    };
+    let out = tangent(&["inspect", path.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    assert_eq!(v["joints"].as_array().unwrap().len(), 19);
+    assert_eq!(v["vertices"], 3273);
+    assert_eq!(v["animations"][0]["frames"].as_u64().unwrap(), 48);
+    assert!(v["bone_map"]["bones"].as_array().unwrap().len() == 22);
+    assert!(v["bone_map"]["unmapped"].is_array());
+}
+
+#[test]
+fn retarget_writes_glb_and_report_and_refuses_to_overwrite_an_input() {
+    let (Some(src), Some(m), Some(t)) = (
+        common::character("MH_adult_male_cmu_rig.glb"),
+        common::motion("005_03.bvh"),
+        common::character("MH_child_mixamo_rig.glb"),
+    ) else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out.glb");
+    let report = dir.path().join("r.json");
+    let (s, m, t) = (
+        src.to_str().unwrap(),
+        m.to_str().unwrap(),
+        t.to_str().unwrap(),
+    );
+    let o = tangent(&[
+        "retarget",
+        "--source",
+        s,
+        "--motion",
+        m,
+        "--target",
+        t,
+        "--out",
+        out.to_str().unwrap(),
+        "--mode",
+        "copy",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    assert_eq!(r["frames"], 216);
+    assert_eq!(r["joints_mapped"], 22);
+    assert_eq!(r["mode"], "copy");
+    assert!(r["seconds"].as_f64().unwrap() > 0.0);
+    assert!(out.is_file());
+    // The output may not be an input.
+    let before = std::fs::read(&t).unwrap();
+    fails_naming(
+        &[
+            "retarget", "--source", s, "--motion", m, "--target", t, "--out", t,
+        ],
+        "MH_child_mixamo_rig.glb",
+        "refusing",
+    );
+    assert_eq!(std::fs::read(t).unwrap(), before, "input untouched");
+}
