@@ -106,3 +106,49 @@ fn every_shared_motion_loads_and_is_worn_by_the_adult() {
         }
     }
 }
+
+#[test]
+fn worn_bvh_turns_the_pelvis_exactly_as_the_performer_does() {
+    // Rigs place spine joints differently (CC's hips→waist bone is a few millimetres long and
+    // points anywhere); aligning torso bone directions would tilt the pelvis into a sway back.
+    // The wearer's pelvis must turn from its rest exactly as the performer's turns from its.
+    let (Some(source), Some(m)) = (
+        common::character("MH_adult_male_cmu_rig.glb"),
+        common::motion("005_03.bvh"),
+    ) else {
+        return;
+    };
+    use tangent::rig::{fk, BoneMap, ProfileBone, Skeleton};
+    let motion = tangent::io::load::load_motion(&m, None).unwrap();
+    let spec = SceneSpec {
+        source: source.clone(),
+        motion: Some(m),
+        target: source,
+        ..Default::default()
+    };
+    let scene = Scene::load(&spec).unwrap();
+    let turn = |s: &Skeleton, map: &BoneMap, clip: &tangent::rig::Clip, f: usize| {
+        let j = map.get(ProfileBone::Hips).unwrap();
+        let (_, now, _) = fk::global_pose(s, clip, f)[j].to_scale_rotation_translation();
+        let (_, rest, _) = s.global_rest[j].to_scale_rotation_translation();
+        now * rest.inverse()
+    };
+    let pmap = BoneMap::detect(&motion.performer.skeleton);
+    for f in [0, 60, 120, 200] {
+        let a = turn(&motion.performer.skeleton, &pmap, &motion.clip, f);
+        let b = turn(
+            &scene.source.skeleton,
+            &scene.source_map,
+            &scene.source_clip,
+            f,
+        );
+        // The performer faces another way at rest (the copy turns it to face the body), so
+        // the turns have the same angle about turned axes.
+        let angle = |q: glam::Quat| common::rotation_angle(glam::Quat::IDENTITY, q).to_degrees();
+        let (ta, tb) = (angle(a), angle(b));
+        assert!(
+            (ta - tb).abs() < 0.5,
+            "frame {f}: pelvis turns by {tb:.2}°, performer by {ta:.2}°"
+        );
+    }
+}

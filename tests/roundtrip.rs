@@ -70,3 +70,27 @@ fn synthetic_clip_survives_export_and_import() {
     assert!(dp < 1e-4 && dr < 1e-4, "position {dp} m, rotation {dr} rad");
     let _ = Affine3A::IDENTITY;
 }
+
+#[test]
+fn robot_with_rigid_parts_and_four_skins_survives_export_and_import() {
+    let Some(path) = common::character("RobotExpressive.glb") else {
+        return;
+    };
+    let a = gltf_import::load_gltf(&path).unwrap();
+    let wave = a
+        .clips
+        .iter()
+        .find(|c| c.name == "Wave")
+        .expect("Wave animation");
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("robot.glb");
+    glb_export::export_glb(&a.character, std::slice::from_ref(wave), &out, &[&path]).unwrap();
+    if let Some(report) = common::run_validator(&out) {
+        eprintln!("{report}");
+    }
+    let b = gltf_import::load_gltf(&out).unwrap();
+    assert_eq!(b.character.meshes.len(), a.character.meshes.len());
+    assert_eq!(b.character.materials.len(), a.character.materials.len());
+    let (dp, dr) = common::global_difference(&a.character, wave, &b.character, &b.clips[0]);
+    assert!(dp < 1e-4 && dr < 1e-4, "position {dp} m, rotation {dr} rad");
+}

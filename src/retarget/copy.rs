@@ -3,7 +3,7 @@
 //! For each mapped bone the source's global rotation change from its rest pose,
 //! `ΔW(t) = W_src(t) · W_src_rest⁻¹`, is put on the target after aligning the target's rest bone
 //! direction onto the source's: `W_tgt(t) = ΔW(t) · A · W_tgt_rest`, `A` the shortest rotation
-//! between the two rest directions. Both characters are first turned to face the same way.
+//! between the two rest directions (limbs only: see `skeletal_copy`). Both characters are first turned to face the same way.
 //! Local rotations follow from the parents' globals; joints the map does not name keep their
 //! rest local rotation. The hips' path is scaled by the ratio of hip heights.
 
@@ -106,18 +106,29 @@ pub fn skeletal_copy(
     // F turns the source's world onto the target's facing.
     let turn = Quat::from_rotation_arc(src.facing, tgt.facing);
 
-    // Per target joint: the source joint it follows and the alignment A (target rest → source
-    // rest direction, after the turn). End bones (hands, head, toes) take their parent's A.
+    // Per target joint: the source joint it follows and the alignment A. Limb bones align
+    // their rest directions (A-pose onto T-pose). The torso, neck, head and shoulders stand
+    // upright at rest on both bodies, and rigs place their joints differently (a short
+    // hips→waist bone can point anywhere), so aligning their directions would tilt the
+    // pelvis: they keep A = identity. Hands and toes take their parent's A.
     let mut follow: Vec<Option<(usize, Quat)>> = vec![None; target.len()];
     let mut align = [Quat::IDENTITY; ProfileBone::COUNT];
     for b in ProfileBone::ALL {
+        use ProfileBone::*;
         let inherited = b
             .parent()
             .map(|p| align[p.index()])
             .unwrap_or(Quat::IDENTITY);
-        let a = match (tgt.bone_direction(b), src.bone_direction(b)) {
-            (Some(dt), Some(ds)) => Quat::from_rotation_arc(dt, turn * ds),
-            _ => inherited,
+        let a = match b {
+            LeftUpperArm | LeftForearm | RightUpperArm | RightForearm | LeftThigh | LeftShin
+            | LeftFoot | RightThigh | RightShin | RightFoot => {
+                match (tgt.bone_direction(b), src.bone_direction(b)) {
+                    (Some(dt), Some(ds)) => Quat::from_rotation_arc(dt, turn * ds),
+                    _ => inherited,
+                }
+            }
+            LeftHand | RightHand | LeftToe | RightToe => inherited,
+            _ => Quat::IDENTITY,
         };
         align[b.index()] = a;
         if let (Some(tj), Some(sj)) = (target_map.get(b), source_map.get(b)) {
