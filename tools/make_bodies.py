@@ -72,7 +72,7 @@ BODIES = {
     "slim": {
         "description": "slim adult male",
         "macro": {"gender": 1.0, "age": 0.5, "muscle": 0.5, "weight": 0.1,
-                  "height": 0.6, "proportions": 1.0,
+                  "height": 0.5, "proportions": 1.0,
                   "african": 1 / 3, "asian": 1 / 3, "caucasian": 1 / 3},
         "targets": [],
         "color": [0.80, 0.62, 0.50, 1.0],
@@ -82,15 +82,16 @@ BODIES = {
         "macro": {"gender": 1.0, "age": 0.6, "muscle": 0.5, "weight": 1.0,
                   "height": 0.5, "proportions": 0.5,
                   "african": 1 / 3, "asian": 1 / 3, "caucasian": 1 / 3},
-        "targets": [("stomach/stomach-pregnant-incr", 0.6),
+        "targets": [("stomach/stomach-pregnant-incr", 1.0),
                     ("arms/l-upperarm-fat-incr", 1.0),
-                    ("arms/r-upperarm-fat-incr", 1.0)],
+                    ("arms/r-upperarm-fat-incr", 1.0),
+                    ("arms/measure-upperarm-circ-incr", 0.5)],
         "color": [0.62, 0.45, 0.34, 1.0],
     },
     "child": {
         "description": "child of about 8 years",
-        "macro": {"gender": 0.5, "age": 0.15, "muscle": 0.5, "weight": 0.5,
-                  "height": 0.5, "proportions": 0.5,
+        "macro": {"gender": 0.5, "age": 0.16, "muscle": 0.5, "weight": 0.5,
+                  "height": 0.55, "proportions": 0.5,
                   "african": 1 / 3, "asian": 1 / 3, "caucasian": 1 / 3},
         "targets": [],
         "color": [0.93, 0.76, 0.64, 1.0],
@@ -473,7 +474,7 @@ def check(data):
             ok = False
             first = next((i for i in range(min(len(a), len(b))) if a[i] != b[i]),
                          min(len(a), len(b)))
-            print(f"{fn}: DIFFERS: committed {len(a)} bytes, rebuilt {len(b)} bytes, "
+            print(f"{fn}: DIFFERS: assets/characters {len(a)} bytes, rebuilt {len(b)} bytes, "
                   f"first differing offset {first}")
     return ok
 
