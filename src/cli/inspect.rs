@@ -7,7 +7,7 @@ use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
 pub struct InspectArgs {
-    /// A character (.glb/.gltf) or motion (.bvh).
+    /// A character (.glb/.gltf), a motion (.bvh), `builtin:NAME`, or `builtin` to list them.
     pub file: PathBuf,
     /// Print JSON instead of text.
     #[arg(long)]
@@ -129,7 +129,52 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
     Ok((info, character, map))
 }
 
+/// `tangent inspect builtin`: every built-in name with its kind and file.
+fn list_builtins(json: bool) -> anyhow::Result<()> {
+    use crate::io::builtin::{assets_dir, BUILTINS, PREFIX};
+    let dir = assets_dir();
+    if json {
+        let rows: Vec<serde_json::Value> = BUILTINS
+            .iter()
+            .map(|(name, kind, file, about)| {
+                serde_json::json!({
+                    "name": format!("{PREFIX}{name}"),
+                    "kind": kind,
+                    "file": dir.join(file).display().to_string(),
+                    "present": dir.join(file).is_file(),
+                    "about": about,
+                })
+            })
+            .collect();
+        println!("{}", serde_json::to_string_pretty(&rows)?);
+        return Ok(());
+    }
+    println!("built-in assets in {}:", dir.display());
+    for (name, kind, file, about) in BUILTINS {
+        let present = if dir.join(file).is_file() {
+            ""
+        } else {
+            "  (MISSING)"
+        };
+        println!(
+            "  {:<16} {:<7} {about}{present}",
+            format!("{PREFIX}{name}"),
+            format!("{kind:?}").to_lowercase()
+        );
+    }
+    println!(
+        "default scene: --source {} --motion {} --target {}",
+        crate::io::builtin::DEFAULT_SOURCE,
+        crate::io::builtin::DEFAULT_MOTION,
+        crate::io::builtin::DEFAULT_TARGET
+    );
+    Ok(())
+}
+
 pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
+    if args.file.as_os_str() == "builtin" {
+        return list_builtins(args.json);
+    }
     let (info, character, map) = inspect(&args.file)?;
     if let Some(out) = &args.write_map {
         map.save(&character.skeleton, out)?;

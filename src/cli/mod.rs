@@ -86,32 +86,35 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     }
 }
 
-/// No arguments: until the editor exists, retarget a contact-rich clip from the shared data
-/// (when it is there) and say where the result went.
+/// No arguments: until the editor exists, retarget the built-in default scene (the slim
+/// body's clap onto the heavy body) and say where the result went.
 fn demo() -> anyhow::Result<()> {
-    let data = PathBuf::from("../shared/data");
-    if !data.is_dir() {
-        println!("tangent: no built-in scene yet and ../shared/data is missing.");
-        println!("Try: tangent retarget --source BODY.glb --motion CLIP.bvh --target OTHER.glb --out OUT.glb");
-        println!("     tangent --help");
-        return Ok(());
-    }
+    use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
     let out_dir = PathBuf::from("target/demo");
     std::fs::create_dir_all(&out_dir)?;
-    let args = retarget::RetargetArgs {
-        scene: SceneArgs {
-            source: data.join("characters/MH_adult_male_cmu_rig.glb"),
-            motion: Some(data.join("motions/005_03.bvh")),
-            animation: None,
-            target: data.join("characters/MH_short_heavy_female_game_engine_rig.glb"),
-            source_map: None,
-            motion_map: None,
-            target_map: None,
-        },
-        out: out_dir.join("005_03_on_heavy.glb"),
-        mode: retarget::Mode::Copy,
-        report: Some(out_dir.join("005_03_on_heavy.json")),
+    let scene = SceneArgs {
+        source: DEFAULT_SOURCE.into(),
+        motion: Some(DEFAULT_MOTION.into()),
+        animation: None,
+        target: DEFAULT_TARGET.into(),
+        source_map: None,
+        motion_map: None,
+        target_map: None,
     };
-    println!("demo: 005_03.bvh worn by the CMU-rigged adult, copied onto the heavy body");
-    retarget::run(&args)
+    println!("demo: {DEFAULT_MOTION} on {DEFAULT_SOURCE}, copied onto {DEFAULT_TARGET}");
+    retarget::run(&retarget::RetargetArgs {
+        scene: scene.clone(),
+        out: out_dir.join("clap_on_heavy.glb"),
+        mode: retarget::Mode::Copy,
+        report: Some(out_dir.join("clap_on_heavy.json")),
+    })?;
+    render::run(&render::RenderArgs {
+        scene,
+        frames: vec![],
+        out: out_dir.join("clap_on_heavy.png"),
+        width: 900,
+        height: 520,
+        view: render::View::Front,
+        skeleton: false,
+    })
 }

@@ -1,7 +1,7 @@
 //! `tangent retarget`: source body (wearing a motion) onto a target body, exported as GLB.
 
 use super::SceneArgs;
-use crate::io::glb_export;
+use crate::io::{builtin, glb_export};
 use crate::retarget::scene::Scene;
 use serde::Serialize;
 use std::path::PathBuf;
@@ -47,11 +47,15 @@ pub struct RetargetReport {
 pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let spec = args.scene.spec();
-    // Inputs are never overwritten.
-    let mut inputs: Vec<&std::path::Path> = vec![&spec.source, &spec.target];
+    // Inputs (built-in names resolved to their files) are never overwritten.
+    let mut input_paths = vec![
+        builtin::resolve(&spec.source)?,
+        builtin::resolve(&spec.target)?,
+    ];
     if let Some(m) = &spec.motion {
-        inputs.push(m);
+        input_paths.push(builtin::resolve(m)?);
     }
+    let inputs: Vec<&std::path::Path> = input_paths.iter().map(|p| p.as_path()).collect();
     glb_export::refuse_overwriting_inputs(&args.out, &inputs)?;
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&spec)?;

@@ -1,6 +1,6 @@
 //! Opening whatever the user names: a skinned body or a motion, by file extension.
 
-use super::{bvh, gltf_import, FileError};
+use super::{builtin, bvh, gltf_import, FileError};
 use crate::rig::{Character, Clip};
 use std::path::Path;
 
@@ -11,8 +11,10 @@ pub struct Motion {
     pub clip: Clip,
 }
 
-/// Load a skinned character (`.glb` / `.gltf`) with its animations.
+/// Load a skinned character (`.glb` / `.gltf`, or `builtin:NAME`) with its animations.
 pub fn load_character(path: &Path) -> Result<gltf_import::GltfAsset, FileError> {
+    let resolved = builtin::resolve(path)?;
+    let path = resolved.as_path();
     match extension(path).as_str() {
         "glb" | "gltf" => gltf_import::load_gltf(path),
         "bvh" => Err(FileError::new(
@@ -26,8 +28,11 @@ pub fn load_character(path: &Path) -> Result<gltf_import::GltfAsset, FileError> 
     }
 }
 
-/// Load a motion: a BVH, or the animation called `animation` (default: the first) of a glTF.
+/// Load a motion: a BVH, or the animation called `animation` (default: the first) of a glTF
+/// (or `builtin:NAME`).
 pub fn load_motion(path: &Path, animation: Option<&str>) -> Result<Motion, FileError> {
+    let resolved = builtin::resolve(path)?;
+    let path = resolved.as_path();
     match extension(path).as_str() {
         "bvh" => {
             let (performer, clip) = bvh::load_bvh(path)?;

@@ -1,5 +1,6 @@
 //! Files in and out: glTF and BVH import, GLB export.
 
+pub mod builtin;
 pub mod bvh;
 pub mod error;
 pub mod glb_export;
