@@ -1,4 +1,5 @@
 //! Retargeting: the skeletal copy (METHOD.md §2) and the scene it runs in; the solver follows.
 
 pub mod copy;
+pub mod kinematics;
 pub mod scene;
