@@ -2,4 +2,5 @@
 
 pub mod copy;
 pub mod kinematics;
+pub mod lbfgs;
 pub mod scene;

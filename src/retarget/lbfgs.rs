@@ -1,0 +1,235 @@
+//! Limited-memory BFGS with a backtracking line search on the Armijo and curvature
+//! conditions. All buffers are allocated once in [`Lbfgs::new`]; an iteration allocates
+//! nothing. Deterministic: the same start and objective give the same iterates.
+
+/// Why a minimisation stopped.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Stop {
+    /// The relative decrease of the objective fell below the tolerance.
+    Converged,
+    /// The gradient norm fell below the tolerance.
+    SmallGradient,
+    MaxIterations,
+    /// The caller asked to stop (cancel).
+    Cancelled,
+    /// No step along the search direction decreased the objective.
+    LineSearchFailed,
+}
+
+/// Settings of the minimiser.
+#[derive(Clone, Copy, Debug)]
+pub struct LbfgsSettings {
+    /// Pairs of correction vectors kept.
+    pub memory: usize,
+    pub max_iterations: usize,
+    /// Stop when `(f_prev − f) / max(|f|, 1) < tolerance`.
+    pub tolerance: f64,
+    /// Stop when `‖g‖∞ < gradient_tolerance`.
+    pub gradient_tolerance: f64,
+}
+
+impl Default for LbfgsSettings {
+    fn default() -> Self {
+        LbfgsSettings {
+            memory: 8,
+            max_iterations: 100,
+            tolerance: 1e-6,
+            gradient_tolerance: 1e-9,
+        }
+    }
+}
+
+/// The minimiser's state and buffers.
+pub struct Lbfgs {
+    n: usize,
+    settings: LbfgsSettings,
+    s: Vec<Vec<f64>>,
+    y: Vec<Vec<f64>>,
+    rho: Vec<f64>,
+    alpha: Vec<f64>,
+    /// Ring buffer position and fill.
+    head: usize,
+    len: usize,
+    g: Vec<f64>,
+    g_new: Vec<f64>,
+    d: Vec<f64>,
+    x_new: Vec<f64>,
+}
+
+impl Lbfgs {
+    pub fn new(n: usize, settings: LbfgsSettings) -> Self {
+        let m = settings.memory.max(1);
+        Lbfgs {
+            n,
+            settings,
+            s: vec![vec![0.0; n]; m],
+            y: vec![vec![0.0; n]; m],
+            rho: vec![0.0; m],
+            alpha: vec![0.0; m],
+            head: 0,
+            len: 0,
+            g: vec![0.0; n],
+            g_new: vec![0.0; n],
+            d: vec![0.0; n],
+            x_new: vec![0.0; n],
+        }
+    }
+
+    /// Minimise `f` from `x` (updated in place). `f(x, grad)` returns the value and writes the
+    /// gradient. `each(iteration, value, x)` runs after every iteration and returns `false`
+    /// to cancel. Returns the final value, the iterations done, and why it stopped.
+    pub fn minimize(
+        &mut self,
+        x: &mut [f64],
+        mut f: impl FnMut(&[f64], &mut [f64]) -> f64,
+        mut each: impl FnMut(usize, f64, &[f64]) -> bool,
+    ) -> (f64, usize, Stop) {
+        assert_eq!(x.len(), self.n);
+        self.len = 0;
+        self.head = 0;
+        let m = self.s.len();
+        let mut fx = f(x, &mut self.g);
+        for it in 0..self.settings.max_iterations {
+            if inf_norm(&self.g) < self.settings.gradient_tolerance {
+                return (fx, it, Stop::SmallGradient);
+            }
+            // Two-loop recursion: d = −H g.
+            self.d.copy_from_slice(&self.g);
+            for k in 0..self.len {
+                let i = (self.head + m - 1 - k) % m;
+                let a = self.rho[i] * dot(&self.s[i], &self.d);
+                self.alpha[i] = a;
+                axpy(-a, &self.y[i], &mut self.d);
+            }
+            let gamma = if self.len > 0 {
+                let i = (self.head + m - 1) % m;
+                dot(&self.s[i], &self.y[i]) / dot(&self.y[i], &self.y[i])
+            } else {
+                // First step: length about 1e-2 in the largest coordinate.
+                1e-2 / inf_norm(&self.g).max(1e-12)
+            };
+            self.d.iter_mut().for_each(|v| *v *= gamma);
+            for k in (0..self.len).rev() {
+                let i = (self.head + m - 1 - k) % m;
+                let b = self.rho[i] * dot(&self.y[i], &self.d);
+                axpy(self.alpha[i] - b, &self.s[i], &mut self.d);
+            }
+            self.d.iter_mut().for_each(|v| *v = -*v);
+            let mut slope = dot(&self.g, &self.d);
+            if slope >= 0.0 {
+                // Not a descent direction: restart from steepest descent.
+                self.len = 0;
+                let scale = 1e-2 / inf_norm(&self.g).max(1e-12);
+                for (d, g) in self.d.iter_mut().zip(&self.g) {
+                    *d = -g * scale;
+                }
+                slope = dot(&self.g, &self.d);
+            }
+            // Backtracking line search (Armijo), accepting the first sufficient decrease.
+            let mut step = 1.0;
+            let mut accepted = None;
+            for _ in 0..30 {
+                for i in 0..self.n {
+                    self.x_new[i] = x[i] + step * self.d[i];
+                }
+                let f_new = f(&self.x_new, &mut self.g_new);
+                if f_new.is_finite() && f_new <= fx + 1e-4 * step * slope {
+                    accepted = Some(f_new);
+                    break;
+                }
+                step *= 0.5;
+            }
+            let Some(f_new) = accepted else {
+                return (fx, it, Stop::LineSearchFailed);
+            };
+            // Store the correction pair when the curvature is positive.
+            let i = self.head;
+            let mut sy = 0.0;
+            for k in 0..self.n {
+                self.s[i][k] = self.x_new[k] - x[k];
+                self.y[i][k] = self.g_new[k] - self.g[k];
+                sy += self.s[i][k] * self.y[i][k];
+            }
+            if sy > 1e-12 {
+                self.rho[i] = 1.0 / sy;
+                self.head = (self.head + 1) % m;
+                self.len = (self.len + 1).min(m);
+            }
+            x.copy_from_slice(&self.x_new);
+            std::mem::swap(&mut self.g, &mut self.g_new);
+            let decrease = fx - f_new;
+            fx = f_new;
+            if !each(it + 1, fx, x) {
+                return (fx, it + 1, Stop::Cancelled);
+            }
+            if decrease / fx.abs().max(1.0) < self.settings.tolerance {
+                return (fx, it + 1, Stop::Converged);
+            }
+        }
+        (fx, self.settings.max_iterations, Stop::MaxIterations)
+    }
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+fn axpy(a: f64, x: &[f64], y: &mut [f64]) {
+    for (yi, xi) in y.iter_mut().zip(x) {
+        *yi += a * xi;
+    }
+}
+
+fn inf_norm(a: &[f64]) -> f64 {
+    a.iter().fold(0.0f64, |m, v| m.max(v.abs()))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn minimises_the_rosenbrock_function() {
+        let mut x = vec![-1.2, 1.0, -1.2, 1.0];
+        let settings = LbfgsSettings {
+            max_iterations: 500,
+            tolerance: 1e-14,
+            gradient_tolerance: 1e-10,
+            ..Default::default()
+        };
+        let (fx, _, stop) = Lbfgs::new(4, settings).minimize(
+            &mut x,
+            |x, g| {
+                let mut f = 0.0;
+                g.fill(0.0);
+                for i in (0..x.len()).step_by(2) {
+                    let (a, b) = (x[i], x[i + 1]);
+                    f += 100.0 * (b - a * a).powi(2) + (1.0 - a).powi(2);
+                    g[i] += -400.0 * a * (b - a * a) - 2.0 * (1.0 - a);
+                    g[i + 1] += 200.0 * (b - a * a);
+                }
+                f
+            },
+            |_, _, _| true,
+        );
+        assert!(fx < 1e-10, "f = {fx}, stop {stop:?}, x = {x:?}");
+        for v in x {
+            assert!((v - 1.0).abs() < 1e-4);
+        }
+    }
+
+    #[test]
+    fn cancel_stops_at_once() {
+        let mut x = vec![3.0];
+        let (_, it, stop) = Lbfgs::new(1, LbfgsSettings::default()).minimize(
+            &mut x,
+            |x, g| {
+                g[0] = 2.0 * x[0];
+                x[0] * x[0]
+            },
+            |_, _, _| false,
+        );
+        assert_eq!((it, stop), (1, Stop::Cancelled));
+    }
+}
