@@ -3,4 +3,5 @@
 pub mod copy;
 pub mod kinematics;
 pub mod lbfgs;
+pub mod objective;
 pub mod scene;

@@ -1,0 +1,570 @@
+//! The solver's objective (METHOD.md §5) and its analytic gradient, in f64.
+//!
+//! Per frame: DMI consistency, end effectors, closeness to the copy, contact distance,
+//! penetration and foot planting; across frames: smoothness. Each term has a weight and a
+//! switch ([`Weights`]). Frames are evaluated in parallel into per-frame workspaces that are
+//! allocated once, so an evaluation allocates nothing.
+
+use super::kinematics::{backward, forward, Rig, Wrenches};
+use glam::{DAffine3, DMat3, DQuat, DVec3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// The objective's terms, in the order of [`TermValues`].
+pub const TERM_NAMES: [&str; 7] = [
+    "dmi",
+    "end_effector",
+    "closeness",
+    "contact",
+    "penetration",
+    "smoothness",
+    "foot",
+];
+
+/// Weight of every term; 0 switches a term off. Paper weights where it gives them
+/// (reconstruction 1, DMI 5, end effectors 1).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Weights {
+    /// DMI consistency: mean over pairs of `1 − cos(d_src, d_tgt)` (paper: 5).
+    pub dmi: f64,
+    /// End effectors: squared Frobenius distance of hands', feet's and head's global rotations
+    /// from the copy's (paper: 1).
+    pub end_effector: f64,
+    /// Closeness to the copy: mean squared rotation change (rad²) and root shift over body
+    /// size (paper's reconstruction: 1).
+    pub closeness: f64,
+    /// Contact: pairs touching in the source keep their distance over arm radius.
+    pub contact: f64,
+    /// Penetration: near pairs whose target sensor lies behind the observer's skin.
+    pub penetration: f64,
+    /// Smoothness: squared second difference of the variables over frames.
+    pub smoothness: f64,
+    /// Foot planting: feet planted in the source stay where they were planted.
+    pub foot: f64,
+}
+
+impl Default for Weights {
+    fn default() -> Self {
+        Weights {
+            dmi: 5.0,
+            end_effector: 1.0,
+            closeness: 1.0,
+            contact: 20.0,
+            penetration: 200.0,
+            smoothness: 5.0,
+            foot: 50.0,
+        }
+    }
+}
+
+/// One term's value per entry of [`TERM_NAMES`] (weighted, summed over frames).
+pub type TermValues = [f64; 7];
+
+/// A skinned point: barycentric blend of three linear-blend-skinned triangle corners.
+#[derive(Clone, Copy, Debug)]
+pub struct SolverSensor {
+    /// Corners' bind positions (world, metres).
+    pub corners: [DVec3; 3],
+    pub joints: [[u16; 8]; 3],
+    pub weights: [[f64; 8]; 3],
+    pub barycentric: [f64; 3],
+    /// Rest frame columns (tangent, bitangent, normal), world.
+    pub rest_frame: DMat3,
+    /// The joint whose rotation carries the frame (largest total weight).
+    pub dominant: usize,
+}
+
+/// A sensor pair `(i, j)`: `d = t_iᵀ (p_j − p_i)`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub struct PairIndex {
+    pub i: u32,
+    pub j: u32,
+}
+
+/// Everything the objective needs, fixed during a solve.
+#[derive(Clone, Debug)]
+pub struct Problem {
+    pub rig: Rig,
+    pub frames: usize,
+    /// The copy's local rotations and translations, `frame * joints + joint`.
+    pub copy_rot: Vec<DQuat>,
+    pub copy_trans: Vec<DVec3>,
+    pub sensors: Vec<SolverSensor>,
+    pub pairs: Vec<PairIndex>,
+    /// The source's DMI field, `frame * pairs + pair`.
+    pub source_d: Vec<DVec3>,
+    /// Per pair and frame: the pair touches in the source (contact term applies).
+    pub source_contact: Vec<bool>,
+    /// Arm radius (m) of source and target: distances are compared as `|d| / R`.
+    pub source_radius: f64,
+    pub target_radius: f64,
+    /// Penetration applies to pairs closer than this on the target (m).
+    pub near_distance: f64,
+    /// End-effector joints and the copy's global rotation of each, `frame * effectors + e`.
+    pub effectors: Vec<usize>,
+    pub effector_rot: Vec<DMat3>,
+    /// Foot joints and, per frame and foot, the planted position or `None`.
+    pub feet: Vec<usize>,
+    pub foot_anchor: Vec<Option<DVec3>>,
+    /// Body size (m) that makes root shifts comparable to rotations.
+    pub body_size: f64,
+    pub weights: Weights,
+}
+
+/// Per-frame scratch, allocated once per problem.
+#[derive(Clone, Debug)]
+pub struct FrameWork {
+    global: Vec<DAffine3>,
+    skin: Vec<DAffine3>,
+    positions: Vec<DVec3>,
+    frames: Vec<DMat3>,
+    /// ∂L/∂p and ∂L/∂t per sensor.
+    grad_p: Vec<DVec3>,
+    grad_t: Vec<DMat3>,
+    wrenches: Wrenches,
+    terms: TermValues,
+}
+
+/// Workspace for evaluations of one problem.
+#[derive(Clone, Debug)]
+pub struct Workspace {
+    work: Vec<FrameWork>,
+}
+
+impl Workspace {
+    pub fn new(problem: &Problem) -> Self {
+        let n = problem.rig.joint_count();
+        let s = problem.sensors.len();
+        let fw = FrameWork {
+            global: vec![DAffine3::IDENTITY; n],
+            skin: vec![DAffine3::IDENTITY; n],
+            positions: vec![DVec3::ZERO; s],
+            frames: vec![DMat3::IDENTITY; s],
+            grad_p: vec![DVec3::ZERO; s],
+            grad_t: vec![DMat3::ZERO; s],
+            wrenches: Wrenches::new(n),
+            terms: [0.0; 7],
+        };
+        Workspace {
+            work: vec![fw; problem.frames],
+        }
+    }
+}
+
+impl Problem {
+    pub fn variable_count(&self) -> usize {
+        self.frames * self.rig.vars_per_frame()
+    }
+
+    /// Objective value and gradient at `x` (all frames' variables); returns the total and each
+    /// term's value.
+    pub fn evaluate(&self, x: &[f64], grad: &mut [f64], ws: &mut Workspace) -> (f64, TermValues) {
+        let vpf = self.rig.vars_per_frame();
+        grad.fill(0.0);
+        ws.work
+            .par_iter_mut()
+            .zip(grad.par_chunks_mut(vpf))
+            .enumerate()
+            .for_each(|(f, (w, g))| self.frame(f, &x[f * vpf..(f + 1) * vpf], g, w));
+        let mut terms = [0.0; 7];
+        for w in &ws.work {
+            for k in 0..7 {
+                terms[k] += w.terms[k];
+            }
+        }
+        terms[5] = self.smoothness(x, grad);
+        (terms.iter().sum(), terms)
+    }
+
+    /// Objective value only (for finite differences and line searches that need no gradient).
+    pub fn value(&self, x: &[f64], ws: &mut Workspace) -> f64 {
+        let mut g = vec![0.0; x.len()];
+        self.evaluate(x, &mut g, ws).0
+    }
+
+    /// Posed sensor positions and frames of frame `f` into the workspace.
+    fn pose_sensors(&self, w: &mut FrameWork) {
+        for k in 0..self.rig.joint_count() {
+            w.skin[k] = w.global[k] * self.rig.inverse_bind[k];
+        }
+        for (s, sensor) in self.sensors.iter().enumerate() {
+            let mut p = DVec3::ZERO;
+            for c in 0..3 {
+                let b = sensor.barycentric[c];
+                for k in 0..8 {
+                    let wt = sensor.weights[c][k];
+                    if wt == 0.0 {
+                        break;
+                    }
+                    p += w.skin[sensor.joints[c][k] as usize].transform_point3(sensor.corners[c])
+                        * (b * wt);
+                }
+            }
+            w.positions[s] = p;
+            w.frames[s] = w.skin[sensor.dominant].matrix3 * sensor.rest_frame;
+        }
+    }
+
+    fn frame(&self, f: usize, x: &[f64], grad: &mut [f64], w: &mut FrameWork) {
+        let n = self.rig.joint_count();
+        let wt = &self.weights;
+        w.terms = [0.0; 7];
+        forward(
+            &self.rig,
+            &self.copy_rot[f * n..(f + 1) * n],
+            &self.copy_trans[f * n..(f + 1) * n],
+            x,
+            &mut w.global,
+        );
+        w.wrenches.clear();
+        let frames = self.frames as f64;
+        let pair_terms = wt.dmi != 0.0 || wt.contact != 0.0 || wt.penetration != 0.0;
+        if pair_terms && !self.pairs.is_empty() {
+            self.pose_sensors(w);
+            w.grad_p.fill(DVec3::ZERO);
+            w.grad_t.fill(DMat3::ZERO);
+            let np = self.pairs.len();
+            let per_pair = 1.0 / (np as f64 * frames);
+            for (k, pair) in self.pairs.iter().enumerate() {
+                let (i, j) = (pair.i as usize, pair.j as usize);
+                let r = w.positions[j] - w.positions[i];
+                let t = w.frames[i];
+                let d = t.transpose() * r;
+                let mut g_d = DVec3::ZERO;
+                let dl = d.length();
+                // DMI consistency: 1 − cos(d_src, d_tgt).
+                let ds = self.source_d[f * np + k];
+                let dsl = ds.length();
+                if wt.dmi != 0.0 && dl > 1e-9 && dsl > 1e-9 {
+                    let (u, v) = (ds / dsl, d / dl);
+                    let cos = u.dot(v);
+                    w.terms[0] += wt.dmi * per_pair * (1.0 - cos);
+                    g_d -= (u - v * cos) / dl * (wt.dmi * per_pair);
+                }
+                // Contact: |d_tgt|/R_tgt against |d_src|/R_src for source contacts.
+                if wt.contact != 0.0 && self.source_contact[f * np + k] && dl > 1e-9 {
+                    let e = dl / self.target_radius - dsl / self.source_radius;
+                    w.terms[3] += wt.contact * per_pair * e * e;
+                    g_d += d / dl * (2.0 * wt.contact * per_pair * e / self.target_radius);
+                }
+                // Penetration: near pairs with j behind i's skin (negative normal component),
+                // gated smoothly by distance.
+                if wt.penetration != 0.0 && d.z < 0.0 && dl < self.near_distance {
+                    let gate = 1.0 - dl / self.near_distance;
+                    let (g2, depth) = (gate * gate, -d.z);
+                    w.terms[4] += wt.penetration * per_pair * g2 * depth * depth;
+                    // ∂/∂d of g² z²: through z and through |d| in the gate.
+                    let mut gd = DVec3::new(0.0, 0.0, -2.0 * g2 * depth);
+                    if dl > 1e-12 {
+                        gd += d / dl * (depth * depth * 2.0 * gate * (-1.0 / self.near_distance));
+                    }
+                    g_d += gd * (wt.penetration * per_pair);
+                }
+                if g_d != DVec3::ZERO {
+                    // d = tᵀ r: ∂/∂r = t g_d; ∂/∂t = r g_dᵀ.
+                    let g_r = t * g_d;
+                    w.grad_p[j] += g_r;
+                    w.grad_p[i] -= g_r;
+                    w.grad_t[i] += DMat3::from_cols(r * g_d.x, r * g_d.y, r * g_d.z);
+                }
+            }
+            // Sensor gradients into joint wrenches.
+            for (s, sensor) in self.sensors.iter().enumerate() {
+                let gp = w.grad_p[s];
+                if gp != DVec3::ZERO {
+                    for c in 0..3 {
+                        let b = sensor.barycentric[c];
+                        for k in 0..8 {
+                            let wk = sensor.weights[c][k];
+                            if wk == 0.0 {
+                                break;
+                            }
+                            let j = sensor.joints[c][k] as usize;
+                            let q = w.skin[j].transform_point3(sensor.corners[c]);
+                            w.wrenches.add_point(j, b * wk, q, gp);
+                        }
+                    }
+                }
+                let gt = w.grad_t[s];
+                if gt != DMat3::ZERO {
+                    let t = w.frames[s];
+                    w.wrenches.add_vector(sensor.dominant, t.x_axis, gt.x_axis);
+                    w.wrenches.add_vector(sensor.dominant, t.y_axis, gt.y_axis);
+                    w.wrenches.add_vector(sensor.dominant, t.z_axis, gt.z_axis);
+                }
+            }
+        }
+        // End effectors: ‖R − R_copy‖²_F per effector, averaged.
+        if wt.end_effector != 0.0 && !self.effectors.is_empty() {
+            let ne = self.effectors.len();
+            let scale = wt.end_effector / (ne as f64 * frames);
+            for (e, &j) in self.effectors.iter().enumerate() {
+                let m = w.global[j].matrix3;
+                let want = self.effector_rot[f * ne + e];
+                for (c, cw) in [
+                    (m.x_axis, want.x_axis),
+                    (m.y_axis, want.y_axis),
+                    (m.z_axis, want.z_axis),
+                ] {
+                    let diff = c - cw;
+                    w.terms[1] += scale * diff.length_squared();
+                    w.wrenches.add_vector(j, c, diff * (2.0 * scale));
+                }
+            }
+        }
+        // Foot planting: planted feet stay at their anchor.
+        if wt.foot != 0.0 && !self.feet.is_empty() {
+            let nf = self.feet.len();
+            let scale = wt.foot / (nf as f64 * frames);
+            for (e, &j) in self.feet.iter().enumerate() {
+                if let Some(anchor) = self.foot_anchor[f * nf + e] {
+                    let p = w.global[j].translation;
+                    let diff = (p - anchor) / self.body_size;
+                    w.terms[6] += scale * diff.length_squared();
+                    w.wrenches
+                        .add_point(j, 1.0, p, diff * (2.0 * scale / self.body_size));
+                }
+            }
+        }
+        backward(&self.rig, &w.global, x, &mut w.wrenches, grad);
+        // Closeness to the copy: the variables themselves.
+        if wt.closeness != 0.0 {
+            let nv = self.rig.var_joints.len();
+            let rot_scale = wt.closeness / (nv.max(1) as f64 * frames);
+            let root_scale = wt.closeness / (frames * self.body_size * self.body_size);
+            for k in 0..3 * nv {
+                w.terms[2] += rot_scale * x[k] * x[k];
+                grad[k] += 2.0 * rot_scale * x[k];
+            }
+            for k in 3 * nv..3 * nv + 3 {
+                w.terms[2] += root_scale * x[k] * x[k];
+                grad[k] += 2.0 * root_scale * x[k];
+            }
+        }
+    }
+
+    /// Smoothness across frames: `Σ |x_{f+1} − 2 x_f + x_{f−1}|²`, rotation and root parts
+    /// scaled like closeness; adds its gradient and returns its value.
+    fn smoothness(&self, x: &[f64], grad: &mut [f64]) -> f64 {
+        let wt = self.weights.smoothness;
+        if wt == 0.0 || self.frames < 3 {
+            return 0.0;
+        }
+        let vpf = self.rig.vars_per_frame();
+        let nv = self.rig.var_joints.len();
+        let fr = self.frames as f64;
+        let mut total = 0.0;
+        for f in 1..self.frames - 1 {
+            for k in 0..vpf {
+                let scale = if k < 3 * nv {
+                    wt / (nv.max(1) as f64 * fr)
+                } else {
+                    wt / (fr * self.body_size * self.body_size)
+                };
+                let a = x[(f - 1) * vpf + k] - 2.0 * x[f * vpf + k] + x[(f + 1) * vpf + k];
+                total += scale * a * a;
+                let g = 2.0 * scale * a;
+                grad[(f - 1) * vpf + k] += g;
+                grad[f * vpf + k] -= 2.0 * g;
+                grad[(f + 1) * vpf + k] += g;
+            }
+        }
+        total
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::retarget::kinematics::exp_rotation;
+
+    struct Lcg(u64);
+    impl Lcg {
+        fn next(&mut self) -> f64 {
+            self.0 = self
+                .0
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
+        }
+        fn vec(&mut self) -> DVec3 {
+            DVec3::new(self.next(), self.next(), self.next())
+        }
+        fn index(&mut self, n: usize) -> usize {
+            ((self.next() + 1.0) * 0.5 * n as f64) as usize % n
+        }
+    }
+
+    /// A random 6-joint, 4-frame problem with 10 sensors and 15 pairs.
+    fn problem(rng: &mut Lcg, weights: Weights) -> (Problem, Vec<f64>) {
+        let parents = vec![None, Some(0), Some(1), Some(1), Some(0), Some(4)];
+        let n = parents.len();
+        let rig = Rig::new(
+            parents,
+            vec![DVec3::ONE; n],
+            (0..n)
+                .map(|_| {
+                    DAffine3::from_rotation_translation(
+                        exp_rotation(rng.vec() * 0.5),
+                        rng.vec() * 0.3,
+                    )
+                })
+                .collect(),
+            vec![0, 1, 2, 3, 4, 5],
+            0,
+        );
+        let frames = 4;
+        let copy_rot: Vec<DQuat> = (0..frames * n).map(|_| exp_rotation(rng.vec())).collect();
+        let copy_trans: Vec<DVec3> = (0..frames * n).map(|_| rng.vec() * 0.4).collect();
+        let sensors: Vec<SolverSensor> = (0..10)
+            .map(|_| {
+                let mut joints = [[0u16; 8]; 3];
+                let mut weights = [[0.0; 8]; 3];
+                for c in 0..3 {
+                    let a = rng.index(n);
+                    let b = (a + 1 + rng.index(n - 1)) % n;
+                    let wa = 0.3 + 0.4 * (rng.next() + 1.0) * 0.5;
+                    joints[c][0] = a as u16;
+                    joints[c][1] = b as u16;
+                    weights[c][0] = wa;
+                    weights[c][1] = 1.0 - wa;
+                }
+                let b0 = 0.2 + 0.3 * (rng.next() + 1.0) * 0.5;
+                let b1 = 0.2 + 0.3 * (rng.next() + 1.0) * 0.5;
+                let q = exp_rotation(rng.vec() * 2.0);
+                SolverSensor {
+                    corners: [rng.vec(), rng.vec(), rng.vec()],
+                    joints,
+                    weights,
+                    barycentric: [b0, b1, 1.0 - b0 - b1],
+                    rest_frame: DMat3::from_quat(q),
+                    dominant: joints[0][0] as usize,
+                }
+            })
+            .collect();
+        let pairs: Vec<PairIndex> = (0..15)
+            .map(|k| PairIndex {
+                i: (k % 10) as u32,
+                j: ((k * 3 + 1) % 10) as u32,
+            })
+            .collect();
+        let np = pairs.len();
+        let effectors = vec![2, 5];
+        let feet = vec![3];
+        let p = Problem {
+            rig,
+            frames,
+            copy_rot,
+            copy_trans,
+            sensors,
+            pairs,
+            source_d: (0..frames * np).map(|_| rng.vec()).collect(),
+            source_contact: (0..frames * np).map(|k| k % 3 == 0).collect(),
+            source_radius: 0.5,
+            target_radius: 0.7,
+            near_distance: 5.0,
+            effectors,
+            effector_rot: (0..frames * 2)
+                .map(|_| DMat3::from_quat(exp_rotation(rng.vec())))
+                .collect(),
+            feet,
+            foot_anchor: (0..frames)
+                .map(|f| if f % 2 == 0 { Some(rng.vec()) } else { None })
+                .collect(),
+            body_size: 1.7,
+            weights,
+        };
+        let x = (0..p.variable_count()).map(|_| rng.next() * 0.5).collect();
+        (p, x)
+    }
+
+    fn check_gradient(weights: Weights, name: &str) {
+        let mut rng = Lcg(11);
+        for trial in 0..3 {
+            let (p, x) = problem(&mut rng, weights);
+            let mut ws = Workspace::new(&p);
+            let mut grad = vec![0.0; x.len()];
+            let (value, _) = p.evaluate(&x, &mut grad, &mut ws);
+            assert!(
+                value.abs() > 1e-9,
+                "{name}: the term is zero on this problem"
+            );
+            let h = 1e-6;
+            let mut worst = 0.0f64;
+            for i in 0..x.len() {
+                let mut xp = x.clone();
+                xp[i] += h;
+                let lp = p.value(&xp, &mut ws);
+                xp[i] -= 2.0 * h;
+                let lm = p.value(&xp, &mut ws);
+                let fd = (lp - lm) / (2.0 * h);
+                // Components far below the gradient's scale are compared on that scale
+                // (central differences carry round-off of about 1e-10 there).
+                let floor = 1e-3 * grad.iter().fold(0.0f64, |m, g| m.max(g.abs()));
+                let err = (fd - grad[i]).abs() / fd.abs().max(grad[i].abs()).max(floor);
+                worst = worst.max(err);
+                assert!(
+                    err < 1e-5,
+                    "{name} trial {trial} var {i}: analytic {} numeric {fd} (rel {err})",
+                    grad[i]
+                );
+            }
+            let _ = worst;
+        }
+    }
+
+    fn only(f: impl Fn(&mut Weights)) -> Weights {
+        let mut w = Weights {
+            dmi: 0.0,
+            end_effector: 0.0,
+            closeness: 0.0,
+            contact: 0.0,
+            penetration: 0.0,
+            smoothness: 0.0,
+            foot: 0.0,
+        };
+        f(&mut w);
+        w
+    }
+
+    #[test]
+    fn dmi_gradient_matches_central_differences() {
+        check_gradient(only(|w| w.dmi = 5.0), "dmi");
+    }
+
+    #[test]
+    fn end_effector_gradient_matches_central_differences() {
+        check_gradient(only(|w| w.end_effector = 1.0), "end_effector");
+    }
+
+    #[test]
+    fn closeness_gradient_matches_central_differences() {
+        check_gradient(only(|w| w.closeness = 1.0), "closeness");
+    }
+
+    #[test]
+    fn contact_gradient_matches_central_differences() {
+        check_gradient(only(|w| w.contact = 3.0), "contact");
+    }
+
+    #[test]
+    fn penetration_gradient_matches_central_differences() {
+        check_gradient(only(|w| w.penetration = 3.0), "penetration");
+    }
+
+    #[test]
+    fn smoothness_gradient_matches_central_differences() {
+        check_gradient(only(|w| w.smoothness = 2.0), "smoothness");
+    }
+
+    #[test]
+    fn foot_gradient_matches_central_differences() {
+        check_gradient(only(|w| w.foot = 2.0), "foot");
+    }
+
+    #[test]
+    fn all_terms_together_match_central_differences() {
+        check_gradient(Weights::default(), "all");
+    }
+}
