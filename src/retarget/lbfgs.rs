@@ -78,12 +78,14 @@ impl Lbfgs {
 
     /// Minimise `f` from `x` (updated in place). `f(x, grad)` returns the value and writes the
     /// gradient. `each(iteration, value, x)` runs after every iteration and returns `false`
-    /// to cancel. Returns the final value, the iterations done, and why it stopped.
+    /// to cancel; `cancelled()` is asked before every evaluation, so a cancel is honoured
+    /// within one evaluation. Returns the final value, the iterations done, and why it stopped.
     pub fn minimize(
         &mut self,
         x: &mut [f64],
         mut f: impl FnMut(&[f64], &mut [f64]) -> f64,
         mut each: impl FnMut(usize, f64, &[f64]) -> bool,
+        cancelled: impl Fn() -> bool,
     ) -> (f64, usize, Stop) {
         assert_eq!(x.len(), self.n);
         self.len = 0;
@@ -130,6 +132,9 @@ impl Lbfgs {
             let mut step = 1.0;
             let mut accepted = None;
             for _ in 0..30 {
+                if cancelled() {
+                    return (fx, it, Stop::Cancelled);
+                }
                 for i in 0..self.n {
                     self.x_new[i] = x[i] + step * self.d[i];
                 }
@@ -212,6 +217,7 @@ mod tests {
                 f
             },
             |_, _, _| true,
+            || false,
         );
         assert!(fx < 1e-10, "f = {fx}, stop {stop:?}, x = {x:?}");
         for v in x {
@@ -229,6 +235,7 @@ mod tests {
                 x[0] * x[0]
             },
             |_, _, _| false,
+            || false,
         );
         assert_eq!((it, stop), (1, Stop::Cancelled));
     }

@@ -5,3 +5,4 @@ pub mod kinematics;
 pub mod lbfgs;
 pub mod objective;
 pub mod scene;
+pub mod solver;

@@ -1,0 +1,193 @@
+//! Solving a [`Problem`]: L-BFGS over every frame's variables, with progress events, snapshots
+//! and cancel; and a job that runs it on a thread so the caller never blocks.
+
+use super::lbfgs::{Lbfgs, LbfgsSettings, Stop};
+use super::objective::{Problem, TermValues, Workspace};
+use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::mpsc;
+use std::sync::Arc;
+use std::time::Instant;
+
+/// How long and how hard to solve.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct SolveSettings {
+    pub iterations: usize,
+    /// Stop when the relative decrease of the objective per iteration falls below this.
+    pub tolerance: f64,
+    /// L-BFGS memory (correction pairs).
+    pub memory: usize,
+    /// Send the current solution every this many iterations (0: never).
+    pub snapshot_every: usize,
+}
+
+impl Default for SolveSettings {
+    fn default() -> Self {
+        SolveSettings {
+            iterations: 80,
+            tolerance: 1e-6,
+            memory: 8,
+            snapshot_every: 5,
+        }
+    }
+}
+
+/// What a running solve reports.
+#[derive(Clone, Debug)]
+pub enum Progress {
+    /// After each iteration: every term's value and the total.
+    Iteration {
+        iteration: usize,
+        total: f64,
+        terms: TermValues,
+        elapsed_s: f64,
+    },
+    /// The variables every `snapshot_every` iterations.
+    Snapshot { iteration: usize, x: Vec<f64> },
+    /// The end, with the result.
+    Done(SolveResult),
+}
+
+/// The outcome of a solve.
+#[derive(Clone, Debug, Serialize)]
+pub struct SolveResult {
+    #[serde(skip)]
+    pub x: Vec<f64>,
+    pub iterations: usize,
+    pub seconds: f64,
+    pub stop: Stop,
+    pub initial: f64,
+    pub total: f64,
+    pub terms: TermValues,
+}
+
+/// Minimise `problem` from `x0` (the copy is all zeros). Deterministic for a given input and
+/// settings. `on_progress` sees every event; `cancel` stops it within one evaluation.
+pub fn solve(
+    problem: &Problem,
+    x0: &[f64],
+    settings: &SolveSettings,
+    cancel: &AtomicBool,
+    mut on_progress: impl FnMut(Progress),
+) -> SolveResult {
+    let start = Instant::now();
+    let mut ws = Workspace::new(problem);
+    let mut x = x0.to_vec();
+    let mut grad = vec![0.0; x.len()];
+    let (initial, _) = problem.evaluate(&x, &mut grad, &mut ws);
+    let mut last_terms = [0.0; 7];
+    let mut lbfgs = Lbfgs::new(
+        x.len(),
+        LbfgsSettings {
+            memory: settings.memory,
+            max_iterations: settings.iterations,
+            tolerance: settings.tolerance,
+            gradient_tolerance: 1e-10,
+        },
+    );
+    let ws_cell = std::cell::RefCell::new(ws);
+    let terms_cell = std::cell::Cell::new([0.0; 7]);
+    let (total, iterations, stop) = lbfgs.minimize(
+        &mut x,
+        |x, g| {
+            let (v, t) = problem.evaluate(x, g, &mut ws_cell.borrow_mut());
+            terms_cell.set(t);
+            v
+        },
+        |it, value, x| {
+            last_terms = terms_cell.get();
+            on_progress(Progress::Iteration {
+                iteration: it,
+                total: value,
+                terms: last_terms,
+                elapsed_s: start.elapsed().as_secs_f64(),
+            });
+            if settings.snapshot_every > 0 && it % settings.snapshot_every == 0 {
+                on_progress(Progress::Snapshot {
+                    iteration: it,
+                    x: x.to_vec(),
+                });
+            }
+            !cancel.load(Ordering::Relaxed)
+        },
+        || cancel.load(Ordering::Relaxed),
+    );
+    // The terms at the final point (the last accepted evaluation).
+    let terms = if iterations == 0 {
+        let mut ws = ws_cell.into_inner();
+        problem.evaluate(&x, &mut grad, &mut ws).1
+    } else {
+        last_terms
+    };
+    SolveResult {
+        x,
+        iterations,
+        seconds: start.elapsed().as_secs_f64(),
+        stop,
+        initial,
+        total,
+        terms,
+    }
+}
+
+/// A solve running on its own thread. Poll [`SolverJob::try_recv`] between UI frames.
+pub struct SolverJob {
+    events: mpsc::Receiver<Progress>,
+    cancel: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl SolverJob {
+    /// Start solving; returns at once.
+    pub fn start(problem: Arc<Problem>, x0: Vec<f64>, settings: SolveSettings) -> SolverJob {
+        let (tx, rx) = mpsc::channel();
+        let cancel = Arc::new(AtomicBool::new(false));
+        let flag = cancel.clone();
+        let thread = std::thread::Builder::new()
+            .name("tangent-solver".into())
+            .spawn(move || {
+                let result = solve(&problem, &x0, &settings, &flag, |p| {
+                    let _ = tx.send(p);
+                });
+                let _ = tx.send(Progress::Done(result));
+            })
+            .expect("spawn solver thread");
+        SolverJob {
+            events: rx,
+            cancel,
+            thread: Some(thread),
+        }
+    }
+
+    /// Ask the solve to stop; it ends within one objective evaluation.
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// The next event, if one is waiting (never blocks).
+    pub fn try_recv(&self) -> Option<Progress> {
+        self.events.try_recv().ok()
+    }
+
+    /// Block until the solve ends and return its result (for the CLI and tests).
+    pub fn wait(mut self, mut on_progress: impl FnMut(&Progress)) -> Option<SolveResult> {
+        let mut result = None;
+        for p in self.events.iter() {
+            on_progress(&p);
+            if let Progress::Done(r) = p {
+                result = Some(r);
+            }
+        }
+        if let Some(t) = self.thread.take() {
+            let _ = t.join();
+        }
+        result
+    }
+}
+
+impl Drop for SolverJob {
+    fn drop(&mut self) {
+        self.cancel();
+    }
+}
