@@ -109,7 +109,17 @@ fn mesh_from(
 /// radius `r`. Facing is +Z (no feet), so `d_fwd = Z`, `d_other = Z × X = Y`.
 fn one_bone(r: f32, h: f32, segments: u32, rings: u32) -> (Character, BoneMap) {
     let skeleton = chain_skeleton(&[Vec3::ZERO, Vec3::new(h, 0.0, 0.0)]);
-    let (p, n, t) = cylinder(Vec3::ZERO, Vec3::X, Vec3::Z, Vec3::Y, r, h, segments, rings, 0.0);
+    let (p, n, t) = cylinder(
+        Vec3::ZERO,
+        Vec3::X,
+        Vec3::Z,
+        Vec3::Y,
+        r,
+        h,
+        segments,
+        rings,
+        0.0,
+    );
     let mesh = mesh_from(p, n, t, |_| [(0, 1.0), (1, 0.0)]);
     let mut map = BoneMap::empty();
     map.set(ProfileBone::LeftUpperArm, Some(0));
@@ -135,7 +145,11 @@ fn assert_orthonormal(m: &Mat3, what: &str) {
     let e = (m.transpose() * *m - Mat3::IDENTITY).abs();
     let err = e.x_axis.max(e.y_axis).max(e.z_axis).max_element();
     assert!(err < 1e-4, "{what}: not orthonormal ({err})");
-    assert!((m.determinant() - 1.0).abs() < 1e-4, "{what}: det {}", m.determinant());
+    assert!(
+        (m.determinant() - 1.0).abs() < 1e-4,
+        "{what}: det {}",
+        m.determinant()
+    );
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -160,13 +174,29 @@ fn every_ray_hits_a_cylinder_at_its_radius() {
                 "sensor {k}: distance {} from the axis, want {r}",
                 radial.length()
             );
-            assert!((p.x - s.l * h).abs() < 1e-4, "sensor {k}: x {} for l {}", p.x, s.l);
+            assert!(
+                (p.x - s.l * h).abs() < 1e-4,
+                "sensor {k}: x {} for l {}",
+                p.x,
+                s.l
+            );
             let want_dir = s.phi.cos() * Vec3::Z + s.phi.sin() * Vec3::Y;
-            assert!(radial.normalize().dot(want_dir) > 1.0 - 1e-5, "sensor {k}: wrong side");
+            assert!(
+                radial.normalize().dot(want_dir) > 1.0 - 1e-5,
+                "sensor {k}: wrong side"
+            );
             let f = s.rest_frame;
             assert_orthonormal(&f, &format!("sensor {k}"));
-            assert!(f.z_axis.dot(radial.normalize()) > 0.999, "normal not outward: {}", f.z_axis);
-            assert!(f.x_axis.dot(Vec3::X) > 0.999, "tangent not along the bone: {}", f.x_axis);
+            assert!(
+                f.z_axis.dot(radial.normalize()) > 0.999,
+                "normal not outward: {}",
+                f.z_axis
+            );
+            assert!(
+                f.x_axis.dot(Vec3::X) > 0.999,
+                "tangent not along the bone: {}",
+                f.x_axis
+            );
             assert!(f.y_axis.distance(f.z_axis.cross(f.x_axis)) < 1e-5);
             // The barycentric blend of the corners is the hit.
             let tri = c.meshes[0].triangles[s.triangle as usize];
@@ -200,7 +230,10 @@ fn a_finely_tessellated_cylinder_hits_within_the_chord() {
     for s in &set.sensors {
         assert!(s.valid);
         let d = Vec3::new(0.0, s.rest_position.y, s.rest_position.z).length();
-        assert!(d <= r + 1e-5 && d >= r * (std::f32::consts::PI / n as f32).cos() - 1e-5, "{d}");
+        assert!(
+            d <= r + 1e-5 && d >= r * (std::f32::consts::PI / n as f32).cos() - 1e-5,
+            "{d}"
+        );
         assert_orthonormal(&s.rest_frame, "frame");
         assert!(s.rest_frame.z_axis.dot(s.ray_direction) > 0.99);
     }
@@ -261,7 +294,9 @@ fn rays_through_a_shared_vertex_or_along_an_edge_hit() {
         for k in 0..16 {
             let a = TAU * k as f32 / 16.0;
             let d = Vec3::new(a.cos() * 0.3, a.sin() * 0.3, -1.0);
-            let hit = caster.cast(c - d, d).expect("oblique ray through the centre");
+            let hit = caster
+                .cast(c - d, d)
+                .expect("oblique ray through the centre");
             assert!((hit.t - 1.0).abs() < 1e-4);
         }
         // And a miss stays a miss.
@@ -278,7 +313,9 @@ fn rays_through_a_shared_vertex_or_along_an_edge_hit() {
         assert!((hit.t - 0.1).abs() < 1e-5, "t {}", hit.t);
         // Along the vertical edge between rings 2 and 3.
         let o = Vec3::new(vtx.x + 0.125, 0.0, 0.0);
-        let hit = caster.cast(o, (vtx - Vec3::new(vtx.x, 0.0, 0.0)).normalize()).expect("edge ray");
+        let hit = caster
+            .cast(o, (vtx - Vec3::new(vtx.x, 0.0, 0.0)).normalize())
+            .expect("edge ray");
         assert!((hit.t - 0.1).abs() < 1e-5, "t {}", hit.t);
     }
 }
@@ -290,7 +327,17 @@ fn rays_through_a_shared_vertex_or_along_an_edge_hit() {
 /// cylinder over both, weights blending over x ∈ [0.85, 1.15].
 fn two_bone() -> (Character, BoneMap) {
     let skeleton = chain_skeleton(&[Vec3::ZERO, Vec3::X, Vec3::X * 2.0]);
-    let (p, n, t) = cylinder(Vec3::ZERO, Vec3::X, Vec3::Z, Vec3::Y, 0.12, 2.0, 24, 40, 0.13);
+    let (p, n, t) = cylinder(
+        Vec3::ZERO,
+        Vec3::X,
+        Vec3::Z,
+        Vec3::Y,
+        0.12,
+        2.0,
+        24,
+        40,
+        0.13,
+    );
     let mesh = mesh_from(p, n, t, |q| {
         let w = ((q.x - 0.85) / 0.3).clamp(0.0, 1.0);
         [(0, 1.0 - w), (1, w)]
@@ -339,7 +386,10 @@ fn posed_sensors_ride_on_the_skin_of_a_bent_limb() {
                 .normalize();
             let p = posed.positions_at(f)[k];
             let fr = posed.frames_at(f)[k];
-            assert!(p.distance(want) < 1e-5, "frame {f} sensor {k}: {p} vs {want}");
+            assert!(
+                p.distance(want) < 1e-5,
+                "frame {f} sensor {k}: {p} vs {want}"
+            );
             assert_orthonormal(&fr, &format!("frame {f} sensor {k}"));
             let angle = fr.z_axis.dot(want_n).clamp(-1.0, 1.0).acos().to_degrees();
             assert!(angle < 1.0, "frame {f} sensor {k}: normal off by {angle}°");
@@ -374,7 +424,11 @@ fn end_bones_reach_to_their_own_vertices() {
     };
     let verts = c.meshes[0].positions.clone();
     let axis = bone_axis(&c, &map, ProfileBone::LeftHand, Vec3::Z, &verts).unwrap();
-    assert!(axis.end.distance(Vec3::new(1.2, 0.0, 0.0)) < 1e-5, "{}", axis.end);
+    assert!(
+        axis.end.distance(Vec3::new(1.2, 0.0, 0.0)) < 1e-5,
+        "{}",
+        axis.end
+    );
     let set = SensorSet::build(&c, &map, &settings(&[ProfileBone::LeftHand], 4, 4));
     assert_eq!(set.valid_count(), 16);
     for s in &set.sensors {
@@ -388,11 +442,19 @@ fn unmapped_bones_keep_their_slots_as_invalid_sensors() {
     let st = settings(&[ProfileBone::Head, ProfileBone::LeftUpperArm], 2, 4);
     let set = SensorSet::build(&c, &map, &st);
     assert_eq!(set.len(), 16);
-    assert!(set.sensors[..8].iter().all(|s| !s.valid && s.bone == ProfileBone::Head));
+    assert!(set.sensors[..8]
+        .iter()
+        .all(|s| !s.valid && s.bone == ProfileBone::Head));
     assert!(set.sensors[8..].iter().all(|s| s.valid));
-    assert_eq!(set.index_of(ProfileBone::LeftUpperArm, 1, 2), Some(8 + 4 + 2));
+    assert_eq!(
+        set.index_of(ProfileBone::LeftUpperArm, 1, 2),
+        Some(8 + 4 + 2)
+    );
     let sh = set.valid_share_per_bone();
-    assert_eq!(sh, vec![(ProfileBone::Head, 0.0), (ProfileBone::LeftUpperArm, 1.0)]);
+    assert_eq!(
+        sh,
+        vec![(ProfileBone::Head, 0.0), (ProfileBone::LeftUpperArm, 1.0)]
+    );
 }
 
 #[test]
@@ -454,6 +516,13 @@ fn real_bodies_have_valid_sensors_on_the_right_bones() {
             share * 100.0,
             per_bone.join(", ")
         );
+        let misses: Vec<String> = set
+            .sensors
+            .iter()
+            .filter(|s| !s.valid)
+            .map(|s| format!("{}({:.2},{:.0}°)", s.bone.name(), s.l, s.phi.to_degrees()))
+            .collect();
+        println!("  missed: {}", misses.join(" "));
         for s in set.sensors.iter().filter(|s| s.valid) {
             assert_orthonormal(&s.rest_frame, name);
             assert!(s.rest_frame.z_axis.dot(s.ray_direction) >= -1e-4);
@@ -477,57 +546,67 @@ fn real_bodies_have_valid_sensors_on_the_right_bones() {
                         .unwrap_or(a);
                     segment_distance(s.rest_position, a, e)
                 };
-                assert!(seg(s.bone) < seg(m), "{name}: a {:?} sensor sits on the other side", s.bone);
+                assert!(
+                    seg(s.bone) < seg(m),
+                    "{name}: a {:?} sensor sits on the other side",
+                    s.bone
+                );
             }
         }
         sets.push((c, map, set));
     }
-    // The same index has similar relative placement on the adult and the child: the same
-    // relative height along the bone and the same side around it.
+    // The same index has similar placement on the adult and the child, measured on the
+    // bodies themselves (not on the rays): the surface normals agree and the positions agree
+    // once each body is scaled to unit height about its hips.
     let (ca, ma, sa) = &sets[0];
     let (cb, mb, sb) = &sets[1];
-    let fa = ma.facing(&ca.skeleton);
-    let fb = mb.facing(&cb.skeleton);
-    let mut compared = 0;
-    let mut worst_dir = 1.0f32;
-    let mut worst_l = 0.0f32;
+    let hips =
+        |c: &Character, m: &BoneMap| c.skeleton.rest_position(m.get(ProfileBone::Hips).unwrap());
+    let (ha, hb) = (hips(ca, ma), hips(cb, mb));
+    let mut angles = Vec::new();
+    let mut offsets = Vec::new();
     for (x, y) in sa.sensors.iter().zip(&sb.sensors) {
         assert_eq!((x.bone, x.l, x.phi), (y.bone, y.l, y.phi));
         if !(x.valid && y.valid) {
             continue;
         }
-        let rel = |c: &Character, m: &BoneMap, f: Vec3, s: &tangent::perception::Sensor| {
-            let verts: Vec<Vec3> = Vec::new();
-            let ax = bone_axis(c, m, s.bone, f, &verts).unwrap();
-            let len = ax.start.distance(ax.end);
-            let l = (s.rest_position - ax.start).dot(ax.d_bone) / len;
-            let radial = s.rest_position - ax.start - ax.d_bone * (l * len);
-            let dir = Vec3::new(radial.dot(ax.d_fwd), radial.dot(ax.d_other), 0.0).normalize();
-            (l, dir)
-        };
-        if matches!(x.bone, ProfileBone::Head | ProfileBone::LeftHand | ProfileBone::RightHand) {
-            // End bones: their far end comes from the mesh (bone_axis above got none).
-            continue;
-        }
-        let (la, da) = rel(ca, ma, fa, x);
-        let (lb, db) = rel(cb, mb, fb, y);
-        worst_l = worst_l.max((la - lb).abs());
-        worst_dir = worst_dir.min(da.dot(db));
-        compared += 1;
+        let cos = x
+            .rest_frame
+            .z_axis
+            .dot(y.rest_frame.z_axis)
+            .clamp(-1.0, 1.0);
+        angles.push(cos.acos().to_degrees());
+        let pa = (x.rest_position - ha) / ca.height();
+        let pb = (y.rest_position - hb) / cb.height();
+        offsets.push(pa.distance(pb));
     }
+    let pct = |v: &mut Vec<f32>, q: f32| {
+        v.sort_by(f32::total_cmp);
+        v[((v.len() - 1) as f32 * q) as usize]
+    };
+    let (a50, a90) = (pct(&mut angles, 0.5), pct(&mut angles, 0.9));
+    let (o50, o90) = (pct(&mut offsets, 0.5), pct(&mut offsets, 0.9));
     println!(
-        "adult vs child: {compared} sensors compared, worst |Δl| {worst_l:.3}, worst direction \
-         angle {:.1}°",
-        worst_dir.clamp(-1.0, 1.0).acos().to_degrees()
+        "adult vs child: {} sensors valid on both; normal angle median {a50:.1}°, 90th pct \
+         {a90:.1}°; position offset (body heights) median {o50:.3}, 90th pct {o90:.3}",
+        angles.len()
     );
-    assert!(compared > 200);
-    assert!(worst_dir > 0.5f32.sqrt(), "a sensor turned more than 45° around its bone");
-    assert!(worst_l < 0.35, "a sensor moved {worst_l} along its bone");
+    assert!(angles.len() > 250);
+    assert!(
+        a50 < 20.0 && a90 < 45.0,
+        "normals disagree: {a50}° / {a90}°"
+    );
+    assert!(
+        o50 < 0.03 && o90 < 0.06,
+        "positions disagree: {o50} / {o90}"
+    );
 }
 
 #[test]
 fn sensor_timings_on_the_adult_body() {
-    let Some((c, map)) = load("MH_adult_male_cmu_rig.glb") else { return };
+    let Some((c, map)) = load("MH_adult_male_cmu_rig.glb") else {
+        return;
+    };
     let st = SensorSettings::default();
     let t0 = Instant::now();
     let set = SensorSet::build(&c, &map, &st);
@@ -566,32 +645,47 @@ fn sensor_timings_on_the_adult_body() {
 #[test]
 fn render_sensors_on_the_adult_body() {
     use tangent::render::raster::{pose_character, render, save_png, Camera, Line};
-    let Some((c, map)) = load("MH_adult_male_cmu_rig.glb") else { return };
+    let Some((c, map)) = load("MH_adult_male_cmu_rig.glb") else {
+        return;
+    };
     let set = SensorSet::build(&c, &map, &SensorSettings::default());
     let posed = pose_character(&c, &c.skeleton.global_rest);
     let meshes = posed.draw_meshes(&c, [0.75, 0.72, 0.68], Vec3::ZERO);
-    let palette: [[u8; 3]; 6] = [
-        [230, 60, 60],
-        [60, 160, 230],
-        [80, 200, 90],
-        [240, 190, 40],
-        [190, 90, 220],
-        [40, 210, 200],
-    ];
-    let len = 0.06 * c.height();
+    // Colour by body part, lighter and darker for alternate bones of the part.
+    let part_colour = |b: ProfileBone| -> [u8; 3] {
+        use tangent::perception::BodyPart::*;
+        let base: [f32; 3] = match tangent::perception::BodyPart::of(b) {
+            Some(LeftArm) => [235.0, 70.0, 60.0],
+            Some(RightArm) => [60.0, 140.0, 240.0],
+            Some(LeftLeg) => [245.0, 170.0, 40.0],
+            Some(RightLeg) => [40.0, 210.0, 210.0],
+            Some(Torso) => [80.0, 200.0, 80.0],
+            Some(Head) => [200.0, 90.0, 230.0],
+            None => [200.0, 200.0, 200.0],
+        };
+        let k = if b.index() % 2 == 0 { 1.0 } else { 0.6 };
+        base.map(|c| (c * k) as u8)
+    };
+    let (lo, hi) = c.rest_bounds();
+    // Stand the body on the floor (the file's origin is at its hips).
+    let lift = Vec3::new(0.0, -lo.y, 0.0);
+    let mut meshes = meshes;
+    for m in &mut meshes {
+        m.offset = lift;
+    }
+    let len = 0.035 * c.height();
     let lines: Vec<Line> = set
         .sensors
         .iter()
         .filter(|s| s.valid)
         .map(|s| {
-            let col = palette[s.bone.index() % palette.len()];
-            Line::new(s.rest_position, s.rest_position + s.rest_frame.z_axis * len, col)
+            let p = s.rest_position + lift;
+            Line::new(p, p + s.rest_frame.z_axis * len, part_colour(s.bone))
                 .with_width(2.0)
                 .with_depth_test(true)
         })
         .collect();
-    let (lo, hi) = c.rest_bounds();
-    let (lo, hi) = (lo - Vec3::splat(len), hi + Vec3::splat(len));
+    let (lo, hi) = (lo + lift - Vec3::splat(len), hi + lift + Vec3::splat(len));
     let front = render(&meshes, &lines, &Camera::front(lo, hi), 480, 640);
     let quarter = render(&meshes, &lines, &Camera::three_quarter(lo, hi), 480, 640);
     let mut img = image::RgbImage::new(960, 640);

@@ -13,8 +13,8 @@
 //! Ties go to the lower sensor index; the result is deterministic. Pairs invalid on either
 //! body are dropped (fewer than `L` targets then remain where a part runs short).
 
-pub use super::settings::BodyPart;
 use super::sensors::{PosedSensors, SensorSet};
+pub use super::settings::BodyPart;
 use super::settings::PairSettings;
 use glam::Vec3;
 use rayon::prelude::*;
@@ -67,7 +67,13 @@ pub fn select_pairs(
         .enumerate()
         .map(|(k, s)| s.valid && target_valid.is_none_or(|t| t.get(k).copied().unwrap_or(false)))
         .collect();
-    select_pairs_from(&parts, &valid, &posed.positions, posed.frame_count, settings)
+    select_pairs_from(
+        &parts,
+        &valid,
+        &posed.positions,
+        posed.frame_count,
+        settings,
+    )
 }
 
 /// Pair selection on plain arrays: the part of each sensor, whether it is valid on both
@@ -90,11 +96,8 @@ pub fn select_pairs_from(
     let mut pairs = Vec::new();
     for group in &settings.groups {
         let observers = members(group.observer);
-        let targets: Vec<(BodyPart, Vec<usize>)> = group
-            .targets
-            .iter()
-            .map(|&p| (p, members(p)))
-            .collect();
+        let targets: Vec<(BodyPart, Vec<usize>)> =
+            group.targets.iter().map(|&p| (p, members(p))).collect();
         let per_observer: Vec<Vec<Pair>> = observers
             .par_iter()
             .map(|&i| {
@@ -123,10 +126,16 @@ pub fn select_pairs_from(
                         }
                     }
                     let mut order: Vec<usize> = (0..cands.len()).collect();
-                    order.sort_by(|&a, &b| min_d[a].total_cmp(&min_d[b]).then(cands[a].cmp(&cands[b])));
+                    order.sort_by(|&a, &b| {
+                        min_d[a].total_cmp(&min_d[b]).then(cands[a].cmp(&cands[b]))
+                    });
                     let (near, rest) = order.split_at(n_near);
                     let mut rest = rest.to_vec();
-                    rest.sort_by(|&a, &b| mean_d[b].total_cmp(&mean_d[a]).then(cands[a].cmp(&cands[b])));
+                    rest.sort_by(|&a, &b| {
+                        mean_d[b]
+                            .total_cmp(&mean_d[a])
+                            .then(cands[a].cmp(&cands[b]))
+                    });
                     let make = |c: usize, nearest: bool| Pair {
                         i: i as u32,
                         j: cands[c] as u32,

@@ -243,7 +243,13 @@ pub fn bone_triangles(character: &Character, map: &BoneMap) -> Vec<Vec<(u32, u32
         };
         for (ti, tri) in mesh.triangles.iter().enumerate() {
             let [a, b, c] = tri.map(bone_of);
-            let bone = if a == b || a == c { a } else if b == c { b } else { a };
+            let bone = if a == b || a == c {
+                a
+            } else if b == c {
+                b
+            } else {
+                a
+            };
             if let Some(bone) = bone {
                 out[bone.index()].push((mi as u32, ti as u32));
             }
@@ -252,9 +258,42 @@ pub fn bone_triangles(character: &Character, map: &BoneMap) -> Vec<Vec<(u32, u32
     out
 }
 
+/// The corner positions of `(mesh, triangle)` entries.
+fn corners_of(character: &Character, list: &[(u32, u32)]) -> Vec<[Vec3; 3]> {
+    list.iter()
+        .map(|&(m, t)| {
+            let mesh = &character.meshes[m as usize];
+            mesh.triangles[t as usize].map(|v| mesh.positions[v as usize])
+        })
+        .collect()
+}
+
+/// The bones whose skin a sensor of `bone` may land on when its ray misses the bone's own
+/// skin: the bone and its profile parent and children. Seams do not follow the skeleton
+/// (on the MakeHuman adult the front of the groin is the thighs' skin, the sides of the upper
+/// chest are the shoulders', the top of the neck is the jaw's), so a ray from the axis can
+/// leave the body through a neighbour's skin; the sensor then rides on that spot, which is
+/// still the spot the coordinate names. The rule is the same on every character, so the
+/// correspondence holds; rays that leave through unrelated skin (an arm seen from the
+/// torso) stay invalid.
+pub fn neighbourhood(bone: ProfileBone) -> Vec<ProfileBone> {
+    let mut out = vec![bone];
+    out.extend(bone.parent());
+    out.extend(
+        ProfileBone::ALL
+            .iter()
+            .copied()
+            .filter(|b| b.parent() == Some(bone)),
+    );
+    out
+}
+
 /// Bind-pose world position of joint `j` (meshes are stored at the bind pose).
 fn bind_position(character: &Character, j: usize) -> Vec3 {
-    character.skeleton.inverse_bind[j].inverse().translation.into()
+    character.skeleton.inverse_bind[j]
+        .inverse()
+        .translation
+        .into()
 }
 
 /// The next mapped profile bone down `bone`'s chain (its child, or the child's child when the
@@ -289,7 +328,10 @@ fn mapped_parent(map: &BoneMap, bone: ProfileBone) -> Option<usize> {
 fn uses_up_reference(bone: ProfileBone) -> bool {
     matches!(
         bone,
-        ProfileBone::LeftFoot | ProfileBone::RightFoot | ProfileBone::LeftToe | ProfileBone::RightToe
+        ProfileBone::LeftFoot
+            | ProfileBone::RightFoot
+            | ProfileBone::LeftToe
+            | ProfileBone::RightToe
     )
 }
 
@@ -313,8 +355,15 @@ impl BoneAxis {
 }
 
 /// The axis of `bone` on `character` at rest, or `None` when the bone is unmapped or has no
-/// length. `bone_vertices` are the bind positions of the bone's own vertices (for end bones,
-/// whose far end is their extent along the parent bone's direction).
+/// length. `bone_vertices` are the bind positions of the bone's own vertices, for end bones
+/// (head, hands; any bone whose profile child is unmapped): their far end is the extent of
+/// their vertices along the direction from the joint to the vertices' centroid.
+///
+/// METHOD.md §3.1 measures that extent along the parent bone's direction; Tangent uses the
+/// centroid direction instead because wrists are often bent at rest: on the MakeHuman adult
+/// the hand turns away from the forearm line enough that rays at `l ≥ 0.6` along the
+/// forearm direction leave the hand entirely. The centroid falls back to the parent's
+/// direction where the bone has no vertices.
 pub fn bone_axis(
     character: &Character,
     map: &BoneMap,
@@ -327,9 +376,22 @@ pub fn bone_axis(
     let end = match mapped_child(map, bone) {
         Some(c) => bind_position(character, c),
         None => {
-            // End bone: extend along the parent bone's direction to the farthest own vertex.
-            let p = mapped_parent(map, bone)?;
-            let dir = (start - bind_position(character, p)).normalize_or_zero();
+            // End bone: run towards the centroid of the bone's own vertices (the parent
+            // bone's direction where there are none) and reach the farthest of them.
+            let parent_dir = mapped_parent(map, bone)
+                .map(|p| (start - bind_position(character, p)).normalize_or_zero())
+                .unwrap_or(Vec3::ZERO);
+            let centroid_dir = if bone_vertices.is_empty() {
+                Vec3::ZERO
+            } else {
+                (bone_vertices.iter().sum::<Vec3>() / bone_vertices.len() as f32 - start)
+                    .normalize_or_zero()
+            };
+            let dir = if centroid_dir != Vec3::ZERO {
+                centroid_dir
+            } else {
+                parent_dir
+            };
             if dir == Vec3::ZERO {
                 return None;
             }
@@ -397,13 +459,7 @@ impl SensorSet {
             .par_iter()
             .map(|&bone| {
                 let list = &tri_lists[bone.index()];
-                let tris: Vec<[Vec3; 3]> = list
-                    .iter()
-                    .map(|&(m, t)| {
-                        let mesh = &character.meshes[m as usize];
-                        mesh.triangles[t as usize].map(|v| mesh.positions[v as usize])
-                    })
-                    .collect();
+                let tris = corners_of(character, list);
                 let mut verts: Vec<Vec3> = tris.iter().flatten().copied().collect();
                 verts.dedup();
                 let axis = bone_axis(character, map, bone, facing, &verts);
@@ -414,6 +470,17 @@ impl SensorSet {
                     for pi in 0..pc {
                         let phi = std::f32::consts::TAU * pi as f32 / pc as f32;
                         out.push(cast_sensor(character, &caster, list, axis, bone, l, phi));
+                    }
+                }
+                if out.iter().any(|s| !s.valid) && axis.is_some() {
+                    // Second chance against the bone's neighbourhood (see `neighbourhood`).
+                    let near_list: Vec<(u32, u32)> = neighbourhood(bone)
+                        .into_iter()
+                        .flat_map(|b| tri_lists[b.index()].iter().copied())
+                        .collect();
+                    let near = TriangleCaster::new(corners_of(character, &near_list));
+                    for s in out.iter_mut().filter(|s| !s.valid) {
+                        *s = cast_sensor(character, &near, &near_list, axis, bone, s.l, s.phi);
                     }
                 }
                 out
@@ -446,9 +513,7 @@ impl SensorSet {
     pub fn index_of(&self, bone: ProfileBone, l_index: u32, phi_index: u32) -> Option<usize> {
         let slot = self.settings.bones.iter().position(|b| *b == bone)?;
         let pc = self.settings.phi_count.max(1);
-        Some(
-            slot * self.settings.per_bone() + (l_index * pc + phi_index) as usize,
-        )
+        Some(slot * self.settings.per_bone() + (l_index * pc + phi_index) as usize)
     }
 
     /// Share of valid sensors per bone (in settings order).
