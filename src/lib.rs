@@ -5,6 +5,7 @@
 
 pub mod cli;
 pub mod io;
+pub mod perception;
 pub mod render;
 pub mod retarget;
 pub mod rig;
