@@ -1,5 +1,5 @@
 //! Perception: semantically consistent sensors on the skin, the dense mesh interaction (DMI)
-//! field between them, and the choice of sensor pairs (METHOD.md §3, §4).
+//! field between them, the choice of sensor pairs, and the measures (METHOD.md §3, §4, §6).
 //!
 //! Data flows one way: [`sensors::SensorSet::build`] casts rays once in the rest pose;
 //! [`sensors::SensorSet::posed_clip`] carries the sensors through a clip with skinning;
@@ -7,6 +7,7 @@
 //! expresses every pair in its observer's frame, per frame.
 
 pub mod dmi;
+pub mod measures;
 pub mod pairs;
 pub mod sensors;
 pub mod settings;
