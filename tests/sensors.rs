@@ -18,6 +18,7 @@ use tangent::rig::{
 /// A capped cylinder from `start` along unit `axis`, radius `r`, length `h`; vertex column `s`
 /// sits at angle `2π s / segments + angle0` measured from `u` towards `v`. Returns positions,
 /// normals, triangles.
+#[allow(clippy::too_many_arguments)]
 fn cylinder(
     start: Vec3,
     axis: Vec3,
@@ -623,17 +624,20 @@ fn sensor_timings_on_the_adult_body() {
     let t1 = Instant::now();
     let posed = set.posed_clip(&c, &clip);
     let pose_time = t1.elapsed();
+    let tp = Instant::now();
     let pairs = tangent::perception::select_pairs(&set, &posed, None, &Default::default());
+    let pair_time = tp.elapsed();
     let t2 = Instant::now();
     let field = tangent::perception::dmi_field(&posed, &pairs);
     let dmi_time = t2.elapsed();
     println!(
-        "adult ({} triangles): build {} sensors {:.1} ms; posed 300 frames {:.1} ms; DMI {} \
-         pairs × 300 frames {:.1} ms",
+        "adult ({} triangles): build {} sensors {:.1} ms; posed 300 frames {:.1} ms; pair \
+         selection {:.1} ms; DMI {} pairs × 300 frames {:.1} ms",
         c.triangle_count(),
         set.len(),
         build.as_secs_f64() * 1e3,
         pose_time.as_secs_f64() * 1e3,
+        pair_time.as_secs_f64() * 1e3,
         pairs.len(),
         dmi_time.as_secs_f64() * 1e3
     );
@@ -663,7 +667,11 @@ fn render_sensors_on_the_adult_body() {
             Some(Head) => [200.0, 90.0, 230.0],
             None => [200.0, 200.0, 200.0],
         };
-        let k = if b.index() % 2 == 0 { 1.0 } else { 0.6 };
+        let k = if b.index().is_multiple_of(2) {
+            1.0
+        } else {
+            0.6
+        };
         base.map(|c| (c * k) as u8)
     };
     let (lo, hi) = c.rest_bounds();
