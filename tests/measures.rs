@@ -508,21 +508,20 @@ fn heavy_copy_penetrates_more_than_the_source() {
         assert!(r.clip_pct < 0.5, "{}: {}", c.name, r.clip_pct);
     }
 
-    let frames = scene.source_clip.frame_count();
+    // Every frame in release; every 5th in a debug build (where it is several times slower).
+    let step = if cfg!(debug_assertions) { 5 } else { 1 };
+    let source_clip = every_nth(&scene.source_clip, step);
+    let copy_clip = every_nth(&scene.copy, step);
+    let frames = source_clip.frame_count();
     let t0 = Instant::now();
-    let src = penetration(
-        &scene.source,
-        &scene.source_map,
-        &scene.source_clip,
-        &settings,
-    );
+    let src = penetration(&scene.source, &scene.source_map, &source_clip, &settings);
     let t_src = t0.elapsed().as_secs_f64();
     let t0 = Instant::now();
-    let copy = penetration(&scene.target, &scene.target_map, &scene.copy, &settings);
+    let copy = penetration(&scene.target, &scene.target_map, &copy_clip, &settings);
     let t_copy = t0.elapsed().as_secs_f64();
     let max_of = |v: &[f32]| v.iter().cloned().fold(0.0f32, f32::max);
     eprintln!(
-        "002_10 ({frames} frames): source (adult) {:.2}% (max frame {:.2}%), copy (heavy) {:.2}% (max frame {:.2}%)",
+        "002_10 ({frames} frames, every {step}): source (adult) {:.2}% (max frame {:.2}%), copy (heavy) {:.2}% (max frame {:.2}%)",
         src.clip_pct,
         max_of(&src.per_frame_pct),
         copy.clip_pct,
@@ -550,61 +549,115 @@ fn heavy_copy_penetrates_more_than_the_source() {
         src.clip_pct
     );
 
-    // Picture of the copy's worst frame, penetrating vertices red.
-    let worst = (0..frames)
-        .max_by(|&a, &b| copy.per_frame_pct[a].total_cmp(&copy.per_frame_pct[b]))
-        .unwrap();
+    // Pictures: the copy's worst frame and a frame at its 80th percentile, each as the whole body
+    // and as the arms alone (an x-ray: the red part of an arm is the part inside the body).
+    let mut by_pct: Vec<usize> = (0..frames).collect();
+    by_pct.sort_by(|&a, &b| copy.per_frame_pct[a].total_cmp(&copy.per_frame_pct[b]));
+    let picks = [by_pct[frames - 1], by_pct[frames * 8 / 10]];
     render_penetration(
         &scene.target,
         &scene.target_map,
-        &scene.copy,
-        worst,
+        &copy_clip,
+        &picks,
         &settings,
     );
+}
+
+/// Every `n`th frame of `clip`.
+fn every_nth(clip: &Clip, n: usize) -> Clip {
+    let mut out = clip.clone();
+    let j = clip.joint_count;
+    out.rotations.clear();
+    out.translations.clear();
+    for f in (0..clip.frame_count()).step_by(n) {
+        out.rotations.extend_from_slice(clip.rotations_at(f));
+        out.translations.extend_from_slice(clip.translations_at(f));
+    }
+    out.fps = clip.fps / n as f32;
+    debug_assert_eq!(out.rotations.len() % j.max(1), 0);
+    out
 }
 
 fn render_penetration(
     c: &Character,
     map: &BoneMap,
     clip: &Clip,
-    frame: usize,
+    frames: &[usize],
     settings: &PenetrationSettings,
 ) {
-    use tangent::render::raster::{bounds, pose_character, render, save_png, Camera, DrawMesh};
-    let g = fk::global_pose(&c.skeleton, clip, frame);
+    use tangent::render::raster::{
+        bounds, pose_character, render_with, save_png, Camera, DrawMesh, RenderOptions,
+    };
     let parts = ArmParts::new(c, map, settings);
-    let flags = parts.penetrating_vertices(c, &g);
-    let posed = pose_character(c, &g);
-    let colors: Vec<Vec<[f32; 3]>> = flags
+    let bone_of = map.bone_per_joint(&c.skeleton);
+    let is_arm = |b: Option<ProfileBone>| {
+        use ProfileBone::*;
+        matches!(
+            b,
+            Some(LeftUpperArm | LeftForearm | LeftHand | RightUpperArm | RightForearm | RightHand)
+        )
+    };
+    // The arm triangles of each mesh (all three corners on an arm).
+    let arm_tris: Vec<Vec<[u32; 3]>> = c
+        .meshes
         .iter()
-        .map(|f| {
-            f.iter()
-                .map(|&b| {
-                    if b {
-                        [0.95, 0.1, 0.1]
-                    } else {
-                        [0.72, 0.74, 0.78]
-                    }
+        .map(|m| {
+            m.triangles
+                .iter()
+                .copied()
+                .filter(|t| {
+                    t.iter()
+                        .all(|&v| is_arm(bone_of[m.dominant_joint(v as usize)]))
                 })
                 .collect()
         })
         .collect();
-    let meshes: Vec<DrawMesh> = posed
-        .draw_meshes(c, [0.72, 0.74, 0.78], Vec3::ZERO)
-        .into_iter()
-        .zip(&colors)
-        .map(|(mut m, col)| {
-            m.vertex_colors = Some(col);
-            m
-        })
-        .collect();
+    let grey = [0.72, 0.74, 0.78];
+    let mut posed = Vec::new();
+    let mut colors = Vec::new();
+    for &f in frames {
+        let g = fk::global_pose(&c.skeleton, clip, f);
+        let flags = parts.penetrating_vertices(c, &g);
+        let n_red: usize = flags.iter().flatten().filter(|b| **b).count();
+        eprintln!(
+            "picture of frame {f}: {n_red} penetrating vertices, {:.2}%",
+            parts.frame_pct(c, &g)
+        );
+        let col: Vec<Vec<[f32; 3]>> = flags
+            .iter()
+            .map(|fl| {
+                fl.iter()
+                    .map(|&b| if b { [0.95, 0.1, 0.1] } else { grey })
+                    .collect()
+            })
+            .collect();
+        posed.push(pose_character(c, &g));
+        colors.push(col);
+    }
+    let width = (c.rest_bounds().1.x - c.rest_bounds().0.x).max(0.5) * 0.8;
+    let mut meshes: Vec<DrawMesh> = Vec::new();
+    for (k, (p, col)) in posed.iter().zip(&colors).enumerate() {
+        for (panel, xray) in [(2 * k, false), (2 * k + 1, true)] {
+            let offset = Vec3::new(width * panel as f32, 0.0, 0.0);
+            for (mi, m) in c.meshes.iter().enumerate() {
+                meshes.push(DrawMesh {
+                    positions: &p.positions[mi],
+                    normals: Some(&p.normals[mi]),
+                    triangles: if xray { &arm_tris[mi] } else { &m.triangles },
+                    color: grey,
+                    vertex_colors: Some(&col[mi]),
+                    offset,
+                });
+            }
+        }
+    }
     let (lo, hi) = bounds(&meshes);
-    let img = render(&meshes, &[], &Camera::front(lo, hi), 480, 640);
-    let n_red: usize = flags.iter().flatten().filter(|b| **b).count();
-    eprintln!(
-        "frame {frame}: {n_red} penetrating vertices, {:.2}%",
-        parts.frame_pct(c, &g)
-    );
+    let opts = RenderOptions {
+        grid: false,
+        ..Default::default()
+    };
+    let cam = Camera::framing_aspect(lo, hi, Vec3::NEG_Z, 1280.0 / 560.0);
+    let img = render_with(&meshes, &[], &cam, 1280, 560, &opts);
     let tmp = std::path::PathBuf::from(env!("CARGO_TARGET_TMPDIR")).join("penetration_heavy.png");
     save_png(&img, &tmp).unwrap();
     eprintln!("wrote {}", tmp.display());
