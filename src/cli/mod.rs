@@ -1,5 +1,6 @@
 //! The command line: subcommands over the headless core.
 
+pub mod analyze;
 pub mod inspect;
 pub mod render;
 pub mod retarget;
@@ -22,6 +23,8 @@ pub struct Cli {
 pub enum Command {
     /// Report a character's or motion's joints, meshes, animations and bone map.
     Inspect(inspect::InspectArgs),
+    /// Sensors, pairs and the measures of source and copy.
+    Analyze(analyze::AnalyzeArgs),
     /// Retarget a motion from a source body onto a target body and export GLB.
     Retarget(retarget::RetargetArgs),
     /// Render source and target side by side at some frames to a PNG.
@@ -80,6 +83,7 @@ pub fn spinner(msg: &str) -> indicatif::ProgressBar {
 pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Inspect(a)) => inspect::run(&a),
+        Some(Command::Analyze(a)) => analyze::run(&a),
         Some(Command::Retarget(a)) => retarget::run(&a),
         Some(Command::Render(a)) => render::run(&a),
         None => demo(),
@@ -105,7 +109,8 @@ fn demo() -> anyhow::Result<()> {
     retarget::run(&retarget::RetargetArgs {
         scene: scene.clone(),
         out: out_dir.join("clap_on_heavy.glb"),
-        mode: retarget::Mode::Copy,
+        mode: retarget::Mode::Solve,
+        settings: None,
         report: Some(out_dir.join("clap_on_heavy.json")),
     })?;
     render::run(&render::RenderArgs {

@@ -1,15 +1,22 @@
-//! `tangent retarget`: source body (wearing a motion) onto a target body, exported as GLB.
+//! `tangent retarget`: source body (wearing a motion) onto a target body, solved (or copied)
+//! and exported as GLB, with a JSON report of the measures.
 
 use super::SceneArgs;
 use crate::io::{builtin, glb_export};
+use crate::retarget::problem::{build_problem, RetargetSettings};
+use crate::retarget::run::{measure, solve_scene, Report};
 use crate::retarget::scene::Scene;
+use crate::retarget::solver::Progress;
 use serde::Serialize;
 use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Mode {
-    /// The skeletal copy (METHOD.md §2).
+    /// Contact-aware optimisation (METHOD.md §5), starting from the copy.
+    Solve,
+    /// The skeletal copy only (METHOD.md §2).
     Copy,
 }
 
@@ -21,8 +28,11 @@ pub struct RetargetArgs {
     #[arg(long)]
     pub out: PathBuf,
     /// How to retarget.
-    #[arg(long, value_enum, default_value = "copy")]
+    #[arg(long, value_enum, default_value = "solve")]
     pub mode: Mode,
+    /// Settings preset (RON or JSON): weights, pair selection, sensor density, iterations.
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
     /// Write a JSON report here.
     #[arg(long)]
     pub report: Option<PathBuf>,
@@ -30,18 +40,20 @@ pub struct RetargetArgs {
 
 #[derive(Serialize)]
 pub struct RetargetReport {
-    pub source: String,
-    pub motion: Option<String>,
-    pub target: String,
+    pub source_file: String,
+    pub motion_file: Option<String>,
+    pub target_file: String,
     pub out: String,
     pub mode: &'static str,
-    pub frames: usize,
-    pub fps: f32,
     /// Profile bones mapped on both source and target.
     pub joints_mapped: usize,
     pub source_unmapped: Vec<String>,
     pub target_unmapped: Vec<String>,
+    pub iterations: usize,
+    /// Wall time of the whole command (s).
     pub seconds: f64,
+    #[serde(flatten)]
+    pub measures: Report,
 }
 
 pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
@@ -55,14 +67,46 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     if let Some(m) = &spec.motion {
         input_paths.push(builtin::resolve(m)?);
     }
+    if let Some(s) = &args.settings {
+        input_paths.push(s.clone());
+    }
     let inputs: Vec<&std::path::Path> = input_paths.iter().map(|p| p.as_path()).collect();
     glb_export::refuse_overwriting_inputs(&args.out, &inputs)?;
+    let settings = match &args.settings {
+        Some(p) => RetargetSettings::load(p)?,
+        None => RetargetSettings::default(),
+    };
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&spec)?;
+    let (clip, measures, iterations) = match args.mode {
+        Mode::Copy => {
+            pb.set_message("measuring");
+            let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
+            (scene.copy.clone(), measure(&scene, &prepared, None), 0)
+        }
+        Mode::Solve => {
+            pb.set_message("solving");
+            let cancel = AtomicBool::new(false);
+            let (clip, prepared, result) = solve_scene(&scene, &settings, &cancel, |p| {
+                if let Progress::Iteration {
+                    iteration, total, ..
+                } = p
+                {
+                    pb.set_message(format!("solving: iteration {iteration}, loss {total:.4}"));
+                }
+            })
+            .map_err(anyhow::Error::msg)?;
+            pb.set_message("measuring");
+            let mut m = measure(&scene, &prepared, Some(&clip));
+            let iterations = result.iterations;
+            m.solve = Some(result);
+            (clip, m, iterations)
+        }
+    };
     pb.set_message("exporting");
     glb_export::export_glb(
         &scene.target,
-        std::slice::from_ref(&scene.copy),
+        std::slice::from_ref(&clip),
         &args.out,
         &inputs,
     )?;
@@ -72,13 +116,14 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
         .filter(|b| scene.source_map.get(**b).is_some() && scene.target_map.get(**b).is_some())
         .count();
     let report = RetargetReport {
-        source: spec.source.display().to_string(),
-        motion: spec.motion.as_ref().map(|m| m.display().to_string()),
-        target: spec.target.display().to_string(),
+        source_file: spec.source.display().to_string(),
+        motion_file: spec.motion.as_ref().map(|m| m.display().to_string()),
+        target_file: spec.target.display().to_string(),
         out: args.out.display().to_string(),
-        mode: "copy",
-        frames: scene.copy.frame_count(),
-        fps: scene.copy.fps,
+        mode: match args.mode {
+            Mode::Copy => "copy",
+            Mode::Solve => "solve",
+        },
         joints_mapped,
         source_unmapped: scene
             .source_map
@@ -92,12 +137,19 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
             .iter()
             .map(|b| b.name().into())
             .collect(),
+        iterations,
         seconds: start.elapsed().as_secs_f64(),
+        measures,
     };
     println!(
         "{}: {} frames at {} fps, {} profile bones mapped, {:.2} s",
-        report.out, report.frames, report.fps, report.joints_mapped, report.seconds
+        report.out,
+        report.measures.frames,
+        report.measures.fps,
+        report.joints_mapped,
+        report.seconds
     );
+    super::analyze::print_measures(&report.measures);
     if let Some(r) = &args.report {
         crate::io::write_atomic(r, serde_json::to_string_pretty(&report)?.as_bytes())?;
     }

@@ -4,5 +4,8 @@ pub mod copy;
 pub mod kinematics;
 pub mod lbfgs;
 pub mod objective;
+pub mod problem;
+pub mod report;
+pub mod run;
 pub mod scene;
 pub mod solver;

@@ -1,0 +1,71 @@
+//! `tangent analyze`: sensors, pairs and the measures of source and copy, per clip and per frame.
+
+use super::SceneArgs;
+use crate::retarget::problem::{build_problem, RetargetSettings};
+use crate::retarget::run::{measure, Report};
+use crate::retarget::scene::Scene;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct AnalyzeArgs {
+    #[command(flatten)]
+    pub scene: SceneArgs,
+    /// Settings preset (RON or JSON) for sensor density and pair selection.
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
+    /// Write the JSON report here.
+    #[arg(long)]
+    pub report: Option<PathBuf>,
+}
+
+fn opt(v: Option<f32>, digits: usize) -> String {
+    v.map(|x| format!("{x:.digits$}"))
+        .unwrap_or_else(|| "–".into())
+}
+
+/// The table of measures on the terminal.
+pub fn print_measures(r: &Report) {
+    println!(
+        "  sensors: {} per body, {} valid on the source, {} on the target; {} pairs ({} hand contact pairs)",
+        r.sensors.total, r.sensors.source_valid, r.sensors.target_valid, r.pairs, r.contact_pairs
+    );
+    println!(
+        "  {:<8} {:>13} {:>13} {:>16} {:>12}",
+        "", "penetration %", "contact error", "pose change (°)", "jitter m/s²"
+    );
+    let mut rows = vec![("source", &r.source), ("copy", &r.copy)];
+    if let Some(s) = &r.solved {
+        rows.push(("solved", s));
+    }
+    for (name, m) in rows {
+        println!(
+            "  {:<8} {:>13.2} {:>13} {:>16} {:>12.2}",
+            name,
+            m.penetration_pct,
+            opt(m.contact_error, 3),
+            opt(m.pose_change_deg, 2),
+            m.jitter
+        );
+    }
+}
+
+pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
+    let settings = match &args.settings {
+        Some(p) => RetargetSettings::load(p)?,
+        None => RetargetSettings::default(),
+    };
+    let pb = super::spinner("loading and copying");
+    let scene = Scene::load(&args.scene.spec())?;
+    pb.set_message("sensors and pairs");
+    let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
+    pb.set_message("measuring");
+    let report = measure(&scene, &prepared, None);
+    pb.finish_and_clear();
+    println!("{} frames at {} fps", report.frames, report.fps);
+    print_measures(&report);
+    if let Some(path) = &args.report {
+        crate::io::write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
+        println!("report: {}", path.display());
+    }
+    Ok(())
+}

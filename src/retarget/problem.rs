@@ -1,0 +1,391 @@
+//! Building the optimisation [`Problem`] from a scene: sensors on both bodies, pairs measured
+//! on the source motion, the source's DMI field, contacts, end effectors and planted feet.
+
+use super::kinematics::{forward, Rig};
+use super::objective::{PairIndex, Problem, SolverSensor, Weights};
+use super::scene::Scene;
+use super::solver::SolveSettings;
+use crate::perception::measures::contact::arm_radius;
+use crate::perception::pairs::{select_pairs, PairSet};
+use crate::perception::sensors::SensorSet;
+use crate::perception::settings::PerceptionSettings;
+use crate::rig::{BoneMap, Character, Clip, ProfileBone, Skeleton};
+use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Every knob of a retarget: perception, loss weights, solver. Saved and loaded as a preset.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct RetargetSettings {
+    pub perception: PerceptionSettings,
+    pub weights: Weights,
+    pub solve: SolveSettings,
+    /// Penetration applies to target pairs closer than this many arm radii.
+    pub penetration_near_arm_radii: f64,
+    /// A source foot is planted below this speed (m/s, on the source)…
+    pub foot_plant_speed: f64,
+    /// … and within this height (m) of its lowest point in the clip.
+    pub foot_plant_height: f64,
+}
+
+impl Default for RetargetSettings {
+    fn default() -> Self {
+        RetargetSettings {
+            perception: PerceptionSettings::default(),
+            weights: Weights::default(),
+            solve: SolveSettings::default(),
+            penetration_near_arm_radii: 2.0,
+            foot_plant_speed: 0.25,
+            foot_plant_height: 0.05,
+        }
+    }
+}
+
+impl RetargetSettings {
+    /// Read a preset (RON, or JSON by extension).
+    pub fn load(path: &std::path::Path) -> Result<Self, crate::io::FileError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| crate::io::FileError::new(path, format!("cannot read: {e}")))?;
+        let json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        if json {
+            serde_json::from_str(&text)
+                .map_err(|e| crate::io::FileError::new(path, format!("bad settings: {e}")))
+        } else {
+            ron::from_str(&text)
+                .map_err(|e| crate::io::FileError::new(path, format!("bad settings: {e}")))
+        }
+    }
+
+    /// Write a preset (RON, or JSON by extension), atomically.
+    pub fn save(&self, path: &std::path::Path) -> Result<(), crate::io::FileError> {
+        let json = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("json"));
+        let text = if json {
+            serde_json::to_string_pretty(self)
+                .map_err(|e| crate::io::FileError::new(path, e.to_string()))?
+        } else {
+            ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+                .map_err(|e| crate::io::FileError::new(path, e.to_string()))?
+        };
+        crate::io::write_atomic(path, text.as_bytes())
+    }
+}
+
+/// A problem with the perception it was built from.
+#[derive(Clone, Debug)]
+pub struct Prepared {
+    pub problem: Problem,
+    pub source_sensors: SensorSet,
+    pub target_sensors: SensorSet,
+    pub pairs: PairSet,
+}
+
+/// The solver's rig of a skeleton: every mapped joint carries a rotation variable; the hips
+/// carry the translation.
+pub fn solver_rig(skeleton: &Skeleton, map: &BoneMap) -> Result<Rig, String> {
+    let root = map
+        .get(ProfileBone::Hips)
+        .ok_or("no hips in the bone map")?;
+    let mut var_joints: Vec<usize> = ProfileBone::ALL
+        .iter()
+        .filter_map(|b| map.get(*b))
+        .collect();
+    var_joints.sort_unstable();
+    var_joints.dedup();
+    Ok(Rig::new(
+        skeleton.parents.clone(),
+        skeleton
+            .rest_local
+            .iter()
+            .map(|t| t.scale.as_dvec3())
+            .collect(),
+        skeleton.inverse_bind.iter().map(|m| affine64(m)).collect(),
+        var_joints,
+        root,
+    ))
+}
+
+fn affine64(m: &glam::Affine3A) -> DAffine3 {
+    DAffine3::from_mat4(glam::Mat4::from(*m).as_dmat4())
+}
+
+/// A perception sensor as the solver carries it: the hit triangle's corners with their
+/// influences, and the dominant joint that turns its frame.
+pub fn solver_sensors(character: &Character, sensors: &SensorSet) -> Vec<SolverSensor> {
+    sensors
+        .sensors
+        .iter()
+        .map(|s| {
+            let mesh = &character.meshes[s.mesh as usize];
+            let tri = mesh.triangles[s.triangle as usize];
+            let b = [
+                s.barycentric.x as f64,
+                s.barycentric.y as f64,
+                s.barycentric.z as f64,
+            ];
+            let mut corners = [DVec3::ZERO; 3];
+            let mut joints = [[0u16; 8]; 3];
+            let mut weights = [[0.0; 8]; 3];
+            let mut total: Vec<(u16, f64)> = Vec::new();
+            for c in 0..3 {
+                let v = tri[c] as usize;
+                corners[c] = mesh.positions[v].as_dvec3();
+                joints[c] = mesh.joints[v];
+                for k in 0..8 {
+                    weights[c][k] = mesh.weights[v][k] as f64;
+                    if weights[c][k] > 0.0 {
+                        match total.iter_mut().find(|e| e.0 == joints[c][k]) {
+                            Some(e) => e.1 += b[c] * weights[c][k],
+                            None => total.push((joints[c][k], b[c] * weights[c][k])),
+                        }
+                    }
+                }
+            }
+            let dominant = total
+                .iter()
+                .max_by(|a, b| a.1.total_cmp(&b.1).then(b.0.cmp(&a.0)))
+                .map(|e| e.0 as usize)
+                .unwrap_or(0);
+            let f = s.rest_frame;
+            SolverSensor {
+                corners,
+                joints,
+                weights,
+                barycentric: b,
+                rest_frame: DMat3::from_cols(
+                    f.x_axis.as_dvec3(),
+                    f.y_axis.as_dvec3(),
+                    f.z_axis.as_dvec3(),
+                ),
+                dominant,
+            }
+        })
+        .collect()
+}
+
+/// Local rotations and translations of a clip in f64.
+fn clip64(clip: &Clip) -> (Vec<DQuat>, Vec<DVec3>) {
+    (
+        clip.rotations.iter().map(|q| q.as_dquat()).collect(),
+        clip.translations.iter().map(|t| t.as_dvec3()).collect(),
+    )
+}
+
+/// Sensor positions and frames (the solver's definition) of every frame: `frame * S + s`.
+pub fn pose_sensors_clip(
+    rig: &Rig,
+    clip: &Clip,
+    sensors: &[SolverSensor],
+) -> (Vec<DVec3>, Vec<DMat3>) {
+    let n = rig.joint_count();
+    let (rot, trans) = clip64(clip);
+    let frames = clip.frame_count();
+    let s = sensors.len();
+    let mut pos = vec![DVec3::ZERO; frames * s];
+    let mut fr = vec![DMat3::IDENTITY; frames * s];
+    let zero = vec![0.0; rig.vars_per_frame()];
+    pos.par_chunks_mut(s.max(1))
+        .zip(fr.par_chunks_mut(s.max(1)))
+        .enumerate()
+        .for_each(|(f, (p, t))| {
+            let mut g = vec![DAffine3::IDENTITY; n];
+            forward(
+                rig,
+                &rot[f * n..(f + 1) * n],
+                &trans[f * n..(f + 1) * n],
+                &zero,
+                &mut g,
+            );
+            let skin: Vec<DAffine3> = (0..n).map(|k| g[k] * rig.inverse_bind[k]).collect();
+            for (k, sensor) in sensors.iter().enumerate() {
+                let mut q = DVec3::ZERO;
+                for c in 0..3 {
+                    for m in 0..8 {
+                        let w = sensor.weights[c][m];
+                        if w == 0.0 {
+                            break;
+                        }
+                        q += skin[sensor.joints[c][m] as usize].transform_point3(sensor.corners[c])
+                            * (sensor.barycentric[c] * w);
+                    }
+                }
+                p[k] = q;
+                t[k] = skin[sensor.dominant].matrix3 * sensor.rest_frame;
+            }
+        });
+    (pos, fr)
+}
+
+/// Global joint transforms of every frame, f64.
+fn globals_clip(rig: &Rig, clip: &Clip) -> Vec<DAffine3> {
+    let n = rig.joint_count();
+    let (rot, trans) = clip64(clip);
+    let zero = vec![0.0; rig.vars_per_frame()];
+    let mut out = vec![DAffine3::IDENTITY; clip.frame_count() * n];
+    out.par_chunks_mut(n).enumerate().for_each(|(f, g)| {
+        forward(
+            rig,
+            &rot[f * n..(f + 1) * n],
+            &trans[f * n..(f + 1) * n],
+            &zero,
+            g,
+        );
+    });
+    out
+}
+
+/// Build the problem for `scene` with `settings`.
+pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepared, String> {
+    let ps = &settings.perception;
+    let source_sensors = SensorSet::build(&scene.source, &scene.source_map, &ps.sensors);
+    let target_sensors = SensorSet::build(&scene.target, &scene.target_map, &ps.sensors);
+    let posed = source_sensors.posed_clip(&scene.source, &scene.source_clip);
+    let pairs = select_pairs(
+        &source_sensors,
+        &posed,
+        Some(&target_sensors.valid_mask()),
+        &ps.pairs,
+    );
+
+    let src_rig = solver_rig(&scene.source.skeleton, &scene.source_map)?;
+    let rig = solver_rig(&scene.target.skeleton, &scene.target_map)?;
+    let src_sensors = solver_sensors(&scene.source, &source_sensors);
+    let tgt_sensors = solver_sensors(&scene.target, &target_sensors);
+    let frames = scene.copy.frame_count();
+    if scene.source_clip.frame_count() != frames {
+        return Err("source clip and copy differ in length".into());
+    }
+    // The source's field with the solver's own sensor posing, so both sides agree.
+    let (sp, sf) = pose_sensors_clip(&src_rig, &scene.source_clip, &src_sensors);
+    let s = src_sensors.len();
+    let np = pairs.len();
+    let mut source_d = vec![DVec3::ZERO; frames * np];
+    for f in 0..frames {
+        for (k, pair) in pairs.pairs.iter().enumerate() {
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            source_d[f * np + k] = sf[f * s + i].transpose() * (sp[f * s + j] - sp[f * s + i]);
+        }
+    }
+    let source_radius = arm_radius(&scene.source, &scene.source_map) as f64;
+    let target_radius = arm_radius(&scene.target, &scene.target_map) as f64;
+    let touch = ps.contact_radius_arm_diameters as f64 * 2.0 * source_radius;
+    let source_contact: Vec<bool> = source_d.iter().map(|d| d.length() < touch).collect();
+
+    // End effectors keep the copy's global rotations (the copy matches the source's, after
+    // rest alignment).
+    let n = rig.joint_count();
+    let copy_globals = globals_clip(&rig, &scene.copy);
+    use ProfileBone::*;
+    let effectors: Vec<usize> = [Head, LeftHand, RightHand, LeftFoot, RightFoot]
+        .iter()
+        .filter_map(|b| scene.target_map.get(*b))
+        .collect();
+    let ne = effectors.len();
+    let mut effector_rot = Vec::with_capacity(frames * ne);
+    for f in 0..frames {
+        for &j in &effectors {
+            effector_rot.push(copy_globals[f * n + j].matrix3);
+        }
+    }
+    // Feet planted in the source stay put on the target.
+    let feet: Vec<(usize, usize)> = [LeftFoot, RightFoot]
+        .iter()
+        .filter_map(|b| Some((scene.source_map.get(*b)?, scene.target_map.get(*b)?)))
+        .collect();
+    let src_globals = globals_clip(&src_rig, &scene.source_clip);
+    let ns = src_rig.joint_count();
+    let mut foot_anchor = vec![None; frames * feet.len()];
+    for (e, &(sj, tj)) in feet.iter().enumerate() {
+        let height: Vec<f64> = (0..frames)
+            .map(|f| src_globals[f * ns + sj].translation.y)
+            .collect();
+        let floor = height.iter().copied().fold(f64::INFINITY, f64::min);
+        let planted: Vec<bool> = (0..frames)
+            .map(|f| {
+                let a = src_globals[f.saturating_sub(1) * ns + sj].translation;
+                let b = src_globals[(f + 1).min(frames - 1) * ns + sj].translation;
+                let dt = ((f + 1).min(frames - 1) - f.saturating_sub(1)).max(1) as f64
+                    / scene.copy.fps as f64;
+                let speed = (b - a).length() / dt;
+                speed < settings.foot_plant_speed && height[f] < floor + settings.foot_plant_height
+            })
+            .collect();
+        let mut f = 0;
+        while f < frames {
+            if !planted[f] {
+                f += 1;
+                continue;
+            }
+            let start = f;
+            while f < frames && planted[f] {
+                f += 1;
+            }
+            let mean = (start..f)
+                .map(|k| copy_globals[k * n + tj].translation)
+                .sum::<DVec3>()
+                / (f - start) as f64;
+            for k in start..f {
+                foot_anchor[k * feet.len() + e] = Some(mean);
+            }
+        }
+    }
+    let (copy_rot, copy_trans) = clip64(&scene.copy);
+    let problem = Problem {
+        rig,
+        frames,
+        copy_rot,
+        copy_trans,
+        sensors: tgt_sensors,
+        pairs: pairs
+            .pairs
+            .iter()
+            .map(|p| PairIndex { i: p.i, j: p.j })
+            .collect(),
+        source_d,
+        source_contact,
+        source_radius,
+        target_radius,
+        near_distance: settings.penetration_near_arm_radii * target_radius,
+        effectors,
+        effector_rot,
+        feet: feet.iter().map(|f| f.1).collect(),
+        foot_anchor,
+        body_size: scene.target.height().max(0.1) as f64,
+        weights: settings.weights,
+    };
+    Ok(Prepared {
+        problem,
+        source_sensors,
+        target_sensors,
+        pairs,
+    })
+}
+
+/// The target clip for solution `x`: the copy with the rotation changes and root shift applied.
+pub fn apply_solution(problem: &Problem, copy: &Clip, x: &[f64]) -> Clip {
+    let mut out = copy.clone();
+    let vpf = problem.rig.vars_per_frame();
+    let nv = problem.rig.var_joints.len();
+    for f in 0..problem.frames {
+        let xf = &x[f * vpf..(f + 1) * vpf];
+        let rot = out.rotations_at_mut(f);
+        for (v, &j) in problem.rig.var_joints.iter().enumerate() {
+            let d = DVec3::new(xf[3 * v], xf[3 * v + 1], xf[3 * v + 2]);
+            rot[j] = (rot[j].as_dquat() * DQuat::from_scaled_axis(d))
+                .normalize()
+                .as_quat();
+        }
+        let t = out.translations_at_mut(f);
+        let r = problem.rig.root;
+        t[r] += Vec3::new(
+            xf[3 * nv] as f32,
+            xf[3 * nv + 1] as f32,
+            xf[3 * nv + 2] as f32,
+        );
+    }
+    out
+}

@@ -1,0 +1,128 @@
+//! The measures of METHOD.md §6 for the source, the copy and the solved motion, as the CLI's
+//! reports and the editor's strip show them.
+
+use crate::perception::measures::contact::{arm_radius, contact_error};
+use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
+use crate::perception::measures::pose::{jitter, pose_change_deg};
+use crate::perception::pairs::PairSet;
+use crate::perception::sensors::{PosedSensors, SensorSet};
+use crate::perception::BodyPart;
+use crate::rig::{BoneMap, Character, Clip, ProfileBone};
+use serde::Serialize;
+
+/// One motion's measures. `None` where a measure does not apply (the source has no contact
+/// error against itself and no pose change from the copy).
+#[derive(Clone, Debug, Serialize)]
+pub struct Measures {
+    pub penetration_pct: f32,
+    pub contact_error: Option<f32>,
+    pub pose_change_deg: Option<f32>,
+    /// Mean joint acceleration (m/s²).
+    pub jitter: f32,
+    pub per_frame: PerFrame,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct PerFrame {
+    pub penetration_pct: Vec<f32>,
+    pub contact_error: Option<Vec<f32>>,
+}
+
+/// The pairs the contact error counts: a hand sensor observing the torso, the head or the
+/// other arm (the paper counts hand–body; a clap is hand–hand).
+pub fn contact_pairs(sensors: &SensorSet, pairs: &PairSet) -> Vec<(u32, u32)> {
+    pairs
+        .pairs
+        .iter()
+        .filter(|p| {
+            let hand = matches!(
+                sensors.sensors[p.i as usize].bone,
+                ProfileBone::LeftHand | ProfileBone::RightHand
+            );
+            let other = matches!(
+                (p.observer_part, p.target_part),
+                (_, BodyPart::Torso)
+                    | (_, BodyPart::Head)
+                    | (BodyPart::LeftArm, BodyPart::RightArm)
+                    | (BodyPart::RightArm, BodyPart::LeftArm)
+            );
+            hand && other
+        })
+        .map(|p| (p.i, p.j))
+        .collect()
+}
+
+/// What measuring needs of the source side, computed once.
+pub struct SourceSide<'a> {
+    pub character: &'a Character,
+    pub map: &'a BoneMap,
+    pub clip: &'a Clip,
+    pub posed: &'a PosedSensors,
+    pub radius: f32,
+}
+
+/// The source's own measures.
+pub fn measure_source(src: &SourceSide) -> Measures {
+    let parts = ArmParts::new(src.character, src.map, &PenetrationSettings::default());
+    let pen = parts.clip(src.character, src.clip);
+    Measures {
+        penetration_pct: pen.clip_pct,
+        contact_error: None,
+        pose_change_deg: None,
+        jitter: jitter(&src.character.skeleton, src.map, src.clip),
+        per_frame: PerFrame {
+            penetration_pct: pen.per_frame_pct,
+            contact_error: None,
+        },
+    }
+}
+
+/// A target motion's measures against the source (`copy` is the reference for pose change).
+pub fn measure_target(
+    src: &SourceSide,
+    target: &Character,
+    target_map: &BoneMap,
+    target_sensors: &SensorSet,
+    clip: &Clip,
+    copy: &Clip,
+    hand_pairs: &[(u32, u32)],
+) -> Measures {
+    let parts = ArmParts::new(target, target_map, &PenetrationSettings::default());
+    let pen = parts.clip(target, clip);
+    let posed = target_sensors.posed_clip(target, clip);
+    let frames = clip.frame_count().min(src.posed.frame_count);
+    let s = target_sensors.len();
+    let r_tgt = arm_radius(target, target_map);
+    let per_frame_contact: Vec<f32> = (0..frames)
+        .map(|f| {
+            contact_error(
+                &src.posed.positions[f * s..(f + 1) * s],
+                &posed.positions[f * s..(f + 1) * s],
+                1,
+                s,
+                hand_pairs,
+                src.radius,
+                r_tgt,
+            )
+        })
+        .collect();
+    let total = contact_error(
+        &src.posed.positions,
+        &posed.positions,
+        frames,
+        s,
+        hand_pairs,
+        src.radius,
+        r_tgt,
+    );
+    Measures {
+        penetration_pct: pen.clip_pct,
+        contact_error: Some(total),
+        pose_change_deg: Some(pose_change_deg(&target.skeleton, target_map, copy, clip)),
+        jitter: jitter(&target.skeleton, target_map, clip),
+        per_frame: PerFrame {
+            penetration_pct: pen.per_frame_pct,
+            contact_error: Some(per_frame_contact),
+        },
+    }
+}

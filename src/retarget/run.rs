@@ -1,0 +1,90 @@
+//! A whole retarget as one value: scene and settings in, clips and report out. The CLI, the
+//! benchmarks and the editor call these.
+
+use super::problem::{apply_solution, build_problem, Prepared, RetargetSettings};
+use super::report::{contact_pairs, measure_source, measure_target, Measures, SourceSide};
+use super::scene::Scene;
+use super::solver::{solve, Progress, SolveResult};
+use crate::perception::measures::contact::arm_radius;
+use crate::rig::Clip;
+use serde::Serialize;
+use std::sync::atomic::AtomicBool;
+
+/// The measures of source, copy and (when solved) the solution, with perception facts.
+#[derive(Clone, Debug, Serialize)]
+pub struct Report {
+    pub frames: usize,
+    pub fps: f32,
+    pub sensors: SensorCounts,
+    pub pairs: usize,
+    pub contact_pairs: usize,
+    pub source: Measures,
+    pub copy: Measures,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solved: Option<Measures>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub solve: Option<SolveResult>,
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct SensorCounts {
+    pub total: usize,
+    pub source_valid: usize,
+    pub target_valid: usize,
+}
+
+/// Measure source and copy (and `solved`, when given) of a prepared scene.
+pub fn measure(scene: &Scene, prepared: &Prepared, solved: Option<&Clip>) -> Report {
+    let posed = prepared
+        .source_sensors
+        .posed_clip(&scene.source, &scene.source_clip);
+    let src = SourceSide {
+        character: &scene.source,
+        map: &scene.source_map,
+        clip: &scene.source_clip,
+        posed: &posed,
+        radius: arm_radius(&scene.source, &scene.source_map),
+    };
+    let hand_pairs = contact_pairs(&prepared.source_sensors, &prepared.pairs);
+    let target = |clip: &Clip| {
+        measure_target(
+            &src,
+            &scene.target,
+            &scene.target_map,
+            &prepared.target_sensors,
+            clip,
+            &scene.copy,
+            &hand_pairs,
+        )
+    };
+    Report {
+        frames: scene.copy.frame_count(),
+        fps: scene.copy.fps,
+        sensors: SensorCounts {
+            total: prepared.source_sensors.len(),
+            source_valid: prepared.source_sensors.valid_count(),
+            target_valid: prepared.target_sensors.valid_count(),
+        },
+        pairs: prepared.pairs.len(),
+        contact_pairs: hand_pairs.len(),
+        source: measure_source(&src),
+        copy: target(&scene.copy),
+        solved: solved.map(target),
+        solve: None,
+    }
+}
+
+/// Prepare and solve from the copy; returns the solved clip, the prepared problem and the
+/// solver's result. `on_progress` sees every event.
+pub fn solve_scene(
+    scene: &Scene,
+    settings: &RetargetSettings,
+    cancel: &AtomicBool,
+    on_progress: impl FnMut(Progress),
+) -> Result<(Clip, Prepared, SolveResult), String> {
+    let prepared = build_problem(scene, settings)?;
+    let x0 = vec![0.0; prepared.problem.variable_count()];
+    let result = solve(&prepared.problem, &x0, &settings.solve, cancel, on_progress);
+    let clip = apply_solution(&prepared.problem, &scene.copy, &result.x);
+    Ok((clip, prepared, result))
+}
