@@ -648,62 +648,17 @@ fn sensor_timings_on_the_adult_body() {
 /// otherwise renders into a temporary folder.
 #[test]
 fn render_sensors_on_the_adult_body() {
-    use tangent::render::raster::{pose_character, render, save_png, Camera, Line};
     let Some((c, map)) = load("MH_adult_male_cmu_rig.glb") else {
         return;
     };
     let set = SensorSet::build(&c, &map, &SensorSettings::default());
-    let posed = pose_character(&c, &c.skeleton.global_rest);
-    let meshes = posed.draw_meshes(&c, [0.75, 0.72, 0.68], Vec3::ZERO);
-    // Colour by body part, lighter and darker for alternate bones of the part.
-    let part_colour = |b: ProfileBone| -> [u8; 3] {
-        use tangent::perception::BodyPart::*;
-        let base: [f32; 3] = match tangent::perception::BodyPart::of(b) {
-            Some(LeftArm) => [235.0, 70.0, 60.0],
-            Some(RightArm) => [60.0, 140.0, 240.0],
-            Some(LeftLeg) => [245.0, 170.0, 40.0],
-            Some(RightLeg) => [40.0, 210.0, 210.0],
-            Some(Torso) => [80.0, 200.0, 80.0],
-            Some(Head) => [200.0, 90.0, 230.0],
-            None => [200.0, 200.0, 200.0],
-        };
-        let k = if b.index().is_multiple_of(2) {
-            1.0
-        } else {
-            0.6
-        };
-        base.map(|c| (c * k) as u8)
-    };
-    let (lo, hi) = c.rest_bounds();
-    // Stand the body on the floor (the file's origin is at its hips).
-    let lift = Vec3::new(0.0, -lo.y, 0.0);
-    let mut meshes = meshes;
-    for m in &mut meshes {
-        m.offset = lift;
-    }
-    let len = 0.035 * c.height();
-    let lines: Vec<Line> = set
-        .sensors
-        .iter()
-        .filter(|s| s.valid)
-        .map(|s| {
-            let p = s.rest_position + lift;
-            Line::new(p, p + s.rest_frame.z_axis * len, part_colour(s.bone))
-                .with_width(2.0)
-                .with_depth_test(true)
-        })
-        .collect();
-    let (lo, hi) = (lo + lift - Vec3::splat(len), hi + lift + Vec3::splat(len));
-    let front = render(&meshes, &lines, &Camera::front(lo, hi), 480, 640);
-    let quarter = render(&meshes, &lines, &Camera::three_quarter(lo, hi), 480, 640);
-    let mut img = image::RgbImage::new(960, 640);
-    image::imageops::replace(&mut img, &front, 0, 0);
-    image::imageops::replace(&mut img, &quarter, 480, 0);
+    let img = tangent::render::sensors_view::sensors_image(&c, &set, 480, 640);
+    assert_eq!((img.width(), img.height()), (960, 640));
     let path = if std::env::var_os("TANGENT_DOCS_PNG").is_some() {
         std::path::PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("docs/images/sensors_adult.png")
     } else {
         std::env::temp_dir().join("tangent_sensors_adult.png")
     };
-    save_png(&img, &path).unwrap();
+    tangent::render::raster::save_png(&img, &path).unwrap();
     println!("wrote {}", path.display());
 }

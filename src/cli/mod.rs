@@ -1,9 +1,11 @@
 //! The command line: subcommands over the headless core.
 
 pub mod analyze;
+pub mod bench;
 pub mod inspect;
 pub mod render;
 pub mod retarget;
+pub mod sensors;
 
 use clap::{Parser, Subcommand};
 use std::path::PathBuf;
@@ -23,10 +25,14 @@ pub struct Cli {
 pub enum Command {
     /// Report a character's or motion's joints, meshes, animations and bone map.
     Inspect(inspect::InspectArgs),
+    /// Benchmarks: figures for docs/benchmarks.md.
+    Bench(bench::BenchArgs),
     /// Sensors, pairs and the measures of source and copy.
     Analyze(analyze::AnalyzeArgs),
     /// Retarget a motion from a source body onto a target body and export GLB.
     Retarget(retarget::RetargetArgs),
+    /// A character's sensors: valid share per bone, and a picture.
+    Sensors(sensors::SensorsArgs),
     /// Render source and target side by side at some frames to a PNG.
     Render(render::RenderArgs),
 }
@@ -84,8 +90,10 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
     match cli.command {
         Some(Command::Inspect(a)) => inspect::run(&a),
         Some(Command::Analyze(a)) => analyze::run(&a),
+        Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Retarget(a)) => retarget::run(&a),
         Some(Command::Render(a)) => render::run(&a),
+        Some(Command::Sensors(a)) => sensors::run(&a),
         None => demo(),
     }
 }
@@ -121,5 +129,7 @@ fn demo() -> anyhow::Result<()> {
         height: 520,
         view: render::View::Front,
         skeleton: false,
+        solve: true,
+        settings: None,
     })
 }

@@ -36,10 +36,17 @@ pub struct RenderArgs {
     /// Draw the skeletons over the meshes.
     #[arg(long)]
     pub skeleton: bool,
+    /// Also solve and draw the solved motion as a third column (source, copy, solved).
+    #[arg(long)]
+    pub solve: bool,
+    /// Settings preset for `--solve`.
+    #[arg(long)]
+    pub settings: Option<PathBuf>,
 }
 
 const SOURCE_COLOR: [f32; 3] = [0.55, 0.68, 0.85];
 const TARGET_COLOR: [f32; 3] = [0.85, 0.62, 0.50];
+const SOLVED_COLOR: [f32; 3] = [0.55, 0.80, 0.55];
 
 /// One row: each (character, clip) at `frame`, placed side by side, each centred on its hips.
 pub fn render_frame(
@@ -120,21 +127,38 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if let Some(bad) = frames.iter().find(|f| **f >= n) {
         anyhow::bail!("frame {bad} is past the end of the clip ({n} frames)");
     }
+    let solved = if args.solve {
+        pb.set_message("solving");
+        let settings = match &args.settings {
+            Some(p) => crate::retarget::problem::RetargetSettings::load(p)?,
+            None => Default::default(),
+        };
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let (clip, _, _) = crate::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
+            .map_err(anyhow::Error::msg)?;
+        Some(clip)
+    } else {
+        None
+    };
     pb.set_message("rendering");
-    let items = [
+    let mut items = vec![
         (&scene.source, &scene.source_clip, SOURCE_COLOR),
         (&scene.target, &scene.copy, TARGET_COLOR),
     ];
+    if let Some(clip) = &solved {
+        items.push((&scene.target, clip, SOLVED_COLOR));
+    }
     let rows: Vec<RgbImage> = frames
         .iter()
         .map(|&f| render_frame(&items, f, args.view, args.skeleton, args.width, args.height))
         .collect();
     raster::save_png(&stack(&rows), &args.out)?;
     pb.finish_and_clear();
-    println!(
-        "{}: frames {:?} (source left, target right)",
-        args.out.display(),
-        frames
-    );
+    let columns = if args.solve {
+        "source, copy, solved"
+    } else {
+        "source left, copy right"
+    };
+    println!("{}: frames {:?} ({columns})", args.out.display(), frames);
     Ok(())
 }

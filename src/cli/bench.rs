@@ -1,0 +1,293 @@
+//! `tangent bench perception|speed|quality`: benchmarks (not timed tests). Each prints a
+//! Markdown table and, with `--write FILE`, replaces its own section of that file
+//! (`docs/benchmarks.md`).
+
+use super::SceneArgs;
+use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
+use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
+use crate::perception::measures::{contact_error, jitter, pose_change_deg};
+use crate::perception::{dmi_field, select_pairs, SensorSet};
+use crate::retarget::problem::{build_problem, RetargetSettings};
+use crate::retarget::report::contact_pairs;
+use crate::retarget::scene::Scene;
+use crate::rig::Clip;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+#[derive(clap::Args, Debug)]
+pub struct BenchArgs {
+    #[command(subcommand)]
+    pub which: Which,
+    /// Replace this benchmark's section of this Markdown file (e.g. docs/benchmarks.md).
+    #[arg(long, global = true)]
+    pub write: Option<PathBuf>,
+}
+
+#[derive(clap::Subcommand, Debug)]
+pub enum Which {
+    /// Sensors, DMI field and measures on a 300-frame clip.
+    Perception {
+        #[command(flatten)]
+        scene: OptionalScene,
+        /// Frames of the benchmark clip (the motion is cycled to this length).
+        #[arg(long, default_value_t = 300)]
+        frames: usize,
+    },
+    /// Objective + gradient per evaluation and a full solve, at the paper's density and 4×;
+    /// how time grows with frames and with pairs.
+    Speed {
+        #[command(flatten)]
+        scene: OptionalScene,
+        #[arg(long, default_value_t = 300)]
+        frames: usize,
+    },
+}
+
+/// A scene whose files default to the built-in default scene.
+#[derive(clap::Args, Debug, Clone)]
+pub struct OptionalScene {
+    #[arg(long, default_value = DEFAULT_SOURCE)]
+    pub source: PathBuf,
+    #[arg(long, default_value = DEFAULT_MOTION)]
+    pub motion: PathBuf,
+    #[arg(long, default_value = DEFAULT_TARGET)]
+    pub target: PathBuf,
+}
+
+impl OptionalScene {
+    fn args(&self) -> SceneArgs {
+        SceneArgs {
+            source: self.source.clone(),
+            motion: Some(self.motion.clone()),
+            animation: None,
+            target: self.target.clone(),
+            source_map: None,
+            motion_map: None,
+            target_map: None,
+        }
+    }
+}
+
+/// `clip` cycled (or cut) to `frames` frames.
+pub fn cycled(clip: &Clip, frames: usize) -> Clip {
+    let n = clip.joint_count;
+    let len = clip.frame_count().max(1);
+    let mut out = clip.clone();
+    out.rotations = (0..frames * n)
+        .map(|k| clip.rotations[(k / n % len) * n + k % n])
+        .collect();
+    out.translations = (0..frames * n)
+        .map(|k| clip.translations[(k / n % len) * n + k % n])
+        .collect();
+    out
+}
+
+/// Median wall time (ms) of `runs` runs of `f`.
+fn time_ms<T>(runs: usize, mut f: impl FnMut() -> T) -> (f64, T) {
+    let mut times = Vec::with_capacity(runs);
+    let mut last = None;
+    for _ in 0..runs.max(1) {
+        let t = Instant::now();
+        last = Some(f());
+        times.push(t.elapsed().as_secs_f64() * 1e3);
+    }
+    times.sort_by(f64::total_cmp);
+    (times[times.len() / 2], last.unwrap())
+}
+
+fn perception(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
+    let mut scene = Scene::load(&scene_args.args().spec())?;
+    scene.source_clip = cycled(&scene.source_clip, frames);
+    scene.copy = cycled(&scene.copy, frames);
+    let settings = RetargetSettings::default();
+    let ps = &settings.perception;
+    let tris = scene.source.triangle_count();
+    let (t_sensors, src_sensors) = time_ms(5, || {
+        SensorSet::build(&scene.source, &scene.source_map, &ps.sensors)
+    });
+    let tgt_sensors = SensorSet::build(&scene.target, &scene.target_map, &ps.sensors);
+    let (t_pose, posed) = time_ms(5, || {
+        src_sensors.posed_clip(&scene.source, &scene.source_clip)
+    });
+    let (t_pairs, pairs) = time_ms(5, || {
+        select_pairs(
+            &src_sensors,
+            &posed,
+            Some(&tgt_sensors.valid_mask()),
+            &ps.pairs,
+        )
+    });
+    let (t_dmi, _) = time_ms(5, || dmi_field(&posed, &pairs));
+    let parts = ArmParts::new(
+        &scene.target,
+        &scene.target_map,
+        &PenetrationSettings::default(),
+    );
+    let (t_pen, pen) = time_ms(3, || parts.clip(&scene.target, &scene.copy));
+    let tgt_posed = tgt_sensors.posed_clip(&scene.target, &scene.copy);
+    let hand = contact_pairs(&src_sensors, &pairs);
+    let r_src = crate::perception::measures::arm_radius(&scene.source, &scene.source_map);
+    let r_tgt = crate::perception::measures::arm_radius(&scene.target, &scene.target_map);
+    let (t_contact, _) = time_ms(5, || {
+        contact_error(
+            &posed.positions,
+            &tgt_posed.positions,
+            frames,
+            src_sensors.len(),
+            &hand,
+            r_src,
+            r_tgt,
+        )
+    });
+    let (t_pose_j, _) = time_ms(5, || {
+        (
+            pose_change_deg(
+                &scene.target.skeleton,
+                &scene.target_map,
+                &scene.copy,
+                &scene.copy,
+            ),
+            jitter(&scene.target.skeleton, &scene.target_map, &scene.copy),
+        )
+    });
+    // The solve the penetration measure judges, on the same clip.
+    let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let x0 = vec![0.0; prepared.problem.variable_count()];
+    let (t_solve, result) = time_ms(1, || {
+        crate::retarget::solver::solve(&prepared.problem, &x0, &settings.solve, &cancel, |_| {})
+    });
+    let threads = rayon::current_num_threads();
+    Ok(format!(
+        "Scene: `{}` wearing `{}`, onto `{}`; clip cycled to {frames} frames; source mesh {tris} triangles; \
+         {} sensors ({} valid), {} pairs; {threads} threads; median of 5 runs (3 for penetration, 1 for the solve).\n\n\
+         | step | ms |\n|---|---:|\n\
+         | sensors (ray casts on the rest mesh) | {t_sensors:.1} |\n\
+         | posed sensors, {frames} frames | {t_pose:.1} |\n\
+         | pair selection over the clip | {t_pairs:.1} |\n\
+         | DMI field, {frames} frames | {t_dmi:.1} |\n\
+         | penetration %, {frames} frames ({:.2} % on the copy) | {t_pen:.1} |\n\
+         | contact error, {frames} frames | {t_contact:.2} |\n\
+         | pose change + jitter | {t_pose_j:.2} |\n\
+         | for comparison: the solve ({} iterations) | {t_solve:.0} |\n",
+        scene_args.source.display(),
+        scene_args.motion.display(),
+        scene_args.target.display(),
+        src_sensors.len(),
+        src_sensors.valid_count(),
+        pairs.len(),
+        pen.clip_pct,
+        result.iterations,
+    ))
+}
+
+/// Objective + gradient time (median ms of `runs`) and a full solve (s) for `scene` cut to
+/// `frames` frames with `settings`.
+fn speed_case(
+    scene: &Scene,
+    frames: usize,
+    settings: &RetargetSettings,
+    solve: bool,
+) -> anyhow::Result<(usize, usize, f64, Option<(f64, usize)>)> {
+    let mut scene = scene.clone();
+    scene.source_clip = cycled(&scene.source_clip, frames);
+    scene.copy = cycled(&scene.copy, frames);
+    let prepared = build_problem(&scene, settings).map_err(anyhow::Error::msg)?;
+    let p = &prepared.problem;
+    let mut ws = crate::retarget::objective::Workspace::new(p);
+    let x = vec![0.0; p.variable_count()];
+    let mut g = vec![0.0; x.len()];
+    let (t_eval, _) = time_ms(10, || p.evaluate(&x, &mut g, &mut ws).0);
+    let solve = if solve {
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let (t, r) = time_ms(1, || {
+            crate::retarget::solver::solve(p, &x, &settings.solve, &cancel, |_| {})
+        });
+        Some((t / 1e3, r.iterations))
+    } else {
+        None
+    };
+    Ok((
+        prepared.source_sensors.valid_count(),
+        p.pairs.len(),
+        t_eval,
+        solve,
+    ))
+}
+
+fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
+    let scene = Scene::load(&scene_args.args().spec())?;
+    let joints = scene.target.skeleton.len();
+    let paper = RetargetSettings::default();
+    let mut dense = RetargetSettings::default();
+    dense.perception.sensors.l_count = 8;
+    dense.perception.sensors.phi_count = 8;
+    let mut out = format!(
+        "Scene: `{}` wearing `{}`, onto `{}` ({joints} joints); clip cycled to the frame counts below; \
+         {} threads. Evaluation = objective + analytic gradient over all frames (median of 10); \
+         solve = L-BFGS from the copy with the default settings ({} iterations at most).\n\n\
+         | case | sensors valid | pairs | frames | evaluation ms | solve s | iterations |\n|---|---:|---:|---:|---:|---:|---:|\n",
+        scene_args.source.display(),
+        scene_args.motion.display(),
+        scene_args.target.display(),
+        rayon::current_num_threads(),
+        paper.solve.iterations,
+    );
+    for (name, settings) in [
+        ("paper density (4×4 per bone, L = 20)", &paper),
+        ("4× density (8×8 per bone, L = 20)", &dense),
+    ] {
+        let (s, pairs, t, solve) = speed_case(&scene, frames, settings, true)?;
+        let (ts, it) = solve.unwrap();
+        out += &format!("| {name} | {s} | {pairs} | {frames} | {t:.1} | {ts:.2} | {it} |\n");
+    }
+    out += "\nGrowth with frames (paper density) and with pairs (L per target part, 300 frames):\n\n\
+            | frames | evaluation ms |   | L | pairs | evaluation ms |\n|---:|---:|---|---:|---:|---:|\n";
+    let frame_counts = [75, 150, 300, 600];
+    let ls = [5u32, 10, 20, 40];
+    for (f, l) in frame_counts.iter().zip(ls) {
+        let (_, _, tf, _) = speed_case(&scene, *f, &paper, false)?;
+        let mut s = paper.clone();
+        s.perception.pairs.targets_per_part = l;
+        let (_, pairs, tl, _) = speed_case(&scene, frames, &s, false)?;
+        out += &format!("| {f} | {tf:.1} |   | {l} | {pairs} | {tl:.1} |\n");
+    }
+    Ok(out)
+}
+
+/// Replace (or append) the section `## {title}` of a Markdown file, atomically.
+pub fn write_section(file: &Path, title: &str, command: &str, body: &str) -> anyhow::Result<()> {
+    let old = std::fs::read_to_string(file).unwrap_or_else(|_| "# Benchmarks\n".to_string());
+    let head = format!("## {title}\n");
+    let section = format!("{head}\nCommand: `{command}`\n\n{body}\n");
+    let new = match old.find(&head) {
+        Some(a) => {
+            let rest = &old[a + head.len()..];
+            let b = rest
+                .find("\n## ")
+                .map(|b| a + head.len() + b + 1)
+                .unwrap_or(old.len());
+            format!("{}{section}{}", &old[..a], &old[b..])
+        }
+        None => format!("{}\n{section}", old.trim_end()),
+    };
+    crate::io::write_atomic(file, new.as_bytes())?;
+    Ok(())
+}
+
+pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    let command = format!(
+        "tangent {}",
+        std::env::args().skip(1).collect::<Vec<_>>().join(" ")
+    );
+    let (title, body) = match &args.which {
+        Which::Perception { scene, frames } => ("Perception speed", perception(scene, *frames)?),
+        Which::Speed { scene, frames } => ("Solver speed", speed(scene, *frames)?),
+    };
+    println!("{body}");
+    if let Some(file) = &args.write {
+        write_section(file, title, &command, &body)?;
+        println!("written to {}", file.display());
+    }
+    Ok(())
+}
