@@ -1,5 +1,6 @@
 //! The command line: subcommands over the headless core.
 
+pub mod author;
 pub mod inspect;
 pub mod render;
 pub mod retarget;
@@ -26,6 +27,9 @@ pub enum Command {
     Retarget(retarget::RetargetArgs),
     /// Render source and target side by side at some frames to a PNG.
     Render(render::RenderArgs),
+    /// Rebuild the built-in motions in assets/motions (a developer tool)
+    #[command(hide = true)]
+    Author(author::AuthorArgs),
 }
 
 /// Files that make a scene, shared by `retarget` and `render`.
@@ -82,6 +86,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Inspect(a)) => inspect::run(&a),
         Some(Command::Retarget(a)) => retarget::run(&a),
         Some(Command::Render(a)) => render::run(&a),
+        Some(Command::Author(a)) => author::run(&a),
         None => demo(),
     }
 }

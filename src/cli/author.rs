@@ -1,0 +1,143 @@
+//! `tangent author`: rebuild the built-in motions in `assets/motions` (a developer tool), and
+//! optionally render their key frames on the slim body and copied onto the heavy body.
+
+use super::render::{stack, View};
+use crate::authoring;
+use crate::render::raster::{self, Camera, DrawMesh};
+use crate::retarget::copy::skeletal_copy;
+use crate::rig::{fk, BoneMap, Character, Clip};
+use glam::{Affine3A, Vec3};
+use image::RgbImage;
+use std::path::PathBuf;
+
+#[derive(clap::Args, Debug)]
+pub struct AuthorArgs {
+    /// Folder for the motions (`<name>.glb`) and `contacts.json`.
+    #[arg(long, default_value = "assets/motions")]
+    pub out: PathBuf,
+    /// The body the motions are authored on.
+    #[arg(long, default_value = "assets/characters/slim.glb")]
+    pub body: PathBuf,
+    /// Only these motions (comma separated; default: all).
+    #[arg(long, value_delimiter = ',')]
+    pub only: Vec<String>,
+    /// Also render key frames to `<images>/motions_<name>.png` (slim left, copy onto
+    /// `--heavy` right).
+    #[arg(long)]
+    pub images: Option<PathBuf>,
+    #[arg(long, default_value = "assets/characters/heavy.glb")]
+    pub heavy: PathBuf,
+}
+
+/// Key frames, view and the height band (fractions of the standing height) of each motion's
+/// picture.
+pub fn key_frames(name: &str) -> (Vec<usize>, View, [f32; 2]) {
+    match name {
+        "clap" => (vec![0, 28, 37, 44, 62], View::Front, [0.4, 1.02]),
+        "hips" => (vec![0, 24, 45, 70, 88], View::Front, [0.35, 1.02]),
+        "cross" => (vec![0, 32, 50, 80, 140], View::ThreeQuarter, [0.4, 1.02]),
+        "head" => (vec![0, 25, 42, 70, 110], View::ThreeQuarter, [0.35, 1.02]),
+        "squat" => (vec![0, 36, 60, 80, 110], View::ThreeQuarter, [0.0, 1.02]),
+        _ => (vec![0, 12, 24, 40, 56], View::ThreeQuarter, [0.0, 1.02]),
+    }
+}
+
+/// One row: each (character, clip) at `frame` side by side, each centred on its hips and
+/// standing on the floor, framed on the band `band` of the tallest body's height.
+pub fn render_row(
+    items: &[(&Character, &Clip, [f32; 3])],
+    frame: usize,
+    view: View,
+    band: [f32; 2],
+    width: u32,
+    height: u32,
+) -> RgbImage {
+    let spacing = items
+        .iter()
+        .map(|(c, _, _)| {
+            let (lo, hi) = c.rest_bounds();
+            (hi.x - lo.x).max(0.45 * (hi.y - lo.y))
+        })
+        .fold(0.0f32, f32::max)
+        * 1.05;
+    let tall = items
+        .iter()
+        .map(|(c, _, _)| c.height())
+        .fold(0.0f32, f32::max);
+    let mut posed = Vec::new();
+    for (k, (character, clip, _)) in items.iter().enumerate() {
+        let f = frame.min(clip.frame_count().saturating_sub(1));
+        let g: Vec<Affine3A> = fk::global_pose(&character.skeleton, clip, f);
+        let root = Vec3::from(g[0].translation);
+        let x = (k as f32 - (items.len() as f32 - 1.0) / 2.0) * spacing;
+        let floor = character.rest_bounds().0.y;
+        let offset = Vec3::new(x - root.x, -floor, -root.z);
+        posed.push((raster::pose_character(character, &g), offset));
+    }
+    let mut meshes: Vec<DrawMesh> = Vec::new();
+    for ((p, offset), (character, _, color)) in posed.iter().zip(items) {
+        meshes.extend(p.draw_meshes(character, *color, *offset));
+    }
+    let (mut lo, mut hi) = raster::bounds(&meshes);
+    lo.y = band[0] * tall;
+    hi.y = hi.y.min(band[1] * tall).max(lo.y + 0.3);
+    let dir = match view {
+        View::Front => Vec3::NEG_Z,
+        View::ThreeQuarter => -Vec3::new(0.75, 0.3, 1.0),
+        View::Side => Vec3::X,
+    };
+    let camera = Camera::framing_aspect(lo, hi, dir, width as f32 / height as f32);
+    raster::render(&meshes, &[], &camera, width, height)
+}
+
+pub fn run(args: &AuthorArgs) -> anyhow::Result<()> {
+    let reports = authoring::write_motions(&args.body, &args.out, &args.only)?;
+    for r in &reports {
+        println!(
+            "{}: {} frames ({:.2} s), {} bytes",
+            r.path.display(),
+            r.frames,
+            (r.frames - 1) as f32 / authoring::FPS,
+            r.bytes
+        );
+        for (c, (lo, hi)) in r.contacts.iter().zip(&r.gaps) {
+            println!(
+                "  {}..={} {} / {}: gap {:.2}..{:.2} cm",
+                c.frames[0],
+                c.frames[1],
+                c.a,
+                c.b,
+                lo * 100.0,
+                hi * 100.0
+            );
+        }
+    }
+    if let Some(dir) = &args.images {
+        let heavy = crate::io::gltf_import::load_gltf(&args.heavy)?.character;
+        let heavy_map = BoneMap::detect(&heavy.skeleton);
+        for r in &reports {
+            let asset = crate::io::gltf_import::load_gltf(&r.path)?;
+            let src = asset.character;
+            let clip = asset
+                .clips
+                .first()
+                .cloned()
+                .ok_or_else(|| anyhow::anyhow!("{}: no animation", r.path.display()))?;
+            let src_map = BoneMap::detect(&src.skeleton);
+            let copy = skeletal_copy(&src.skeleton, &src_map, &clip, &heavy.skeleton, &heavy_map)?;
+            let (frames, view, band) = key_frames(&r.name);
+            let items = [
+                (&src, &clip, [0.55, 0.68, 0.85]),
+                (&heavy, &copy, [0.85, 0.62, 0.50]),
+            ];
+            let rows: Vec<_> = frames
+                .iter()
+                .map(|&f| render_row(&items, f.min(r.frames - 1), view, band, 600, 300))
+                .collect();
+            let out = dir.join(format!("motions_{}.png", r.name));
+            raster::save_png(&stack(&rows), &out)?;
+            println!("{}: frames {:?}", out.display(), frames);
+        }
+    }
+    Ok(())
+}
