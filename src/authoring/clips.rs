@@ -197,7 +197,7 @@ fn clap(body: &Body) -> Spec {
         o.pelvis.y -= 0.004 * p;
         for s in 0..2 {
             let r = (0.03 * up + 0.015 * p) * if s == 0 { 1.0 } else { -1.0 };
-            o.clav[s] += Vec3::new(0.08 * up * if s == 0 { 1.0 } else { -1.0 }, 0.0, r);
+            o.clav[s] += Vec3::new(0.06 * up * if s == 0 { -1.0 } else { 1.0 }, 0.0, r);
         }
         o
     });
@@ -344,7 +344,7 @@ fn hips(body: &Body) -> Spec {
         o.head.z += 0.05 * w;
         o.head.y -= 0.03 * on;
         for s in 0..2 {
-            o.clav[s].x += 0.05 * on * if s == 0 { -1.0 } else { 1.0 };
+            o.clav[s].x += 0.05 * on * if s == 0 { 1.0 } else { -1.0 };
         }
         o
     });
@@ -390,8 +390,8 @@ fn cross(body: &Body) -> Spec {
         let el = body.rest(body.fore[o]);
         let u = (el - sh).normalize();
         let out = ik::perpendicular(u, side(Vec3::X, o));
-        let at = if s == 0 { 0.55 } else { 0.72 };
-        let dir = (out * 0.45 + Vec3::Z * 0.9).normalize();
+        let at = if s == 0 { 0.5 } else { 0.8 };
+        let dir = (out * 0.25 + Vec3::Z).normalize();
         let (v, p, n) = body.surface_point(&part, dir, |q| {
             let l = (q - sh).dot(u) / el.distance(sh);
             (l - at).abs() < 0.06
@@ -400,8 +400,8 @@ fn cross(body: &Body) -> Spec {
             v,
             p,
             n,
-            side(Vec3::new(-0.8, -0.25, -0.4), s),
-            side(Vec3::new(0.6, -0.6, 0.5), s),
+            side(Vec3::new(-1.0, 0.1 - 0.25 * s as f32, -0.1), s),
+            side(Vec3::new(0.35, -0.5 - 0.3 * s as f32, 1.0), s),
             Anchor::Vertex(v),
         );
         let rel = relaxed(body, s);
@@ -450,7 +450,7 @@ fn cross(body: &Body) -> Spec {
             );
         o.head.y += 0.04 * on + 0.05 * sigh;
         for s in 0..2 {
-            o.clav[s].x += 0.12 * on * if s == 0 { 1.0 } else { -1.0 };
+            o.clav[s].x += 0.14 * on * if s == 0 { -1.0 } else { 1.0 };
         }
         o
     });
@@ -687,7 +687,7 @@ fn squat(body: &Body) -> Spec {
 /// Seconds per stride (two steps).
 const STRIDE: f32 = 1.06;
 /// Stride length (metres).
-const STRIDE_LEN: f32 = 1.08;
+const STRIDE_LEN: f32 = 1.0;
 const STANCE: f32 = 0.61;
 /// Half the distance between the feet across.
 const FOOT_X: f32 = 0.12;
@@ -701,11 +701,45 @@ fn phase(t: f32, s: usize) -> (f32, f32) {
     (x.fract(), x.floor())
 }
 
+/// The rest points of the legs the walk needs.
+#[derive(Clone, Copy)]
+struct LegRig {
+    ankle: [Vec3; 2],
+    ball: [Vec3; 2],
+    hip: [Vec3; 2],
+    pelvis: Vec3,
+    length: f32,
+}
+
+impl LegRig {
+    fn new(body: &Body) -> LegRig {
+        let r = |j: usize| body.rest(j);
+        LegRig {
+            ankle: [0, 1].map(|s| r(body.foot[s])),
+            ball: [0, 1].map(|s| r(body.ball[s])),
+            hip: [0, 1].map(|s| r(body.thigh[s])),
+            pelvis: r(body.pelvis),
+            length: (0..2)
+                .map(|s| {
+                    r(body.thigh[s]).distance(r(body.calf[s]))
+                        + r(body.calf[s]).distance(r(body.foot[s]))
+                })
+                .fold(f32::INFINITY, f32::min),
+        }
+    }
+}
+
+/// Polynomial smooth minimum (blends over `k`).
+fn smin(a: f32, b: f32, k: f32) -> f32 {
+    let h = (k - (a - b).abs()).max(0.0) / k;
+    a.min(b) - h * h * k * 0.25
+}
+
 /// The foot of side `s` at `t`: ankle position, pitch (radians; positive = heel up) and toe
 /// bend.
-fn foot_track(body: &Body, s: usize, t: f32) -> (Vec3, f32, f32) {
-    let a0 = body.rest(body.foot[s]);
-    let b0 = body.rest(body.ball[s]);
+fn foot_track(rig: &LegRig, s: usize, t: f32) -> (Vec3, f32, f32) {
+    let a0 = rig.ankle[s];
+    let b0 = rig.ball[s];
     let heel0 = Vec3::new(a0.x, 0.0, a0.z - 0.06);
     let ball0 = Vec3::new(b0.x, 0.0, b0.z);
     let x = side(Vec3::new(FOOT_X, 0.0, 0.0), s).x;
@@ -746,22 +780,32 @@ fn foot_track(body: &Body, s: usize, t: f32) -> (Vec3, f32, f32) {
     (pos, pitch, toe)
 }
 
-fn walk(_body: &Body) -> Spec {
+fn walk(body: &Body) -> Spec {
     let frames = 96;
-    let torso = Box::new(|t: f32| {
+    let rig = LegRig::new(body);
+    let torso = Box::new(move |t: f32| {
         let (pl, _) = phase(t, 0);
         let c = |k: f32, o: f32| (std::f32::consts::TAU * (k * pl - o)).cos();
         let mut o = idle(t, 0.2);
-        o.pelvis = Vec3::new(
+        let yaw = -0.07 * c(1.0, 0.0);
+        let mut pelvis = Vec3::new(
             0.016 * c(1.0, 0.3),
-            -0.036 + 0.011 * c(2.0, 0.3 * 2.0),
+            -0.022 + 0.01 * c(2.0, 0.3 * 2.0),
             speed() * t,
         );
-        o.pelvis_rot = Vec3::new(-0.07 * c(1.0, 0.0), 0.05, 0.035 * c(1.0, 0.12));
+        // No higher than both legs reach with the knees a little bent.
+        for s in 0..2 {
+            let (ankle, _, _) = foot_track(&rig, s, t);
+            let hip = rig.pelvis + pelvis + Quat::from_rotation_y(yaw) * (rig.hip[s] - rig.pelvis);
+            let flat = Vec3::new(hip.x - ankle.x, 0.0, hip.z - ankle.z).length();
+            let reach = ((rig.length * 0.985).powi(2) - flat * flat).max(0.0).sqrt();
+            pelvis.y = smin(pelvis.y, ankle.y + reach - rig.hip[s].y, 0.03);
+        }
+        o.pelvis = pelvis;
+        o.pelvis_rot = Vec3::new(yaw, 0.06, 0.035 * c(1.0, 0.12));
         for k in 0..3 {
             o.spine[k] += Vec3::new(0.045 * c(1.0, 0.02), 0.0, -0.012 * c(1.0, 0.12));
         }
-        o.spine[2].y -= 0.03;
         o.neck += Vec3::new(-0.02 * c(1.0, 0.05), -0.012 * c(2.0, 0.7), 0.0);
         o.head += Vec3::new(
             -0.02 * c(1.0, 0.05),
@@ -770,9 +814,9 @@ fn walk(_body: &Body) -> Spec {
         );
         o
     });
-    let legs = Box::new(|t: f32, body: &Body, _pose: &super::Pose| {
+    let legs = Box::new(move |t: f32, _body: &Body, _pose: &super::Pose| {
         [0usize, 1].map(|s| {
-            let (ankle, pitch, toe) = foot_track(body, s, t);
+            let (ankle, pitch, toe) = foot_track(&rig, s, t);
             LegGoal {
                 ankle,
                 foot: Quat::from_rotation_x(pitch),

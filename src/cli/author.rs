@@ -35,10 +35,10 @@ pub fn key_frames(name: &str) -> (Vec<usize>, View, [f32; 2]) {
     match name {
         "clap" => (vec![0, 28, 37, 44, 62], View::Front, [0.4, 1.02]),
         "hips" => (vec![0, 24, 45, 70, 88], View::Front, [0.35, 1.02]),
-        "cross" => (vec![0, 32, 50, 80, 140], View::ThreeQuarter, [0.4, 1.02]),
-        "head" => (vec![0, 25, 42, 70, 110], View::ThreeQuarter, [0.35, 1.02]),
-        "squat" => (vec![0, 36, 60, 80, 110], View::ThreeQuarter, [0.0, 1.02]),
-        _ => (vec![0, 12, 24, 40, 56], View::ThreeQuarter, [0.0, 1.02]),
+        "cross" => (vec![0, 32, 80, 140], View::ThreeQuarter, [0.4, 1.02]),
+        "head" => (vec![0, 30, 70, 110], View::ThreeQuarter, [0.35, 1.02]),
+        "squat" => (vec![0, 36, 70, 110], View::ThreeQuarter, [0.0, 1.02]),
+        _ => (vec![0, 8, 16, 24], View::ThreeQuarter, [0.0, 1.02]),
     }
 }
 
@@ -135,7 +135,14 @@ pub fn run(args: &AuthorArgs) -> anyhow::Result<()> {
                 .map(|&f| render_row(&items, f.min(r.frames - 1), view, band, 600, 300))
                 .collect();
             let out = dir.join(format!("motions_{}.png", r.name));
-            raster::save_png(&stack(&rows), &out)?;
+            let mut img = stack(&rows);
+            // Fewer shades of the background gradient keep the PNG small.
+            for p in img.pixels_mut() {
+                for c in p.0.iter_mut() {
+                    *c &= 0xF8;
+                }
+            }
+            raster::save_png(&img, &out)?;
             println!("{}: frames {:?}", out.display(), frames);
         }
     }
