@@ -1,6 +1,7 @@
 //! The command line: subcommands over the headless core.
 
 pub mod analyze;
+pub mod author;
 pub mod bench;
 pub mod inspect;
 pub mod render;
@@ -35,6 +36,9 @@ pub enum Command {
     Sensors(sensors::SensorsArgs),
     /// Render source and target side by side at some frames to a PNG.
     Render(render::RenderArgs),
+    /// Rebuild the built-in motions in assets/motions (a developer tool)
+    #[command(hide = true)]
+    Author(author::AuthorArgs),
 }
 
 /// Files that make a scene, shared by `retarget` and `render`.
@@ -94,6 +98,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Retarget(a)) => retarget::run(&a),
         Some(Command::Render(a)) => render::run(&a),
         Some(Command::Sensors(a)) => sensors::run(&a),
+        Some(Command::Author(a)) => author::run(&a),
         None => demo(),
     }
 }
