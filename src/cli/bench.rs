@@ -41,6 +41,16 @@ pub enum Which {
         #[arg(long, default_value_t = 300)]
         frames: usize,
     },
+    /// Source, Copy and Tangent on a fixed list of cases: every built-in contact motion from
+    /// the slim body onto the other built-in bodies, and the shared BVH cases when present.
+    Quality {
+        /// Settings preset (RON or JSON).
+        #[arg(long)]
+        settings: Option<PathBuf>,
+        /// Only the cases whose name contains this.
+        #[arg(long)]
+        only: Option<String>,
+    },
 }
 
 /// A scene whose files default to the built-in default scene.
@@ -255,6 +265,160 @@ fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
     Ok(out)
 }
 
+/// The fixed case list: (name, source, motion, target).
+pub fn quality_cases() -> Vec<(String, PathBuf, PathBuf, PathBuf)> {
+    let mut cases = Vec::new();
+    for motion in ["clap", "hips", "cross", "head", "squat"] {
+        for target in ["heavy", "child"] {
+            cases.push((
+                format!("{motion} → {target}"),
+                PathBuf::from("builtin:slim"),
+                PathBuf::from(format!("builtin:{motion}")),
+                PathBuf::from(format!("builtin:{target}")),
+            ));
+        }
+    }
+    let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
+    if data.is_dir() {
+        for motion in ["002_10", "005_03", "002_08"] {
+            for (tname, target) in [
+                ("MH heavy", "MH_short_heavy_female_game_engine_rig"),
+                ("MH child", "MH_child_mixamo_rig"),
+            ] {
+                cases.push((
+                    format!("{motion}.bvh → {tname}"),
+                    data.join("characters/MH_adult_male_cmu_rig.glb"),
+                    data.join(format!("motions/{motion}.bvh")),
+                    data.join(format!("characters/{target}.glb")),
+                ));
+            }
+        }
+    }
+    cases
+}
+
+/// One row of the quality table: (penetration %, contact error, pose change °, jitter, s).
+type Row = (f32, Option<f32>, Option<f32>, f32, f64);
+
+fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Result<String> {
+    let settings = match settings_file {
+        Some(p) => RetargetSettings::load(p)?,
+        None => RetargetSettings::default(),
+    };
+    let fmt =
+        |v: Option<f32>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "–".into());
+    let mut table = String::from(
+        "| case | frames | method | penetration % | contact error | pose change (°) | jitter (m/s²) | seconds |\n\
+         |---|---:|---|---:|---:|---:|---:|---:|\n",
+    );
+    let mut sums: [Vec<Row>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for (name, source, motion, target) in quality_cases() {
+        if only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
+            continue;
+        }
+        eprintln!("case {name}");
+        let args = SceneArgs {
+            source,
+            motion: Some(motion),
+            animation: None,
+            target,
+            source_map: None,
+            motion_map: None,
+            target_map: None,
+        };
+        let t0 = Instant::now();
+        let scene = Scene::load(&args.spec())?;
+        let t_copy = t0.elapsed().as_secs_f64();
+        let cancel = std::sync::atomic::AtomicBool::new(false);
+        let (clip, prepared, result) =
+            crate::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
+                .map_err(anyhow::Error::msg)?;
+        let report = crate::retarget::run::measure(&scene, &prepared, Some(&clip));
+        let solved = report.solved.as_ref().unwrap();
+        let rows: [(&str, &crate::retarget::report::Measures, f64); 3] = [
+            ("Source", &report.source, 0.0),
+            ("Copy", &report.copy, t_copy),
+            ("Tangent", solved, result.seconds),
+        ];
+        for (k, (method, m, secs)) in rows.iter().enumerate() {
+            table += &format!(
+                "| {name} | {} | {method} | {:.2} | {} | {} | {:.2} | {secs:.2} |\n",
+                report.frames,
+                m.penetration_pct,
+                fmt(m.contact_error, 3),
+                fmt(m.pose_change_deg, 2),
+                m.jitter
+            );
+            sums[k].push((
+                m.penetration_pct,
+                m.contact_error,
+                m.pose_change_deg,
+                m.jitter,
+                *secs,
+            ));
+        }
+    }
+    let mean = |rows: &Vec<Row>, f: &dyn Fn(&Row) -> Option<f64>| {
+        let v: Vec<f64> = rows.iter().filter_map(f).collect();
+        if v.is_empty() {
+            None
+        } else {
+            Some(v.iter().sum::<f64>() / v.len() as f64)
+        }
+    };
+    let mut means = String::from(
+        "| method | penetration % | contact error | pose change (°) | jitter (m/s²) | seconds |\n|---|---:|---:|---:|---:|---:|\n",
+    );
+    let mut m = Vec::new();
+    for (k, method) in ["Source", "Copy", "Tangent"].iter().enumerate() {
+        let pen = mean(&sums[k], &|r| Some(r.0 as f64));
+        let ce = mean(&sums[k], &|r| r.1.map(|v| v as f64));
+        let pc = mean(&sums[k], &|r| r.2.map(|v| v as f64));
+        let ji = mean(&sums[k], &|r| Some(r.3 as f64));
+        let se = mean(&sums[k], &|r| Some(r.4));
+        let f =
+            |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "–".into());
+        means += &format!(
+            "| {method} | {} | {} | {} | {} | {} |\n",
+            f(pen, 2),
+            f(ce, 3),
+            f(pc, 2),
+            f(ji, 2),
+            f(se, 2)
+        );
+        m.push((pen, ce, pc, ji));
+    }
+    let (src, copy, ours) = (m[0], m[1], m[2]);
+    let ratio = |a: Option<f64>, b: Option<f64>| match (a, b) {
+        (Some(a), Some(b)) if b > 0.0 => format!("{:.2} ×", a / b),
+        _ => "–".into(),
+    };
+    let check = |ok: bool| if ok { "holds" } else { "MISSED" };
+    let pen_ok = ours.0.unwrap_or(0.0) <= 0.3 * copy.0.unwrap_or(0.0) && ours.0 <= src.0;
+    let ce_ok = ours.1.unwrap_or(0.0) <= 0.3 * copy.1.unwrap_or(0.0);
+    let pc_ok = ours.2.unwrap_or(0.0) <= 10.0;
+    let ji_ok = ours.3.unwrap_or(0.0) <= 1.2 * copy.3.unwrap_or(0.0);
+    let targets = format!(
+        "Targets on the means:\n\n\
+         - penetration ≤ 0.3 × Copy's and ≤ Source's: Tangent/Copy = {}, Source {:.2} %: **{}**\n\
+         - contact error ≤ 0.3 × Copy's: Tangent/Copy = {}: **{}**\n\
+         - pose change ≤ 10°: {:.2}°: **{}**\n\
+         - jitter ≤ 1.2 × Copy's: Tangent/Copy = {}: **{}**\n",
+        ratio(ours.0, copy.0),
+        src.0.unwrap_or(0.0),
+        check(pen_ok),
+        ratio(ours.1, copy.1),
+        check(ce_ok),
+        ours.2.unwrap_or(0.0),
+        check(pc_ok),
+        ratio(ours.3, copy.3),
+        check(ji_ok),
+    );
+    Ok(format!(
+        "Means over the cases:\n\n{means}\n{targets}\nPer case:\n\n{table}"
+    ))
+}
+
 /// Replace (or append) the section `## {title}` of a Markdown file, atomically.
 pub fn write_section(file: &Path, title: &str, command: &str, body: &str) -> anyhow::Result<()> {
     let old = std::fs::read_to_string(file).unwrap_or_else(|_| "# Benchmarks\n".to_string());
@@ -283,6 +447,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
     let (title, body) = match &args.which {
         Which::Perception { scene, frames } => ("Perception speed", perception(scene, *frames)?),
         Which::Speed { scene, frames } => ("Solver speed", speed(scene, *frames)?),
+        Which::Quality { settings, only } => ("Quality", quality(settings, only)?),
     };
     println!("{body}");
     if let Some(file) = &args.write {

@@ -34,9 +34,11 @@ pub struct Weights {
     /// Closeness to the copy: mean squared rotation change (rad²) and root shift over body
     /// size (paper's reconstruction: 1).
     pub closeness: f64,
-    /// Contact: pairs touching in the source keep their distance over arm radius.
+    /// Contact: pairs touching in the source may not get farther apart (over arm radius)
+    /// than in the source.
     pub contact: f64,
-    /// Penetration: near pairs whose target sensor lies behind the observer's skin.
+    /// Penetration: near pairs where one sensor lies behind the other's skin, depth in arm
+    /// radii.
     pub penetration: f64,
     /// Smoothness: squared second difference of the variables over frames.
     pub smoothness: f64,
@@ -96,6 +98,10 @@ pub struct Problem {
     pub source_d: Vec<DVec3>,
     /// Per pair and frame: the pair touches in the source (contact term applies).
     pub source_contact: Vec<bool>,
+    /// Per pair and frame: in the source, `j` lies behind `i`'s skin (bit 0) and `i` behind
+    /// `j`'s (bit 1). Such a view is the pose itself (the far side of a thin hand), not
+    /// penetration, so the penetration term skips it.
+    pub source_behind: Vec<u8>,
     /// Arm radius (m) of source and target: distances are compared as `|d| / R`.
     pub source_radius: f64,
     pub target_radius: f64,
@@ -243,23 +249,36 @@ impl Problem {
                     g_d -= (u - v * cos) / dl * (wt.dmi * per_pair);
                 }
                 // Contact: |d_tgt|/R_tgt against |d_src|/R_src for source contacts.
+                // One-sided, as the contact error measures it: a touching pair may not drift
+                // apart; coming closer is the penetration term's business.
                 if wt.contact != 0.0 && self.source_contact[f * np + k] && dl > 1e-9 {
-                    let e = dl / self.target_radius - dsl / self.source_radius;
+                    let e = (dl / self.target_radius - dsl / self.source_radius).max(0.0);
                     w.terms[3] += wt.contact * per_pair * e * e;
                     g_d += d / dl * (2.0 * wt.contact * per_pair * e / self.target_radius);
                 }
                 // Penetration: near pairs with j behind i's skin (negative normal component),
-                // gated smoothly by distance.
-                if wt.penetration != 0.0 && d.z < 0.0 && dl < self.near_distance {
-                    let gate = 1.0 - dl / self.near_distance;
-                    let (g2, depth) = (gate * gate, -d.z);
-                    w.terms[4] += wt.penetration * per_pair * g2 * depth * depth;
-                    // ∂/∂d of g² z²: through z and through |d| in the gate.
-                    let mut gd = DVec3::new(0.0, 0.0, -2.0 * g2 * depth);
-                    if dl > 1e-12 {
-                        gd += d / dl * (depth * depth * 2.0 * gate * (-1.0 / self.near_distance));
+                // in arm radii, gated smoothly by distance. The reverse view (i behind j's
+                // skin) is tested too, so a hand inside the belly is seen from the belly.
+                if wt.penetration != 0.0 && dl < self.near_distance {
+                    let scale = wt.penetration * per_pair;
+                    let behind = self.source_behind[f * np + k];
+                    if d.z < 0.0 && behind & 1 == 0 {
+                        let (v, gd) = self.penetration(d, dl);
+                        w.terms[4] += scale * v;
+                        g_d += gd * scale;
                     }
-                    g_d += gd * (wt.penetration * per_pair);
+                    let tj = w.frames[j];
+                    let e = tj.transpose() * (-r);
+                    if e.z < 0.0 && behind & 2 == 0 {
+                        let (v, ge) = self.penetration(e, dl);
+                        w.terms[4] += scale * v;
+                        let ge = ge * scale;
+                        // e = t_jᵀ (p_i − p_j).
+                        let g_r = tj * ge;
+                        w.grad_p[i] += g_r;
+                        w.grad_p[j] -= g_r;
+                        w.grad_t[j] += DMat3::from_cols(-r * ge.x, -r * ge.y, -r * ge.z);
+                    }
                 }
                 if g_d != DVec3::ZERO {
                     // d = tᵀ r: ∂/∂r = t g_d; ∂/∂t = r g_dᵀ.
@@ -342,6 +361,21 @@ impl Problem {
                 grad[k] += 2.0 * root_scale * x[k];
             }
         }
+    }
+
+    /// Penetration of one view `d` (observer frame, `|d| = dl < near_distance`, `d.z < 0`):
+    /// `gate² (d.z / R)²` with `gate = 1 − |d| / near`, and its gradient in `d`.
+    #[inline]
+    fn penetration(&self, d: DVec3, dl: f64) -> (f64, DVec3) {
+        let r = self.target_radius;
+        let gate = 1.0 - dl / self.near_distance;
+        let depth = -d.z / r;
+        let value = gate * gate * depth * depth;
+        let mut g = DVec3::new(0.0, 0.0, -2.0 * gate * gate * depth / r);
+        if dl > 1e-12 {
+            g += d / dl * (depth * depth * 2.0 * gate * (-1.0 / self.near_distance));
+        }
+        (value, g)
     }
 
     /// Smoothness across frames: `Σ |x_{f+1} − 2 x_f + x_{f−1}|²`, rotation and root parts
@@ -461,6 +495,7 @@ mod tests {
             pairs,
             source_d: (0..frames * np).map(|_| rng.vec()).collect(),
             source_contact: (0..frames * np).map(|k| k % 3 == 0).collect(),
+            source_behind: (0..frames * np).map(|k| (k % 4) as u8).collect(),
             source_radius: 0.5,
             target_radius: 0.7,
             near_distance: 5.0,

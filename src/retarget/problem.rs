@@ -35,7 +35,7 @@ impl Default for RetargetSettings {
             perception: PerceptionSettings::default(),
             weights: Weights::default(),
             solve: SolveSettings::default(),
-            penetration_near_arm_radii: 2.0,
+            penetration_near_arm_radii: 4.0,
             foot_plant_speed: 0.25,
             foot_plant_height: 0.05,
         }
@@ -264,10 +264,15 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
     let s = src_sensors.len();
     let np = pairs.len();
     let mut source_d = vec![DVec3::ZERO; frames * np];
+    let mut source_behind = vec![0u8; frames * np];
     for f in 0..frames {
         for (k, pair) in pairs.pairs.iter().enumerate() {
             let (i, j) = (pair.i as usize, pair.j as usize);
-            source_d[f * np + k] = sf[f * s + i].transpose() * (sp[f * s + j] - sp[f * s + i]);
+            let r = sp[f * s + j] - sp[f * s + i];
+            let d = sf[f * s + i].transpose() * r;
+            let e = sf[f * s + j].transpose() * (-r);
+            source_d[f * np + k] = d;
+            source_behind[f * np + k] = (d.z < 0.0) as u8 | (((e.z < 0.0) as u8) << 1);
         }
     }
     let source_radius = arm_radius(&scene.source, &scene.source_map) as f64;
@@ -347,6 +352,7 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
             .collect(),
         source_d,
         source_contact,
+        source_behind,
         source_radius,
         target_radius,
         near_distance: settings.penetration_near_arm_radii * target_radius,
