@@ -134,6 +134,7 @@ fn demo() -> anyhow::Result<()> {
         height: 520,
         view: render::View::Front,
         skeleton: false,
+        penetration: true,
         solve: true,
         settings: None,
     })

@@ -36,6 +36,9 @@ pub struct RenderArgs {
     /// Draw the skeletons over the meshes.
     #[arg(long)]
     pub skeleton: bool,
+    /// Paint penetrating arm vertices red (the penetration measure of METHOD.md §6).
+    #[arg(long)]
+    pub penetration: bool,
     /// Also solve and draw the solved motion as a third column (source, copy, solved).
     #[arg(long)]
     pub solve: bool,
@@ -54,6 +57,7 @@ pub fn render_frame(
     frame: usize,
     view: View,
     skeleton: bool,
+    penetration: bool,
     width: u32,
     height: u32,
 ) -> RgbImage {
@@ -86,11 +90,30 @@ pub fn render_frame(
                 [255, 230, 90],
             ));
         }
-        posed.push((raster::pose_character(character, &g), offset));
+        // Penetrating vertices in red, the rest in the body's colour.
+        let colours: Option<Vec<Vec<[f32; 3]>>> = penetration.then(|| {
+            let map = crate::rig::BoneMap::detect(&character.skeleton);
+            let settings = crate::perception::measures::PenetrationSettings::default();
+            crate::perception::measures::penetrating_vertices(character, &map, &g, &settings)
+                .iter()
+                .map(|m| {
+                    m.iter()
+                        .map(|&inside| if inside { [0.9, 0.1, 0.1] } else { items[k].2 })
+                        .collect()
+                })
+                .collect()
+        });
+        posed.push((raster::pose_character(character, &g), offset, colours));
     }
     let mut meshes: Vec<DrawMesh> = Vec::new();
-    for ((p, offset), (character, _, color)) in posed.iter().zip(items) {
-        meshes.extend(p.draw_meshes(character, *color, *offset));
+    for ((p, offset, colours), (character, _, color)) in posed.iter().zip(items) {
+        let mut m = p.draw_meshes(character, *color, *offset);
+        if let Some(c) = colours {
+            for (dm, cm) in m.iter_mut().zip(c) {
+                dm.vertex_colors = Some(cm);
+            }
+        }
+        meshes.extend(m);
     }
     let (lo, hi) = raster::bounds(&meshes);
     let lo = lo.min(Vec3::new(lo.x, 0.0, lo.z));
@@ -150,7 +173,17 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     }
     let rows: Vec<RgbImage> = frames
         .iter()
-        .map(|&f| render_frame(&items, f, args.view, args.skeleton, args.width, args.height))
+        .map(|&f| {
+            render_frame(
+                &items,
+                f,
+                args.view,
+                args.skeleton,
+                args.penetration,
+                args.width,
+                args.height,
+            )
+        })
         .collect();
     raster::save_png(&stack(&rows), &args.out)?;
     pb.finish_and_clear();

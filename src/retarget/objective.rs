@@ -96,6 +96,10 @@ pub struct Problem {
     pub pairs: Vec<PairIndex>,
     /// The source's DMI field, `frame * pairs + pair`.
     pub source_d: Vec<DVec3>,
+    /// Derived from `source_d` by [`Problem::derive`]: its unit vectors (zero for a zero
+    /// vector) and its lengths over the source's arm radius.
+    pub source_unit: Vec<DVec3>,
+    pub source_length: Vec<f64>,
     /// Per pair and frame: the pair touches in the source (contact term applies).
     pub source_contact: Vec<bool>,
     /// Per pair and frame: in the source, `j` lies behind `i`'s skin (bit 0) and `i` behind
@@ -159,6 +163,20 @@ impl Workspace {
 }
 
 impl Problem {
+    /// Fill the fields derived from `source_d` (call after changing it or `source_radius`).
+    pub fn derive(&mut self) {
+        self.source_unit = self
+            .source_d
+            .iter()
+            .map(|d| d.normalize_or_zero())
+            .collect();
+        self.source_length = self
+            .source_d
+            .iter()
+            .map(|d| d.length() / self.source_radius)
+            .collect();
+    }
+
     pub fn variable_count(&self) -> usize {
         self.frames * self.rig.vars_per_frame()
     }
@@ -240,10 +258,10 @@ impl Problem {
                 let mut g_d = DVec3::ZERO;
                 let dl = d.length();
                 // DMI consistency: 1 − cos(d_src, d_tgt).
-                let ds = self.source_d[f * np + k];
-                let dsl = ds.length();
-                if wt.dmi != 0.0 && dl > 1e-9 && dsl > 1e-9 {
-                    let (u, v) = (ds / dsl, d / dl);
+                // The source's direction (unit, or zero) and its length over arm radius.
+                let u = self.source_unit[f * np + k];
+                if wt.dmi != 0.0 && dl > 1e-9 && u != DVec3::ZERO {
+                    let v = d / dl;
                     let cos = u.dot(v);
                     w.terms[0] += wt.dmi * per_pair * (1.0 - cos);
                     g_d -= (u - v * cos) / dl * (wt.dmi * per_pair);
@@ -252,7 +270,7 @@ impl Problem {
                 // One-sided, as the contact error measures it: a touching pair may not drift
                 // apart; coming closer is the penetration term's business.
                 if wt.contact != 0.0 && self.source_contact[f * np + k] && dl > 1e-9 {
-                    let e = (dl / self.target_radius - dsl / self.source_radius).max(0.0);
+                    let e = (dl / self.target_radius - self.source_length[f * np + k]).max(0.0);
                     w.terms[3] += wt.contact * per_pair * e * e;
                     g_d += d / dl * (2.0 * wt.contact * per_pair * e / self.target_radius);
                 }
@@ -494,6 +512,8 @@ mod tests {
             sensors,
             pairs,
             source_d: (0..frames * np).map(|_| rng.vec()).collect(),
+            source_unit: vec![],
+            source_length: vec![],
             source_contact: (0..frames * np).map(|k| k % 3 == 0).collect(),
             source_behind: (0..frames * np).map(|k| (k % 4) as u8).collect(),
             source_radius: 0.5,
@@ -510,6 +530,8 @@ mod tests {
             body_size: 1.7,
             weights,
         };
+        let mut p = p;
+        p.derive();
         let x = (0..p.variable_count()).map(|_| rng.next() * 0.5).collect();
         (p, x)
     }

@@ -339,7 +339,7 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         }
     }
     let (copy_rot, copy_trans) = clip64(&scene.copy);
-    let problem = Problem {
+    let mut problem = Problem {
         rig,
         frames,
         copy_rot,
@@ -351,6 +351,8 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
             .map(|p| PairIndex { i: p.i, j: p.j })
             .collect(),
         source_d,
+        source_unit: vec![],
+        source_length: vec![],
         source_contact,
         source_behind,
         source_radius,
@@ -363,6 +365,7 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         body_size: scene.target.height().max(0.1) as f64,
         weights: settings.weights,
     };
+    problem.derive();
     Ok(Prepared {
         problem,
         source_sensors,
