@@ -125,6 +125,7 @@ fn demo() -> anyhow::Result<()> {
         mode: retarget::Mode::Solve,
         settings: None,
         report: Some(out_dir.join("clap_on_heavy.json")),
+        dump_problem: None,
     })?;
     render::run(&render::RenderArgs {
         scene,

@@ -36,6 +36,9 @@ pub struct RetargetArgs {
     /// Write a JSON report here.
     #[arg(long)]
     pub report: Option<PathBuf>,
+    /// Write the whole optimisation problem as JSON (docs/problem-format.md).
+    #[arg(long)]
+    pub dump_problem: Option<PathBuf>,
 }
 
 #[derive(Serialize)]
@@ -76,8 +79,17 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
         Some(p) => RetargetSettings::load(p)?,
         None => RetargetSettings::default(),
     };
+    if let Some(d) = &args.dump_problem {
+        glb_export::refuse_overwriting_inputs(d, &inputs)?;
+    }
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&spec)?;
+    if let Some(d) = &args.dump_problem {
+        pb.set_message("writing the problem");
+        let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
+        let json = crate::retarget::dump::problem_json(&prepared.problem, &settings)?;
+        crate::io::write_atomic(d, json.as_bytes())?;
+    }
     let (clip, measures, iterations) = match args.mode {
         Mode::Copy => {
             pb.set_message("measuring");

@@ -139,6 +139,10 @@ impl Lbfgs {
                     self.x_new[i] = x[i] + step * self.d[i];
                 }
                 let f_new = f(&self.x_new, &mut self.g_new);
+                if cancelled() {
+                    // The evaluation may have been cut short: keep the last accepted point.
+                    return (fx, it, Stop::Cancelled);
+                }
                 if f_new.is_finite() && f_new <= fx + 1e-4 * step * slope {
                     accepted = Some(f_new);
                     break;

@@ -1,6 +1,7 @@
 //! Retargeting: the skeletal copy (METHOD.md §2) and the scene it runs in; the solver follows.
 
 pub mod copy;
+pub mod dump;
 pub mod kinematics;
 pub mod lbfgs;
 pub mod objective;

@@ -9,6 +9,7 @@ use super::kinematics::{backward, forward, Rig, Wrenches};
 use glam::{DAffine3, DMat3, DQuat, DVec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The objective's terms, in the order of [`TermValues`].
 pub const TERM_NAMES: [&str; 7] = [
@@ -184,13 +185,31 @@ impl Problem {
     /// Objective value and gradient at `x` (all frames' variables); returns the total and each
     /// term's value.
     pub fn evaluate(&self, x: &[f64], grad: &mut [f64], ws: &mut Workspace) -> (f64, TermValues) {
+        self.evaluate_until(x, grad, ws, &AtomicBool::new(false))
+    }
+
+    /// [`Problem::evaluate`] that skips the frames not yet done once `cancel` is set (the
+    /// result is then meaningless; the solver discards it), so a cancel is quick.
+    pub fn evaluate_until(
+        &self,
+        x: &[f64],
+        grad: &mut [f64],
+        ws: &mut Workspace,
+        cancel: &AtomicBool,
+    ) -> (f64, TermValues) {
         let vpf = self.rig.vars_per_frame();
         grad.fill(0.0);
         ws.work
             .par_iter_mut()
             .zip(grad.par_chunks_mut(vpf))
             .enumerate()
-            .for_each(|(f, (w, g))| self.frame(f, &x[f * vpf..(f + 1) * vpf], g, w));
+            .for_each(|(f, (w, g))| {
+                if cancel.load(Ordering::Relaxed) {
+                    w.terms = [0.0; 7];
+                    return;
+                }
+                self.frame(f, &x[f * vpf..(f + 1) * vpf], g, w)
+            });
         let mut terms = [0.0; 7];
         for w in &ws.work {
             for k in 0..7 {

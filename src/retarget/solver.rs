@@ -91,7 +91,7 @@ pub fn solve(
     let (total, iterations, stop) = lbfgs.minimize(
         &mut x,
         |x, g| {
-            let (v, t) = problem.evaluate(x, g, &mut ws_cell.borrow_mut());
+            let (v, t) = problem.evaluate_until(x, g, &mut ws_cell.borrow_mut(), cancel);
             terms_cell.set(t);
             v
         },

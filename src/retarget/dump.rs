@@ -1,0 +1,119 @@
+//! `--dump-problem`: the whole optimisation problem as JSON, so a solve can be reproduced and
+//! compared elsewhere. The format is described in `docs/problem-format.md`.
+
+use super::objective::Problem;
+use super::problem::RetargetSettings;
+use serde::Serialize;
+
+/// The JSON document (format version 1).
+#[derive(Serialize)]
+struct Dump<'a> {
+    format: &'static str,
+    version: u32,
+    frames: usize,
+    joints: usize,
+    /// Parent of each joint (null for a root); parents come first.
+    parents: &'a [Option<usize>],
+    /// Rest scale per joint.
+    scale: Vec<[f64; 3]>,
+    /// Inverse bind matrices, 12 numbers each: columns x, y, z of the 3×3 part, then the
+    /// translation (world at bind → joint space).
+    inverse_bind: Vec<[f64; 12]>,
+    /// Joints with a rotation variable, in variable order; the joint that carries the root shift.
+    var_joints: &'a [usize],
+    root: usize,
+    /// The initial motion (the skeletal copy): local rotations [x, y, z, w] and translations,
+    /// `frame * joints + joint`.
+    copy_rotations: Vec<[f64; 4]>,
+    copy_translations: Vec<[f64; 3]>,
+    sensors: Vec<DumpSensor>,
+    pairs: Vec<[u32; 2]>,
+    /// The source's DMI field, `frame * pairs + pair`, in the observer's frame.
+    source_field: Vec<[f64; 3]>,
+    source_contact: Vec<bool>,
+    source_behind: Vec<u8>,
+    source_radius: f64,
+    target_radius: f64,
+    near_distance: f64,
+    body_size: f64,
+    effectors: &'a [usize],
+    /// The copy's global rotation of each effector, 9 numbers column-major, `frame * effectors + e`.
+    effector_rotations: Vec<[f64; 9]>,
+    feet: &'a [usize],
+    /// Planted position of each foot per frame (`frame * feet + foot`), null when not planted.
+    foot_anchors: Vec<Option<[f64; 3]>>,
+    settings: &'a RetargetSettings,
+}
+
+#[derive(Serialize)]
+struct DumpSensor {
+    corners: [[f64; 3]; 3],
+    joints: [[u16; 8]; 3],
+    weights: [[f64; 8]; 3],
+    barycentric: [f64; 3],
+    /// Rest frame columns: tangent, bitangent, normal.
+    rest_frame: [f64; 9],
+    dominant: usize,
+}
+
+/// The problem and settings as a JSON string.
+pub fn problem_json(
+    problem: &Problem,
+    settings: &RetargetSettings,
+) -> Result<String, serde_json::Error> {
+    let p = problem;
+    let dump = Dump {
+        format: "tangent-problem",
+        version: 1,
+        frames: p.frames,
+        joints: p.rig.joint_count(),
+        parents: &p.rig.parents,
+        scale: p.rig.scale.iter().map(|s| s.to_array()).collect(),
+        inverse_bind: p
+            .rig
+            .inverse_bind
+            .iter()
+            .map(|m| {
+                let a = m.matrix3.to_cols_array();
+                let t = m.translation;
+                [
+                    a[0], a[1], a[2], a[3], a[4], a[5], a[6], a[7], a[8], t.x, t.y, t.z,
+                ]
+            })
+            .collect(),
+        var_joints: &p.rig.var_joints,
+        root: p.rig.root,
+        copy_rotations: p.copy_rot.iter().map(|q| q.to_array()).collect(),
+        copy_translations: p.copy_trans.iter().map(|t| t.to_array()).collect(),
+        sensors: p
+            .sensors
+            .iter()
+            .map(|s| DumpSensor {
+                corners: s.corners.map(|c| c.to_array()),
+                joints: s.joints,
+                weights: s.weights,
+                barycentric: s.barycentric,
+                rest_frame: s.rest_frame.to_cols_array(),
+                dominant: s.dominant,
+            })
+            .collect(),
+        pairs: p.pairs.iter().map(|q| [q.i, q.j]).collect(),
+        source_field: p.source_d.iter().map(|d| d.to_array()).collect(),
+        source_contact: p.source_contact.clone(),
+        source_behind: p.source_behind.clone(),
+        source_radius: p.source_radius,
+        target_radius: p.target_radius,
+        near_distance: p.near_distance,
+        body_size: p.body_size,
+        effectors: &p.effectors,
+        effector_rotations: p.effector_rot.iter().map(|m| m.to_cols_array()).collect(),
+        feet: &p.feet,
+        foot_anchors: p
+            .foot_anchor
+            .iter()
+            .map(|a| a.map(|v| v.to_array()))
+            .collect(),
+        settings,
+    };
+    serde_json::to_string(&dump)
+}
