@@ -269,11 +269,27 @@ impl Problem {
             w.grad_t.fill(DMat3::ZERO);
             let np = self.pairs.len();
             let per_pair = 1.0 / (np as f64 * frames);
+            // Pairs come grouped by observer: keep the observer's frame and its gradient
+            // sums in registers and write them once per observer.
+            let mut cur = usize::MAX;
+            let (mut t, mut tt, mut p_i) = (DMat3::IDENTITY, DMat3::IDENTITY, DVec3::ZERO);
+            let (mut acc_t, mut acc_p) = (DMat3::ZERO, DVec3::ZERO);
             for (k, pair) in self.pairs.iter().enumerate() {
                 let (i, j) = (pair.i as usize, pair.j as usize);
-                let r = w.positions[j] - w.positions[i];
-                let t = w.frames[i];
-                let d = t.transpose() * r;
+                if i != cur {
+                    if cur != usize::MAX {
+                        w.grad_t[cur] += acc_t;
+                        w.grad_p[cur] += acc_p;
+                    }
+                    cur = i;
+                    t = w.frames[i];
+                    tt = t.transpose();
+                    p_i = w.positions[i];
+                    acc_t = DMat3::ZERO;
+                    acc_p = DVec3::ZERO;
+                }
+                let r = w.positions[j] - p_i;
+                let d = tt * r;
                 let mut g_d = DVec3::ZERO;
                 let dl = d.length();
                 // DMI consistency: 1 − cos(d_src, d_tgt).
@@ -312,7 +328,7 @@ impl Problem {
                         let ge = ge * scale;
                         // e = t_jᵀ (p_i − p_j).
                         let g_r = tj * ge;
-                        w.grad_p[i] += g_r;
+                        acc_p += g_r;
                         w.grad_p[j] -= g_r;
                         w.grad_t[j] += DMat3::from_cols(-r * ge.x, -r * ge.y, -r * ge.z);
                     }
@@ -321,9 +337,13 @@ impl Problem {
                     // d = tᵀ r: ∂/∂r = t g_d; ∂/∂t = r g_dᵀ.
                     let g_r = t * g_d;
                     w.grad_p[j] += g_r;
-                    w.grad_p[i] -= g_r;
-                    w.grad_t[i] += DMat3::from_cols(r * g_d.x, r * g_d.y, r * g_d.z);
+                    acc_p -= g_r;
+                    acc_t += DMat3::from_cols(r * g_d.x, r * g_d.y, r * g_d.z);
                 }
+            }
+            if cur != usize::MAX {
+                w.grad_t[cur] += acc_t;
+                w.grad_p[cur] += acc_p;
             }
             // Sensor gradients into joint wrenches.
             for (s, sensor) in self.sensors.iter().enumerate() {
