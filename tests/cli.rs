@@ -141,3 +141,47 @@ fn retarget_writes_glb_and_report_and_refuses_to_overwrite_an_input() {
     );
     assert_eq!(std::fs::read(t).unwrap(), before, "input untouched");
 }
+
+#[test]
+fn analyze_reports_the_measures_of_source_and_copy_on_the_default_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let report = dir.path().join("a.json");
+    let o = tangent(&[
+        "analyze",
+        "--source",
+        "builtin:slim",
+        "--motion",
+        "builtin:clap",
+        "--target",
+        "builtin:heavy",
+        "--report",
+        report.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let r: serde_json::Value = serde_json::from_slice(&std::fs::read(&report).unwrap()).unwrap();
+    for side in ["source", "copy"] {
+        for key in [
+            "penetration_pct",
+            "contact_error",
+            "pose_change_deg",
+            "jitter",
+        ] {
+            assert!(r[side].get(key).is_some(), "{side}.{key} missing");
+        }
+        assert_eq!(
+            r[side]["per_frame"]["penetration_pct"]
+                .as_array()
+                .unwrap()
+                .len(),
+            r["frames"].as_u64().unwrap() as usize
+        );
+    }
+    assert!(r["sensors"]["source_valid"].as_u64().unwrap() > 250);
+    assert!(r["sensors"]["target_valid"].as_u64().unwrap() > 250);
+    assert!(r["pairs"].as_u64().unwrap() > 1000);
+    // The copy onto the heavy body penetrates more than the slim source does.
+    assert!(
+        r["copy"]["penetration_pct"].as_f64().unwrap()
+            > r["source"]["penetration_pct"].as_f64().unwrap()
+    );
+}
