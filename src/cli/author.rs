@@ -1,13 +1,11 @@
 //! `tangent author`: rebuild the built-in motions in `assets/motions` (a developer tool), and
 //! optionally render their key frames on the slim body and copied onto the heavy body.
 
-use super::render::{stack, View};
 use crate::authoring;
-use crate::render::raster::{self, Camera, DrawMesh};
+use crate::render::raster;
+use crate::render::row::{render_row, stack, RowOptions, View};
 use crate::retarget::copy::skeletal_copy;
-use crate::rig::{fk, BoneMap, Character, Clip};
-use glam::{Affine3A, Vec3};
-use image::RgbImage;
+use crate::rig::BoneMap;
 use std::path::PathBuf;
 
 #[derive(clap::Args, Debug)]
@@ -40,54 +38,6 @@ pub fn key_frames(name: &str) -> (Vec<usize>, View, [f32; 2]) {
         "squat" => (vec![0, 36, 70, 110], View::ThreeQuarter, [0.0, 1.02]),
         _ => (vec![0, 8, 16, 24], View::ThreeQuarter, [0.0, 1.02]),
     }
-}
-
-/// One row: each (character, clip) at `frame` side by side, each centred on its hips and
-/// standing on the floor, framed on the band `band` of the tallest body's height.
-pub fn render_row(
-    items: &[(&Character, &Clip, [f32; 3])],
-    frame: usize,
-    view: View,
-    band: [f32; 2],
-    width: u32,
-    height: u32,
-) -> RgbImage {
-    let spacing = items
-        .iter()
-        .map(|(c, _, _)| {
-            let (lo, hi) = c.rest_bounds();
-            (hi.x - lo.x).max(0.45 * (hi.y - lo.y))
-        })
-        .fold(0.0f32, f32::max)
-        * 1.05;
-    let tall = items
-        .iter()
-        .map(|(c, _, _)| c.height())
-        .fold(0.0f32, f32::max);
-    let mut posed = Vec::new();
-    for (k, (character, clip, _)) in items.iter().enumerate() {
-        let f = frame.min(clip.frame_count().saturating_sub(1));
-        let g: Vec<Affine3A> = fk::global_pose(&character.skeleton, clip, f);
-        let root = Vec3::from(g[0].translation);
-        let x = (k as f32 - (items.len() as f32 - 1.0) / 2.0) * spacing;
-        let floor = character.rest_bounds().0.y;
-        let offset = Vec3::new(x - root.x, -floor, -root.z);
-        posed.push((raster::pose_character(character, &g), offset));
-    }
-    let mut meshes: Vec<DrawMesh> = Vec::new();
-    for ((p, offset), (character, _, color)) in posed.iter().zip(items) {
-        meshes.extend(p.draw_meshes(character, *color, *offset));
-    }
-    let (mut lo, mut hi) = raster::bounds(&meshes);
-    lo.y = band[0] * tall;
-    hi.y = hi.y.min(band[1] * tall).max(lo.y + 0.3);
-    let dir = match view {
-        View::Front => Vec3::NEG_Z,
-        View::ThreeQuarter => -Vec3::new(0.75, 0.3, 1.0),
-        View::Side => Vec3::X,
-    };
-    let camera = Camera::framing_aspect(lo, hi, dir, width as f32 / height as f32);
-    raster::render(&meshes, &[], &camera, width, height)
 }
 
 pub fn run(args: &AuthorArgs) -> anyhow::Result<()> {
@@ -132,7 +82,14 @@ pub fn run(args: &AuthorArgs) -> anyhow::Result<()> {
             ];
             let rows: Vec<_> = frames
                 .iter()
-                .map(|&f| render_row(&items, f.min(r.frames - 1), view, band, 600, 300))
+                .map(|&f| {
+                    let opts = RowOptions {
+                        view: Some(view),
+                        band: Some(band),
+                        ..Default::default()
+                    };
+                    render_row(&items, f.min(r.frames - 1), &opts, 600, 300)
+                })
                 .collect();
             let out = dir.join(format!("motions_{}.png", r.name));
             let mut img = stack(&rows);
