@@ -423,7 +423,7 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
 pub fn write_section(file: &Path, title: &str, command: &str, body: &str) -> anyhow::Result<()> {
     let old = std::fs::read_to_string(file).unwrap_or_else(|_| "# Benchmarks\n".to_string());
     let head = format!("## {title}\n");
-    let section = format!("{head}\nCommand: `{command}`\n\n{body}\n");
+    let section = format!("{head}\nCommand: `{command}`\n\n{}\n\n", body.trim_end());
     let new = match old.find(&head) {
         Some(a) => {
             let rest = &old[a + head.len()..];
@@ -433,7 +433,7 @@ pub fn write_section(file: &Path, title: &str, command: &str, body: &str) -> any
                 .unwrap_or(old.len());
             format!("{}{section}{}", &old[..a], &old[b..])
         }
-        None => format!("{}\n{section}", old.trim_end()),
+        None => format!("{}\n\n{section}", old.trim_end()),
     };
     crate::io::write_atomic(file, new.as_bytes())?;
     Ok(())

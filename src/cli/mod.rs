@@ -118,7 +118,7 @@ fn demo() -> anyhow::Result<()> {
         motion_map: None,
         target_map: None,
     };
-    println!("demo: {DEFAULT_MOTION} on {DEFAULT_SOURCE}, copied onto {DEFAULT_TARGET}");
+    println!("demo: {DEFAULT_MOTION} on {DEFAULT_SOURCE}, retargeted onto {DEFAULT_TARGET}");
     retarget::run(&retarget::RetargetArgs {
         scene: scene.clone(),
         out: out_dir.join("clap_on_heavy.glb"),
