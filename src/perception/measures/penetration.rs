@@ -47,7 +47,7 @@ impl Default for PenetrationSettings {
         PenetrationSettings {
             cut_margin: 0.04,
             threshold: 0.5,
-            beta: 2.5,
+            beta: 2.0,
         }
     }
 }
