@@ -7,7 +7,7 @@ use super::scene::Scene;
 use super::solver::SolveSettings;
 use crate::perception::measures::contact::arm_radius;
 use crate::perception::pairs::{select_pairs, PairSet};
-use crate::perception::sensors::SensorSet;
+use crate::perception::sensors::{PosedSensors, SensorSet};
 use crate::perception::settings::PerceptionSettings;
 use crate::rig::{BoneMap, Character, Clip, ProfileBone, Skeleton};
 use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
@@ -80,6 +80,8 @@ impl RetargetSettings {
 pub struct Prepared {
     pub problem: Problem,
     pub source_sensors: SensorSet,
+    /// The source sensors posed through the source clip (pair selection and measures use them).
+    pub source_posed: PosedSensors,
     pub target_sensors: SensorSet,
     pub pairs: PairSet,
 }
@@ -369,6 +371,7 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
     Ok(Prepared {
         problem,
         source_sensors,
+        source_posed: posed,
         target_sensors,
         pairs,
     })
