@@ -55,11 +55,15 @@ impl Default for Weights {
             closeness: 1.0,
             contact: 20.0,
             penetration: 200.0,
-            smoothness: 5.0,
+            smoothness: 15.0,
             foot: 50.0,
         }
     }
 }
+
+/// How much one hand probe weighs against one pair in the penetration term (probes are few,
+/// pairs many).
+const PROBE_WEIGHT: f64 = 0.02;
 
 /// One term's value per entry of [`TERM_NAMES`] (weighted, summed over frames).
 pub type TermValues = [f64; 7];
@@ -95,6 +99,12 @@ pub struct Problem {
     pub copy_trans: Vec<DVec3>,
     pub sensors: Vec<SolverSensor>,
     pub pairs: Vec<PairIndex>,
+    /// Hand probes: indices into `sensors` of points on the hands' skin, each tested against
+    /// its nearest `probe_observers` sensors (torso, head and legs: thick parts, where "behind
+    /// the skin of the two nearest sensors" means inside). They catch a hand sinking in between
+    /// sensors.
+    pub probes: Vec<usize>,
+    pub probe_observers: Vec<usize>,
     /// The source's DMI field, `frame * pairs + pair`.
     pub source_d: Vec<DVec3>,
     /// Derived from `source_d` by [`Problem::derive`]: its unit vectors (zero for a zero
@@ -345,6 +355,42 @@ impl Problem {
                 w.grad_t[cur] += acc_t;
                 w.grad_p[cur] += acc_p;
             }
+            if wt.penetration != 0.0 && !self.probes.is_empty() && !self.probe_observers.is_empty()
+            {
+                let scale = wt.penetration * PROBE_WEIGHT / (self.probes.len() as f64 * frames);
+                for &q in &self.probes {
+                    let pq = w.positions[q];
+                    // The two nearest observers: sensors are sparse, so a point counts as
+                    // inside only when it lies behind the skin of both.
+                    let (mut best, mut second) =
+                        ((f64::INFINITY, 0usize), (f64::INFINITY, usize::MAX));
+                    for &o in &self.probe_observers {
+                        let d2 = w.positions[o].distance_squared(pq);
+                        if d2 < best.0 {
+                            second = best;
+                            best = (d2, o);
+                        } else if d2 < second.0 {
+                            second = (d2, o);
+                        }
+                    }
+                    let o = best.1;
+                    let r = pq - w.positions[o];
+                    let t = w.frames[o];
+                    let d = t.transpose() * r;
+                    let dl = d.length();
+                    let behind_second = second.1 == usize::MAX
+                        || w.frames[second.1].z_axis.dot(pq - w.positions[second.1]) < 0.0;
+                    if d.z < 0.0 && dl < self.near_distance && behind_second {
+                        let (v, gd) = self.penetration(d, dl);
+                        w.terms[4] += scale * v;
+                        let gd = gd * scale;
+                        let g_r = t * gd;
+                        w.grad_p[q] += g_r;
+                        w.grad_p[o] -= g_r;
+                        w.grad_t[o] += DMat3::from_cols(r * gd.x, r * gd.y, r * gd.z);
+                    }
+                }
+            }
             // Sensor gradients into joint wrenches.
             for (s, sensor) in self.sensors.iter().enumerate() {
                 let gp = w.grad_p[s];
@@ -543,6 +589,8 @@ mod tests {
         let np = pairs.len();
         let effectors = vec![2, 5];
         let feet = vec![3];
+        let probes = vec![7, 8, 9];
+        let probe_observers = vec![0, 1, 2, 3];
         let p = Problem {
             rig,
             frames,
@@ -550,6 +598,8 @@ mod tests {
             copy_trans,
             sensors,
             pairs,
+            probes,
+            probe_observers,
             source_d: (0..frames * np).map(|_| rng.vec()).collect(),
             source_unit: vec![],
             source_length: vec![],

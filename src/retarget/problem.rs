@@ -6,7 +6,7 @@ use super::objective::{PairIndex, Problem, SolverSensor, Weights};
 use super::scene::Scene;
 use super::solver::SolveSettings;
 use crate::perception::measures::contact::arm_radius;
-use crate::perception::pairs::{select_pairs, PairSet};
+use crate::perception::pairs::{select_pairs, BodyPart, PairSet};
 use crate::perception::sensors::{PosedSensors, SensorSet};
 use crate::perception::settings::PerceptionSettings;
 use crate::rig::{BoneMap, Character, Clip, ProfileBone, Skeleton};
@@ -169,6 +169,80 @@ pub fn solver_sensors(character: &Character, sensors: &SensorSet) -> Vec<SolverS
         .collect()
 }
 
+/// Hand probes per hand.
+const PROBES_PER_HAND: usize = 24;
+
+/// Up to `count` vertices spread over the skin of `bone` (fingers included), by farthest-point
+/// sampling at rest from the vertex farthest from the bone's joint; as solver points.
+pub fn hand_probes(
+    character: &Character,
+    map: &BoneMap,
+    bone: ProfileBone,
+    count: usize,
+) -> Vec<SolverSensor> {
+    let per_joint = map.bone_per_joint(&character.skeleton);
+    let mut verts: Vec<(usize, usize)> = Vec::new();
+    for (m, mesh) in character.meshes.iter().enumerate() {
+        for v in 0..mesh.positions.len() {
+            if per_joint.get(mesh.dominant_joint(v)).copied().flatten() == Some(bone) {
+                verts.push((m, v));
+            }
+        }
+    }
+    if verts.is_empty() {
+        return Vec::new();
+    }
+    let pos = |&(m, v): &(usize, usize)| character.meshes[m].positions[v];
+    let joint = map
+        .get(bone)
+        .map(|j| character.skeleton.rest_position(j))
+        .unwrap_or(Vec3::ZERO);
+    let mut chosen = vec![verts
+        .iter()
+        .enumerate()
+        .max_by(|a, b| {
+            pos(a.1)
+                .distance(joint)
+                .total_cmp(&pos(b.1).distance(joint))
+                .then(b.0.cmp(&a.0))
+        })
+        .map(|(k, _)| k)
+        .unwrap_or(0)];
+    let mut dist: Vec<f32> = verts
+        .iter()
+        .map(|v| pos(v).distance(pos(&verts[chosen[0]])))
+        .collect();
+    while chosen.len() < count.min(verts.len()) {
+        let (k, _) = dist
+            .iter()
+            .enumerate()
+            .max_by(|a, b| a.1.total_cmp(b.1).then(b.0.cmp(&a.0)))
+            .unwrap_or((0, &0.0));
+        chosen.push(k);
+        let p = pos(&verts[k]);
+        for (d, v) in dist.iter_mut().zip(&verts) {
+            *d = d.min(pos(v).distance(p));
+        }
+    }
+    chosen
+        .iter()
+        .map(|&k| {
+            let (m, v) = verts[k];
+            let mesh = &character.meshes[m];
+            let c = mesh.positions[v].as_dvec3();
+            let w = mesh.weights[v].map(|x| x as f64);
+            SolverSensor {
+                corners: [c; 3],
+                joints: [mesh.joints[v]; 3],
+                weights: [w; 3],
+                barycentric: [1.0, 0.0, 0.0],
+                rest_frame: DMat3::IDENTITY,
+                dominant: mesh.joints[v][0] as usize,
+            }
+        })
+        .collect()
+}
+
 /// Local rotations and translations of a clip in f64.
 fn clip64(clip: &Clip) -> (Vec<DQuat>, Vec<DVec3>) {
     (
@@ -256,7 +330,29 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
     let src_rig = solver_rig(&scene.source.skeleton, &scene.source_map)?;
     let rig = solver_rig(&scene.target.skeleton, &scene.target_map)?;
     let src_sensors = solver_sensors(&scene.source, &source_sensors);
-    let tgt_sensors = solver_sensors(&scene.target, &target_sensors);
+    let mut tgt_sensors = solver_sensors(&scene.target, &target_sensors);
+    // Hand probes after the sensors (sensor indices stay as perception made them); observed by
+    // the valid torso and head sensors.
+    let probe_observers: Vec<usize> = target_sensors
+        .sensors
+        .iter()
+        .enumerate()
+        .filter(|(_, s)| {
+            s.valid
+                && matches!(
+                    BodyPart::of(s.bone),
+                    Some(BodyPart::Torso | BodyPart::Head | BodyPart::LeftLeg | BodyPart::RightLeg)
+                )
+        })
+        .map(|(k, _)| k)
+        .collect();
+    let mut probes = Vec::new();
+    for bone in [ProfileBone::LeftHand, ProfileBone::RightHand] {
+        for probe in hand_probes(&scene.target, &scene.target_map, bone, PROBES_PER_HAND) {
+            probes.push(tgt_sensors.len());
+            tgt_sensors.push(probe);
+        }
+    }
     let frames = scene.copy.frame_count();
     if scene.source_clip.frame_count() != frames {
         return Err("source clip and copy differ in length".into());
@@ -352,6 +448,8 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
             .iter()
             .map(|p| PairIndex { i: p.i, j: p.j })
             .collect(),
+        probes,
+        probe_observers,
         source_d,
         source_unit: vec![],
         source_length: vec![],
