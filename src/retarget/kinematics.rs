@@ -194,21 +194,7 @@ pub fn backward(
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    /// A small deterministic pseudo-random generator for test problems.
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-        fn vec(&mut self) -> DVec3 {
-            DVec3::new(self.next(), self.next(), self.next())
-        }
-    }
+    use crate::retarget::test_rng::Lcg;
 
     /// A branching 7-joint rig with random rests; variables on all but joint 4.
     fn problem(rng: &mut Lcg) -> (Rig, Vec<DQuat>, Vec<DVec3>, Vec<f64>) {

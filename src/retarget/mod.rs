@@ -10,3 +10,5 @@ pub mod report;
 pub mod run;
 pub mod scene;
 pub mod solver;
+#[cfg(test)]
+pub(crate) mod test_rng;

@@ -515,23 +515,7 @@ impl Problem {
 mod tests {
     use super::*;
     use crate::retarget::kinematics::exp_rotation;
-
-    struct Lcg(u64);
-    impl Lcg {
-        fn next(&mut self) -> f64 {
-            self.0 = self
-                .0
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            ((self.0 >> 11) as f64 / (1u64 << 53) as f64) * 2.0 - 1.0
-        }
-        fn vec(&mut self) -> DVec3 {
-            DVec3::new(self.next(), self.next(), self.next())
-        }
-        fn index(&mut self, n: usize) -> usize {
-            ((self.next() + 1.0) * 0.5 * n as f64) as usize % n
-        }
-    }
+    use crate::retarget::test_rng::Lcg;
 
     /// A random 6-joint, 4-frame problem with 10 sensors and 15 pairs.
     fn problem(rng: &mut Lcg, weights: Weights) -> (Problem, Vec<f64>) {
