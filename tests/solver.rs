@@ -9,6 +9,13 @@ use tangent::retarget::run::measure;
 use tangent::retarget::scene::{Scene, SceneSpec};
 use tangent::retarget::solver::{solve, Progress, SolverJob};
 
+/// The solves here take both cores; one at a time keeps the cancel-latency test fair.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
 fn scene(motion: &str, target: &str) -> Scene {
     Scene::load(&SceneSpec {
         source: PathBuf::from("builtin:slim"),
@@ -37,6 +44,7 @@ fn short(mut s: Scene, frames: usize) -> Scene {
 
 #[test]
 fn solving_hands_on_hips_for_the_heavy_body_removes_penetration_and_keeps_contact() {
+    let _serial = serial();
     let s = short(scene("builtin:hips", "builtin:heavy"), 20);
     let settings = RetargetSettings::default();
     let prepared = build_problem(&s, &settings).unwrap();
@@ -82,6 +90,7 @@ fn solving_hands_on_hips_for_the_heavy_body_removes_penetration_and_keeps_contac
 
 #[test]
 fn the_same_input_gives_the_same_solution() {
+    let _serial = serial();
     let s = short(scene("builtin:clap", "builtin:child"), 12);
     let mut settings = RetargetSettings::default();
     settings.solve.iterations = 15;
@@ -96,6 +105,7 @@ fn the_same_input_gives_the_same_solution() {
 
 #[test]
 fn a_job_reports_progress_without_blocking_and_cancels_within_50_ms() {
+    let _serial = serial();
     let s = scene("builtin:cross", "builtin:heavy");
     let mut settings = RetargetSettings::default();
     settings.solve.iterations = 10_000;
@@ -128,6 +138,7 @@ fn a_job_reports_progress_without_blocking_and_cancels_within_50_ms() {
 
 #[test]
 fn settings_round_trip_as_a_preset_and_bad_presets_name_the_file() {
+    let _serial = serial();
     let dir = tempfile::tempdir().unwrap();
     let mut s = RetargetSettings::default();
     s.weights.penetration = 321.0;
@@ -155,6 +166,7 @@ fn settings_round_trip_as_a_preset_and_bad_presets_name_the_file() {
 
 #[test]
 fn the_dumped_problem_holds_what_it_documents() {
+    let _serial = serial();
     let s = short(scene("builtin:clap", "builtin:heavy"), 5);
     let settings = RetargetSettings::default();
     let prepared = build_problem(&s, &settings).unwrap();
