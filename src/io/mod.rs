@@ -20,8 +20,11 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), FileErro
     let name = path
         .file_name()
         .ok_or_else(|| FileError::new(path, "output path has no file name"))?;
+    // Unique per process and per write, so parallel writes never share a temporary file.
+    static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+    let unique = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
     let tmp = dir.join(format!(
-        ".{}.tmp-{}",
+        ".{}.tmp-{}-{unique}",
         name.to_string_lossy(),
         std::process::id()
     ));

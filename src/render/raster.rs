@@ -895,20 +895,18 @@ pub fn skeleton_lines(
 // ---------------------------------------------------------------------------------------------
 // Output
 
-/// Write `img` as PNG to `path`, through a `.tmp` sibling renamed into place (readers never see
-/// a half-written file). Creates the parent folder if needed.
+/// Write `img` as PNG to `path` with [`crate::io::write_atomic`] (readers never see a
+/// half-written file). Creates the parent folder if needed.
 pub fn save_png(img: &RgbImage, path: &Path) -> Result<(), FileError> {
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
         std::fs::create_dir_all(parent)
             .map_err(|e| FileError::new(path, format!("cannot create folder: {e}")))?;
     }
-    let mut tmp = path.as_os_str().to_owned();
-    tmp.push(".tmp");
-    let tmp = std::path::PathBuf::from(tmp);
-    img.save_with_format(&tmp, image::ImageFormat::Png)
-        .map_err(|e| FileError::new(path, format!("cannot write PNG: {e}")))?;
-    std::fs::rename(&tmp, path).map_err(|e| {
-        let _ = std::fs::remove_file(&tmp);
-        FileError::new(path, format!("cannot rename {}: {e}", tmp.display()))
-    })
+    let mut bytes = Vec::new();
+    img.write_to(
+        &mut std::io::Cursor::new(&mut bytes),
+        image::ImageFormat::Png,
+    )
+    .map_err(|e| FileError::new(path, format!("cannot encode PNG: {e}")))?;
+    crate::io::write_atomic(path, &bytes)
 }

@@ -629,23 +629,7 @@ impl BoneMap {
             ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default())
                 .map_err(|e| FileError::new(path, e.to_string()))?
         };
-        let file_name = path
-            .file_name()
-            .ok_or_else(|| FileError::new(path, "not a file path"))?
-            .to_string_lossy()
-            .into_owned();
-        static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
-        let unique = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
-        let tmp = path.with_file_name(format!(".{file_name}.{}-{unique}.tmp", std::process::id()));
-        std::fs::write(&tmp, text + "\n")
-            .map_err(|e| FileError::new(path, format!("cannot write {}: {e}", tmp.display())))?;
-        std::fs::rename(&tmp, path).map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            FileError::new(
-                path,
-                format!("cannot rename {} into place: {e}", tmp.display()),
-            )
-        })
+        crate::io::write_atomic(path, (text + "\n").as_bytes())
     }
 
     /// Read a map written by [`BoneMap::save`] (or by hand) and resolve it against `skeleton`.
