@@ -4,7 +4,7 @@
 use super::SceneArgs;
 use crate::io::{builtin, glb_export};
 use crate::retarget::problem::{build_problem, RetargetSettings};
-use crate::retarget::run::{measure, solve_scene, Report};
+use crate::retarget::run::{measure, solve_prepared, Report};
 use crate::retarget::scene::Scene;
 use crate::retarget::solver::Progress;
 use serde::Serialize;
@@ -84,30 +84,28 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     }
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&spec)?;
+    let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
     if let Some(d) = &args.dump_problem {
         pb.set_message("writing the problem");
-        let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
         let json = crate::retarget::dump::problem_json(&prepared.problem, &settings)?;
         crate::io::write_atomic(d, json.as_bytes())?;
     }
     let (clip, measures, iterations) = match args.mode {
         Mode::Copy => {
             pb.set_message("measuring");
-            let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
             (scene.copy.clone(), measure(&scene, &prepared, None), 0)
         }
         Mode::Solve => {
             pb.set_message("solving");
             let cancel = AtomicBool::new(false);
-            let (clip, prepared, result) = solve_scene(&scene, &settings, &cancel, |p| {
+            let (clip, result) = solve_prepared(&scene, &prepared, &settings, &cancel, |p| {
                 if let Progress::Iteration {
                     iteration, total, ..
                 } = p
                 {
                     pb.set_message(format!("solving: iteration {iteration}, loss {total:.4}"));
                 }
-            })
-            .map_err(anyhow::Error::msg)?;
+            });
             pb.set_message("measuring");
             let mut m = measure(&scene, &prepared, Some(&clip));
             let iterations = result.iterations;

@@ -77,17 +77,19 @@ pub fn measure_source(src: &SourceSide) -> Measures {
     }
 }
 
-/// A target motion's measures against the source (`copy` is the reference for pose change).
+/// A target motion's measures against the source (`copy` is the reference for pose change);
+/// `parts` is the target's [`ArmParts`], built once for all its clips.
+#[allow(clippy::too_many_arguments)]
 pub fn measure_target(
     src: &SourceSide,
     target: &Character,
     target_map: &BoneMap,
+    parts: &ArmParts,
     target_sensors: &SensorSet,
     clip: &Clip,
     copy: &Clip,
     hand_pairs: &[(u32, u32)],
 ) -> Measures {
-    let parts = ArmParts::new(target, target_map, &PenetrationSettings::default());
     let pen = parts.clip(target, clip);
     let posed = target_sensors.posed_clip(target, clip);
     let frames = clip.frame_count().min(src.posed.frame_count);

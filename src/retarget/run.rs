@@ -6,6 +6,7 @@ use super::report::{contact_pairs, measure_source, measure_target, Measures, Sou
 use super::scene::Scene;
 use super::solver::{solve, Progress, SolveResult};
 use crate::perception::measures::contact::arm_radius;
+use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
 use crate::rig::Clip;
 use serde::Serialize;
 use std::sync::atomic::AtomicBool;
@@ -35,22 +36,25 @@ pub struct SensorCounts {
 
 /// Measure source and copy (and `solved`, when given) of a prepared scene.
 pub fn measure(scene: &Scene, prepared: &Prepared, solved: Option<&Clip>) -> Report {
-    let posed = prepared
-        .source_sensors
-        .posed_clip(&scene.source, &scene.source_clip);
     let src = SourceSide {
         character: &scene.source,
         map: &scene.source_map,
         clip: &scene.source_clip,
-        posed: &posed,
+        posed: &prepared.source_posed,
         radius: arm_radius(&scene.source, &scene.source_map),
     };
     let hand_pairs = contact_pairs(&prepared.source_sensors, &prepared.pairs);
+    let target_parts = ArmParts::new(
+        &scene.target,
+        &scene.target_map,
+        &PenetrationSettings::default(),
+    );
     let target = |clip: &Clip| {
         measure_target(
             &src,
             &scene.target,
             &scene.target_map,
+            &target_parts,
             &prepared.target_sensors,
             clip,
             &scene.copy,
@@ -83,8 +87,22 @@ pub fn solve_scene(
     on_progress: impl FnMut(Progress),
 ) -> Result<(Clip, Prepared, SolveResult), String> {
     let prepared = build_problem(scene, settings)?;
+    let (clip, result) = solve_prepared(scene, &prepared, settings, cancel, on_progress);
+    Ok((clip, prepared, result))
+}
+
+/// Solve an already prepared problem from the copy.
+pub fn solve_prepared(
+    scene: &Scene,
+    prepared: &Prepared,
+    settings: &RetargetSettings,
+    cancel: &AtomicBool,
+    on_progress: impl FnMut(Progress),
+) -> (Clip, SolveResult) {
     let x0 = vec![0.0; prepared.problem.variable_count()];
     let result = solve(&prepared.problem, &x0, &settings.solve, cancel, on_progress);
-    let clip = apply_solution(&prepared.problem, &scene.copy, &result.x);
-    Ok((clip, prepared, result))
+    (
+        apply_solution(&prepared.problem, &scene.copy, &result.x),
+        result,
+    )
 }
