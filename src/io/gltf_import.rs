@@ -375,14 +375,7 @@ impl Importer<'_> {
             .map_err(|m| self.err(format!("skeleton: {m}")))?;
 
         let materials = self.materials()?;
-        let meshes = self.meshes(
-            &nodes,
-            &parent,
-            &world,
-            &node_to_joint,
-            &skeleton,
-            &in_skeleton,
-        )?;
+        let meshes = self.meshes(&nodes, &parent, &world, &node_to_joint, &in_skeleton)?;
         if meshes.is_empty() {
             return Err(self.err("the file has skins but no mesh with triangles bound to them"));
         }
@@ -452,14 +445,12 @@ impl Importer<'_> {
         Ok(out)
     }
 
-    #[allow(clippy::too_many_arguments)]
     fn meshes(
         &mut self,
         nodes: &[gltf::Node],
         parent: &[Option<usize>],
         world: &[Affine3A],
         node_to_joint: &[Option<usize>],
-        skeleton: &Skeleton,
         in_skeleton: &[bool],
     ) -> Result<Vec<SkinnedMesh>, FileError> {
         let buffers = self.buffers;
@@ -647,7 +638,6 @@ impl Importer<'_> {
                             mesh_out.joints.push(jo);
                             mesh_out.weights.push(wo);
                         }
-                        let _ = skeleton;
                     }
                 }
                 if normals.is_none() || mesh_out.normals.iter().any(|n| *n == Vec3::ZERO) {
