@@ -7,6 +7,7 @@
 //! expresses every pair in its observer's frame, per frame.
 
 pub mod dmi;
+pub mod heatmap;
 pub mod measures;
 pub mod pairs;
 pub mod sensors;

@@ -34,15 +34,39 @@ pub struct SensorCounts {
     pub target_valid: usize,
 }
 
-/// Measure source and copy (and `solved`, when given) of a prepared scene.
-pub fn measure(scene: &Scene, prepared: &Prepared, solved: Option<&Clip>) -> Report {
-    let src = SourceSide {
+fn source_side<'a>(scene: &'a Scene, prepared: &'a Prepared) -> SourceSide<'a> {
+    SourceSide {
         character: &scene.source,
         map: &scene.source_map,
         clip: &scene.source_clip,
         posed: &prepared.source_posed,
         radius: arm_radius(&scene.source, &scene.source_map),
-    };
+    }
+}
+
+/// The measures of one target motion `clip` of a prepared scene (the editor measures each
+/// solution this way, without measuring source and copy again).
+pub fn measure_clip(scene: &Scene, prepared: &Prepared, clip: &Clip) -> Measures {
+    let target_parts = ArmParts::new(
+        &scene.target,
+        &scene.target_map,
+        &PenetrationSettings::default(),
+    );
+    measure_target(
+        &source_side(scene, prepared),
+        &scene.target,
+        &scene.target_map,
+        &target_parts,
+        &prepared.target_sensors,
+        clip,
+        &scene.copy,
+        &contact_pairs(&prepared.source_sensors, &prepared.pairs),
+    )
+}
+
+/// Measure source and copy (and `solved`, when given) of a prepared scene.
+pub fn measure(scene: &Scene, prepared: &Prepared, solved: Option<&Clip>) -> Report {
+    let src = source_side(scene, prepared);
     let hand_pairs = contact_pairs(&prepared.source_sensors, &prepared.pairs);
     let target_parts = ArmParts::new(
         &scene.target,

@@ -8,7 +8,8 @@ use crate::rig::{BoneMap, Character, Clip};
 use std::path::{Path, PathBuf};
 
 /// What to load.
-#[derive(Clone, Debug, Default)]
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
 pub struct SceneSpec {
     /// The skinned body whose motion is retargeted.
     pub source: PathBuf,
@@ -24,11 +25,25 @@ pub struct SceneSpec {
     pub target_map: Option<PathBuf>,
 }
 
-/// The bone map from `file` if given, else detected.
-fn bone_map(skeleton: &crate::rig::Skeleton, file: &Option<PathBuf>) -> Result<BoneMap, FileError> {
-    match file {
-        Some(f) => BoneMap::load(skeleton, f),
-        None => Ok(BoneMap::detect(skeleton)),
+/// Bone maps edited in memory (the editor's bone map panel); each replaces the file or the
+/// detection of its character when given.
+#[derive(Clone, Debug, Default)]
+pub struct MapOverrides {
+    pub source: Option<BoneMap>,
+    pub motion: Option<BoneMap>,
+    pub target: Option<BoneMap>,
+}
+
+/// The bone map from `over` if given, else from `file` if given, else detected.
+fn bone_map(
+    skeleton: &crate::rig::Skeleton,
+    file: &Option<PathBuf>,
+    over: &Option<BoneMap>,
+) -> Result<BoneMap, FileError> {
+    match (over, file) {
+        (Some(m), _) => Ok(m.clone()),
+        (None, Some(f)) => BoneMap::load(skeleton, f),
+        (None, None) => Ok(BoneMap::detect(skeleton)),
     }
 }
 
@@ -51,14 +66,19 @@ fn copy_err(path: &Path, e: impl std::fmt::Display) -> FileError {
 
 impl Scene {
     pub fn load(spec: &SceneSpec) -> Result<Scene, FileError> {
+        Scene::load_with(spec, &MapOverrides::default())
+    }
+
+    /// [`Scene::load`] with bone maps edited in memory.
+    pub fn load_with(spec: &SceneSpec, maps: &MapOverrides) -> Result<Scene, FileError> {
         let source_asset = load::load_character(&spec.source)?;
         let source = source_asset.character.clone();
-        let source_map = bone_map(&source.skeleton, &spec.source_map)?;
+        let source_map = bone_map(&source.skeleton, &spec.source_map, &maps.source)?;
         let source_clip = match &spec.motion {
             Some(mpath) => {
                 let Motion { performer, clip } =
                     load::load_motion(mpath, spec.animation.as_deref())?;
-                let performer_map = bone_map(&performer.skeleton, &spec.motion_map)?;
+                let performer_map = bone_map(&performer.skeleton, &spec.motion_map, &maps.motion)?;
                 // The source body wears the motion: a skeletal copy from the motion's skeleton.
                 skeletal_copy(
                     &performer.skeleton,
@@ -75,7 +95,7 @@ impl Scene {
                 .map_err(|m| FileError::new(&spec.source, m))?,
         };
         let target = load::load_character(&spec.target)?.character;
-        let target_map = bone_map(&target.skeleton, &spec.target_map)?;
+        let target_map = bone_map(&target.skeleton, &spec.target_map, &maps.target)?;
         let copy = skeletal_copy(
             &source.skeleton,
             &source_map,
