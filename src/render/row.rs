@@ -1,8 +1,9 @@
 //! One picture row: characters playing clips at one frame, side by side, each centred on its
 //! root and standing on the grid; rows stack into a strip. The CLI's `render` and the motion
-//! pictures of `author` draw with it.
+//! pictures of `author` draw with it; [`layout_row`] is what the CPU and the GPU
+//! (`render::gpu::row`) pictures share.
 
-use super::raster::{self, Camera, DrawMesh, Line};
+use super::raster::{self, Camera, DrawMesh, Line, PosedCharacter};
 use crate::perception::measures::{penetrating_vertices, PenetrationSettings};
 use crate::rig::{fk, BoneMap, Character, Clip};
 use glam::{Affine3A, Vec3};
@@ -28,14 +29,67 @@ pub struct RowOptions {
     pub band: Option<[f32; 2]>,
 }
 
-/// One row: each (character, clip, colour) at `frame`.
-pub fn render_row(
-    items: &[(&Character, &Clip, [f32; 3])],
+/// Colour of penetrating vertices with [`RowOptions::penetration`] (as [`RowItem::color`]).
+pub const PENETRATION_COLOR: [f32; 3] = [0.9, 0.1, 0.1];
+/// Colour of the skeleton lines with [`RowOptions::skeleton`] (sRGB bytes).
+pub const SKELETON_COLOR: [u8; 3] = [255, 230, 90];
+
+/// One character of a row, posed at the row's frame and placed.
+pub struct RowItem<'a> {
+    pub character: &'a Character,
+    /// Global joint transforms at the frame (joint space to world, before `offset`).
+    pub global_pose: Vec<Affine3A>,
+    /// The meshes skinned to `global_pose` (world space, before `offset`).
+    pub posed: PosedCharacter,
+    /// World offset that places the character in the row (metres).
+    pub offset: Vec3,
+    /// Colour, 0..1 as [`raster`] writes it (sRGB-encoded).
+    pub color: [f32; 3],
+    /// With [`RowOptions::penetration`]: per mesh, per vertex, whether it is inside the body.
+    pub penetrating: Option<Vec<Vec<bool>>>,
+}
+
+impl RowItem<'_> {
+    /// Per mesh, per vertex colours: [`PENETRATION_COLOR`] where penetrating, else `color`;
+    /// `None` without [`RowOptions::penetration`].
+    pub fn vertex_colors(&self) -> Option<Vec<Vec<[f32; 3]>>> {
+        self.penetrating.as_ref().map(|meshes| {
+            meshes
+                .iter()
+                .map(|m| {
+                    m.iter()
+                        .map(|&inside| {
+                            if inside {
+                                PENETRATION_COLOR
+                            } else {
+                                self.color
+                            }
+                        })
+                        .collect()
+                })
+                .collect()
+        })
+    }
+}
+
+/// What a row shows, before any rasterising: the posed and placed characters, the lines and
+/// the camera that frames them. [`render_row`] draws it on the CPU, `render::gpu::row` with wgpu.
+pub struct RowLayout<'a> {
+    pub items: Vec<RowItem<'a>>,
+    /// Skeletons (world space, offsets applied) with [`RowOptions::skeleton`].
+    pub lines: Vec<Line>,
+    pub camera: Camera,
+}
+
+/// Lay out one row: each (character, clip, colour) at `frame` (clamped to each clip), side by
+/// side, standing on the grid, framed for a `width × height` picture.
+pub fn layout_row<'a>(
+    items: &[(&'a Character, &Clip, [f32; 3])],
     frame: usize,
     opts: &RowOptions,
     width: u32,
     height: u32,
-) -> RgbImage {
+) -> RowLayout<'a> {
     let spacing = items
         .iter()
         .map(|(c, _, _)| {
@@ -44,7 +98,7 @@ pub fn render_row(
         })
         .fold(0.0f32, f32::max)
         * 1.08;
-    let mut posed = Vec::new();
+    let mut placed = Vec::new();
     let mut lines: Vec<Line> = Vec::new();
     for (k, (character, clip, colour)) in items.iter().enumerate() {
         let f = frame.min(clip.frame_count().saturating_sub(1));
@@ -62,33 +116,33 @@ pub fn render_row(
                 &character.skeleton,
                 &g,
                 offset,
-                [255, 230, 90],
+                SKELETON_COLOR,
             ));
         }
-        let colours: Option<Vec<Vec<[f32; 3]>>> = opts.penetration.then(|| {
+        let penetrating = opts.penetration.then(|| {
             let map = BoneMap::detect(&character.skeleton);
             penetrating_vertices(character, &map, &g, &PenetrationSettings::default())
-                .iter()
-                .map(|m| {
-                    m.iter()
-                        .map(|&inside| if inside { [0.9, 0.1, 0.1] } else { *colour })
-                        .collect()
-                })
-                .collect()
         });
-        posed.push((raster::pose_character(character, &g), offset, colours));
+        placed.push(RowItem {
+            character,
+            posed: raster::pose_character(character, &g),
+            global_pose: g,
+            offset,
+            color: *colour,
+            penetrating,
+        });
     }
-    let mut meshes: Vec<DrawMesh> = Vec::new();
-    for ((p, offset, colours), (character, _, colour)) in posed.iter().zip(items) {
-        let mut m = p.draw_meshes(character, *colour, *offset);
-        if let Some(c) = colours {
-            for (dm, cm) in m.iter_mut().zip(c) {
-                dm.vertex_colors = Some(cm);
-            }
-        }
-        meshes.extend(m);
+    let mut lo = Vec3::splat(f32::INFINITY);
+    let mut hi = Vec3::splat(f32::NEG_INFINITY);
+    for item in &placed {
+        let (l, h) = raster::bounds(&item.posed.draw_meshes(
+            item.character,
+            item.color,
+            item.offset,
+        ));
+        lo = lo.min(l);
+        hi = hi.max(h);
     }
-    let (mut lo, mut hi) = raster::bounds(&meshes);
     lo.y = lo.y.min(0.0);
     if let Some([bottom, top]) = opts.band {
         let tall = items
@@ -104,7 +158,37 @@ pub fn render_row(
         View::Side => Vec3::X,
     };
     let camera = Camera::framing_aspect(lo, hi, dir, width as f32 / height as f32);
-    raster::render(&meshes, &lines, &camera, width, height)
+    RowLayout {
+        items: placed,
+        lines,
+        camera,
+    }
+}
+
+/// One row: each (character, clip, colour) at `frame`, drawn with the CPU rasteriser.
+pub fn render_row(
+    items: &[(&Character, &Clip, [f32; 3])],
+    frame: usize,
+    opts: &RowOptions,
+    width: u32,
+    height: u32,
+) -> RgbImage {
+    let layout = layout_row(items, frame, opts, width, height);
+    let colours: Vec<Option<Vec<Vec<[f32; 3]>>>> =
+        layout.items.iter().map(RowItem::vertex_colors).collect();
+    let mut meshes: Vec<DrawMesh> = Vec::new();
+    for (item, colours) in layout.items.iter().zip(&colours) {
+        let mut m = item
+            .posed
+            .draw_meshes(item.character, item.color, item.offset);
+        if let Some(c) = colours {
+            for (dm, cm) in m.iter_mut().zip(c) {
+                dm.vertex_colors = Some(cm);
+            }
+        }
+        meshes.extend(m);
+    }
+    raster::render(&meshes, &layout.lines, &layout.camera, width, height)
 }
 
 /// Stack rows vertically.
