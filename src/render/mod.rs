@@ -1,5 +1,7 @@
-//! Rendering: a CPU rasteriser that writes PNGs headless (the wgpu renderer comes with the editor).
+//! Rendering: a CPU rasteriser that writes PNGs headless, and the wgpu renderer the editor and
+//! the CLI draw with.
 
+pub mod gpu;
 pub mod raster;
 pub mod row;
 pub mod sensors_view;

@@ -1,7 +1,7 @@
 //! A small CPU rasteriser that renders posed skinned characters to PNG, headless.
 //!
-//! Meant for looking at retargeting results from tests and the CLI before the wgpu renderer
-//! exists. It draws triangle meshes ([`DrawMesh`]) with a z-buffer, perspective-correct
+//! The CLI's fallback when there is no wgpu adapter (`render::gpu` draws the same pictures),
+//! and the reference the GPU renderer's tests compare with. It draws triangle meshes ([`DrawMesh`]) with a z-buffer, perspective-correct
 //! interpolation, two-sided Lambert lighting (a headlight plus a key light, over ambient), a
 //! gradient background and a ground grid at `y = 0`; then line segments ([`Line`], e.g.
 //! skeletons from [`skeleton_lines`]) on top. Rendering runs over horizontal bands with rayon
