@@ -1,5 +1,5 @@
 //! The wgpu renderer, headless: coverage and GPU skinning against known answers, colour modes,
-//! lines and depth, agreement with the CPU rasteriser, readback of odd widths.
+//! lines and depth, agreement with the CPU rasteriser, readback of odd widths, and the CLI.
 //!
 //! Without a wgpu adapter these tests print "skipped: no wgpu adapter" and pass, unless `CI` is
 //! set, where they fail.
@@ -521,6 +521,42 @@ fn builtin_slim_at_rest_agrees_with_the_cpu_rasteriser() {
             "mean brightness GPU {g:.1}, CPU {c:.1}"
         );
     }
+}
+
+#[test]
+fn cli_renders_one_frame_with_the_gpu() {
+    if context().is_none() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("tmp.png");
+    let run = std::process::Command::new(env!("CARGO_BIN_EXE_tangent"))
+        .args([
+            "render",
+            "--source",
+            "builtin:slim",
+            "--motion",
+            "builtin:clap",
+            "--target",
+            "builtin:heavy",
+            "--frame",
+            "10",
+            "--out",
+        ])
+        .arg(&out)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&run.stderr);
+    assert!(run.status.success(), "{err}");
+    assert!(!err.contains("warning"), "fell back to the CPU: {err}");
+    let img = image::open(&out).unwrap().into_rgb8();
+    assert_eq!(img.dimensions(), (900, 520));
+    // Not blank: the bodies are far brighter than the background's darkest.
+    let bright = img
+        .pixels()
+        .filter(|p| p.0.iter().any(|&c| c > 120))
+        .count();
+    assert!(bright > 2000, "{bright} bright pixels");
 }
 
 #[test]

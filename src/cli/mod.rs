@@ -130,6 +130,7 @@ fn demo() -> anyhow::Result<()> {
     render::run(&render::RenderArgs {
         scene,
         frames: vec![],
+        frame: None,
         out: out_dir.join("clap_on_heavy.png"),
         width: 900,
         height: 520,
@@ -138,5 +139,6 @@ fn demo() -> anyhow::Result<()> {
         penetration: true,
         solve: true,
         settings: None,
+        renderer: render::Renderer::Gpu,
     })
 }

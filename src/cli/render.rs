@@ -1,7 +1,8 @@
 //! `tangent render`: source and target side by side at some frames, written as one PNG
-//! (a row per frame), with the CPU rasteriser.
+//! (a row per frame), with the wgpu renderer (headless) or the CPU rasteriser.
 
 use super::SceneArgs;
+use crate::render::gpu::{row::RowRenderer, GpuContext};
 use crate::render::raster;
 pub use crate::render::row::{render_row, stack, RowOptions, View};
 use crate::retarget::scene::Scene;
@@ -13,8 +14,11 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub scene: SceneArgs,
     /// Frames to draw, comma separated (default: five spread over the clip).
-    #[arg(long, value_delimiter = ',')]
+    #[arg(long, value_delimiter = ',', conflicts_with = "frame")]
     pub frames: Vec<usize>,
+    /// One frame to draw (the same as `--frames N`).
+    #[arg(long)]
+    pub frame: Option<usize>,
     /// Output PNG.
     #[arg(long)]
     pub out: PathBuf,
@@ -37,6 +41,17 @@ pub struct RenderArgs {
     /// Settings preset for `--solve`.
     #[arg(long)]
     pub settings: Option<PathBuf>,
+    /// Draw with wgpu (headless; falls back to the CPU with a warning when there is no
+    /// adapter) or with the CPU rasteriser.
+    #[arg(long, value_enum, default_value = "gpu")]
+    pub renderer: Renderer,
+}
+
+/// Which renderer draws the rows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Renderer {
+    Gpu,
+    Cpu,
 }
 
 const SOURCE_COLOR: [f32; 3] = [0.55, 0.68, 0.85];
@@ -47,7 +62,9 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&args.scene.spec())?;
     let n = scene.copy.frame_count();
-    let frames: Vec<usize> = if args.frames.is_empty() {
+    let frames: Vec<usize> = if let Some(f) = args.frame {
+        vec![f]
+    } else if args.frames.is_empty() {
         (0..5).map(|i| i * n.saturating_sub(1) / 4).collect()
     } else {
         args.frames.clone()
@@ -76,18 +93,36 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     if let Some(clip) = &solved {
         items.push((&scene.target, clip, SOLVED_COLOR));
     }
-    let rows: Vec<RgbImage> = frames
-        .iter()
-        .map(|&f| {
-            let opts = RowOptions {
-                view: Some(args.view),
-                skeleton: args.skeleton,
-                penetration: args.penetration,
-                band: None,
-            };
-            render_row(&items, f, &opts, args.width, args.height)
-        })
-        .collect();
+    let opts = RowOptions {
+        view: Some(args.view),
+        skeleton: args.skeleton,
+        penetration: args.penetration,
+        band: None,
+    };
+    let gpu = match args.renderer {
+        Renderer::Cpu => None,
+        Renderer::Gpu => match GpuContext::headless() {
+            Ok(ctx) => Some(ctx),
+            Err(e) => {
+                pb.suspend(|| eprintln!("warning: {e}; drawing with the CPU rasteriser"));
+                None
+            }
+        },
+    };
+    let rows: Vec<RgbImage> = match &gpu {
+        Some(ctx) => {
+            let mut rows = RowRenderer::new(ctx);
+            frames
+                .iter()
+                .map(|&f| rows.render_row(ctx, &items, f, &opts, args.width, args.height))
+                .collect::<Result<_, String>>()
+                .map_err(anyhow::Error::msg)?
+        }
+        None => frames
+            .iter()
+            .map(|&f| render_row(&items, f, &opts, args.width, args.height))
+            .collect(),
+    };
     raster::save_png(&stack(&rows), &args.out)?;
     pb.finish_and_clear();
     let columns = if args.solve {
