@@ -453,6 +453,27 @@ fn read_rgba_handles_widths_that_are_not_multiples_of_64() {
     assert_eq!(target.size(), (65, 40));
 }
 
+#[test]
+fn the_view_texture_registers_with_egui_and_survives_a_resize() {
+    let Some(ctx) = context() else { return };
+    let mut egui = egui_wgpu::Renderer::new(
+        &ctx.device,
+        wgpu::TextureFormat::Rgba8Unorm,
+        egui_wgpu::RendererOptions::default(),
+    );
+    let mut target = ViewTarget::new(&ctx, 320, 200);
+    let id =
+        egui.register_native_texture(&ctx.device, target.color_view(), wgpu::FilterMode::Linear);
+    assert!(target.resize(&ctx, 400, 240));
+    egui.update_egui_texture_from_wgpu_texture(
+        &ctx.device,
+        target.color_view(),
+        wgpu::FilterMode::Linear,
+        id,
+    );
+    egui.free_texture(&id);
+}
+
 /// Non-background mask IoU of two same-sized images.
 fn iou(a: &[bool], b: &[bool]) -> f64 {
     let inter = a.iter().zip(b).filter(|(x, y)| **x && **y).count();
