@@ -148,7 +148,8 @@ impl CharacterGpu {
 
     /// Upload the skinning matrices of `global_pose` (global joint transforms, joint space to
     /// world, one per joint of `character`'s skeleton, e.g. from [`fk::global_pose`]).
-    /// `character` is the one this was created from.
+    /// `character` is the one this was created from; a pose of another length is ignored
+    /// (and asserts in debug builds).
     pub fn set_pose(&mut self, ctx: &GpuContext, character: &Character, global_pose: &[Affine3A]) {
         let skeleton = &character.skeleton;
         if global_pose.len() != self.joint_count || skeleton.len() != self.joint_count {
@@ -174,7 +175,7 @@ impl CharacterGpu {
 
     /// Per-vertex colours (RGBA8, sRGB) of all meshes concatenated in mesh order, one per
     /// vertex ([`Character::vertex_count`] in all); drawn with [`super::ColorMode::PerVertex`].
-    /// A shorter slice leaves the remaining vertices as they were.
+    /// A shorter slice leaves the remaining vertices as they were (and asserts in debug builds).
     pub fn set_vertex_colors(&mut self, ctx: &GpuContext, colors: &[[u8; 4]]) {
         debug_assert_eq!(colors.len(), self.vertex_count, "one colour per vertex");
         let mut start = 0;
