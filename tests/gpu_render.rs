@@ -463,7 +463,7 @@ fn the_view_texture_registers_with_egui_and_survives_a_resize() {
     );
     let mut target = ViewTarget::new(&ctx, 320, 200);
     let id =
-        egui.register_native_texture(&ctx.device, target.color_view(), wgpu::FilterMode::Linear);
+        egui.register_native_texture(&ctx.device, target.display_view(), wgpu::FilterMode::Linear);
     assert!(target.resize(&ctx, 400, 240));
     egui.update_egui_texture_from_wgpu_texture(
         &ctx.device,

@@ -17,9 +17,41 @@ use std::path::PathBuf;
     version,
     about = "Contact-aware skinned motion retargeting"
 )]
+#[command(args_conflicts_with_subcommands = true)]
 pub struct Cli {
     #[command(subcommand)]
     pub command: Option<Command>,
+    /// With no command: open the editor on these files (a source body, a motion, a target
+    /// body, or a session `.ron`); with none, on the built-in default scene.
+    pub files: Vec<PathBuf>,
+    #[command(flatten)]
+    pub editor: EditorScript,
+}
+
+/// Scripted editor runs (screenshots, the Xvfb test, the UI benchmark); hidden from help.
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct EditorScript {
+    /// Press Run once the scene has loaded.
+    #[arg(long, hide = true)]
+    pub solve: bool,
+    /// Show all sensor rays.
+    #[arg(long, hide = true)]
+    pub rays: bool,
+    /// Save a screenshot of the window here when ready, then quit.
+    #[arg(long, hide = true)]
+    pub screenshot: Option<PathBuf>,
+    /// Quit this many seconds after loading, printing UI frame times.
+    #[arg(long, hide = true)]
+    pub quit_after: Option<f32>,
+    /// Settings preset (RON or JSON) to start with.
+    #[arg(long, hide = true)]
+    pub settings: Option<PathBuf>,
+    /// Start playing.
+    #[arg(long, hide = true)]
+    pub play: bool,
+    /// Show this frame.
+    #[arg(long, hide = true)]
+    pub frame: Option<usize>,
 }
 
 #[derive(Subcommand, Debug)]
@@ -36,6 +68,8 @@ pub enum Command {
     Sensors(sensors::SensorsArgs),
     /// Render source and target side by side at some frames to a PNG.
     Render(render::RenderArgs),
+    /// Retarget the built-in default scene headless: GLB, JSON report and PNG in target/demo.
+    Demo,
     /// Rebuild the built-in motions in assets/motions (a developer tool)
     #[command(hide = true)]
     Author(author::AuthorArgs),
@@ -99,12 +133,24 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Render(a)) => render::run(&a),
         Some(Command::Sensors(a)) => sensors::run(&a),
         Some(Command::Author(a)) => author::run(&a),
-        None => demo(),
+        Some(Command::Demo) => demo(),
+        None => crate::app::run(crate::app::Launch {
+            files: cli.files,
+            script: crate::app::state::Script {
+                solve: cli.editor.solve,
+                screenshot: cli.editor.screenshot,
+                quit_after_s: cli.editor.quit_after,
+                rays: cli.editor.rays,
+                settings: cli.editor.settings,
+                play: cli.editor.play,
+                frame: cli.editor.frame,
+            },
+        }),
     }
 }
 
-/// No arguments: until the editor exists, retarget the built-in default scene (the slim
-/// body's clap onto the heavy body) and say where the result went.
+/// Retarget the built-in default scene (the slim body's clap onto the heavy body) headless
+/// and say where the result went.
 fn demo() -> anyhow::Result<()> {
     use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
     let out_dir = PathBuf::from("target/demo");

@@ -2,6 +2,7 @@
 //! the CLI draw with.
 
 pub mod gpu;
+pub mod palette;
 pub mod raster;
 pub mod row;
 pub mod sensors_view;

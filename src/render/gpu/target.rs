@@ -3,9 +3,11 @@
 
 use super::GpuContext;
 
-/// Format of the colour texture: 8-bit sRGB, so shaders write linear colour and egui samples
-/// it as an ordinary texture.
+/// Format of the colour texture: 8-bit sRGB, so shaders write linear colour (egui reads it
+/// through a plain `Rgba8Unorm` view, [`DISPLAY_FORMAT`]).
 pub const COLOR_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8UnormSrgb;
+/// What egui samples the colour texture as (see [`ViewTarget::display_view`]).
+pub const DISPLAY_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Rgba8Unorm;
 /// Format of the depth buffer (clip depth 0 at the near plane, 1 at the far plane).
 pub const DEPTH_FORMAT: wgpu::TextureFormat = wgpu::TextureFormat::Depth32Float;
 
@@ -20,6 +22,9 @@ pub struct ViewTarget {
     /// Single-sampled colour: what egui samples and what [`ViewTarget::read_rgba`] copies.
     color: wgpu::Texture,
     color_view: wgpu::TextureView,
+    /// The same texture viewed as plain `Rgba8Unorm`: egui 0.37 treats texture samples as
+    /// sRGB-encoded values (gamma space), so it must see the bytes undecoded.
+    display_view: wgpu::TextureView,
     /// The multisampled colour buffer drawn into (resolved into `color`); `None` without MSAA.
     msaa_view: Option<wgpu::TextureView>,
     depth_view: wgpu::TextureView,
@@ -35,7 +40,7 @@ impl ViewTarget {
             height: size.1,
             depth_or_array_layers: 1,
         };
-        let texture = |label, format, samples, usage| {
+        let texture = |label, format, samples, usage, view_formats: &[wgpu::TextureFormat]| {
             ctx.device.create_texture(&wgpu::TextureDescriptor {
                 label: Some(label),
                 size: extent,
@@ -44,7 +49,7 @@ impl ViewTarget {
                 dimension: wgpu::TextureDimension::D2,
                 format,
                 usage,
-                view_formats: &[],
+                view_formats,
             })
         };
         let color = texture(
@@ -54,6 +59,7 @@ impl ViewTarget {
             wgpu::TextureUsages::RENDER_ATTACHMENT
                 | wgpu::TextureUsages::TEXTURE_BINDING
                 | wgpu::TextureUsages::COPY_SRC,
+            &[DISPLAY_FORMAT],
         );
         let samples = ctx.msaa_samples;
         let msaa_view = (samples > 1).then(|| {
@@ -62,6 +68,7 @@ impl ViewTarget {
                 COLOR_FORMAT,
                 samples,
                 wgpu::TextureUsages::RENDER_ATTACHMENT,
+                &[],
             )
             .create_view(&Default::default())
         });
@@ -70,11 +77,17 @@ impl ViewTarget {
             DEPTH_FORMAT,
             samples,
             wgpu::TextureUsages::RENDER_ATTACHMENT,
+            &[],
         );
         ViewTarget {
             size,
             samples,
             color_view: color.create_view(&Default::default()),
+            display_view: color.create_view(&wgpu::TextureViewDescriptor {
+                label: Some("view colour (for egui)"),
+                format: Some(DISPLAY_FORMAT),
+                ..Default::default()
+            }),
             color,
             msaa_view,
             depth_view: depth.create_view(&Default::default()),
@@ -104,9 +117,15 @@ impl ViewTarget {
         true
     }
 
-    /// The single-sampled colour texture's view (sRGB), for egui to show.
+    /// The single-sampled colour texture's view (sRGB).
     pub fn color_view(&self) -> &wgpu::TextureView {
         &self.color_view
+    }
+
+    /// The colour texture as egui must see it (register this one with `egui_wgpu`): the same
+    /// texels read as [`DISPLAY_FORMAT`], sRGB-encoded values left undecoded.
+    pub fn display_view(&self) -> &wgpu::TextureView {
+        &self.display_view
     }
 
     /// The colour attachment of a render pass that clears to `clear` (linear RGBA) and

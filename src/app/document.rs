@@ -1,0 +1,135 @@
+//! The open scene: what was loaded, the perception built on it for the current settings, and
+//! the solution so far. Built off the UI thread by [`load`] and [`perceive`].
+
+use crate::perception::heatmap::SkinSpread;
+use crate::perception::measures::contact::arm_radius;
+use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
+use crate::retarget::objective::TermValues;
+use crate::retarget::problem::{build_problem, Prepared, RetargetSettings};
+use crate::retarget::report::Measures;
+use crate::retarget::run::{measure, Report};
+use crate::retarget::scene::{MapOverrides, Scene, SceneSpec};
+use crate::retarget::solver::SolveResult;
+use crate::rig::bone_map::{BoneMap, BoneMapFile};
+use crate::rig::Clip;
+use std::sync::Arc;
+
+/// The two sides of the editor.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Side {
+    Source,
+    Target,
+}
+
+/// Perception and the problem for one set of settings, with the measures of source and copy.
+pub struct Perception {
+    pub prepared: Arc<Prepared>,
+    /// The settings it was built with.
+    pub settings: RetargetSettings,
+    pub report: Report,
+    pub source_spread: SkinSpread,
+    pub target_spread: SkinSpread,
+    /// Contact radius on each body (m): the settings' arm diameters times the arm diameter.
+    pub source_contact_radius: f32,
+    pub target_contact_radius: f32,
+}
+
+/// A scene loaded from files, with its perception.
+pub struct Loaded {
+    pub spec: SceneSpec,
+    pub maps: MapOverrides,
+    pub scene: Arc<Scene>,
+    pub source_parts: Arc<ArmParts>,
+    pub target_parts: Arc<ArmParts>,
+    pub perception: Perception,
+}
+
+/// Whether going from settings `a` to `b` changes the problem (sensors, pairs, contact radius,
+/// penetration range, foot plants), not just its weights or the solver's knobs.
+pub fn needs_rebuild(a: &RetargetSettings, b: &RetargetSettings) -> bool {
+    a.perception != b.perception
+        || a.penetration_near_arm_radii != b.penetration_near_arm_radii
+        || a.foot_plant_speed != b.foot_plant_speed
+        || a.foot_plant_height != b.foot_plant_height
+}
+
+/// Bone maps saved in a session, by joint name (resolved against the loaded skeletons).
+#[derive(Clone, Debug, Default)]
+pub struct MapFiles {
+    pub source: Option<BoneMapFile>,
+    pub target: Option<BoneMapFile>,
+}
+
+/// Load the scene's files and build its perception (seconds on big bodies: run it in a
+/// [`super::jobs::Job`]). `map_files` (from a session) replace the maps of `maps`.
+pub fn load(
+    spec: SceneSpec,
+    mut maps: MapOverrides,
+    map_files: MapFiles,
+    settings: RetargetSettings,
+) -> Result<Loaded, String> {
+    let resolve = |path: &std::path::Path, file: &BoneMapFile| -> Result<BoneMap, String> {
+        let c = crate::io::load::load_character(path).map_err(|e| e.to_string())?;
+        BoneMap::from_file(&c.character.skeleton, file)
+            .map_err(|e| format!("{}: bone map in the session: {e}", path.display()))
+    };
+    if let Some(f) = &map_files.source {
+        maps.source = Some(resolve(&spec.source, f)?);
+    }
+    if let Some(f) = &map_files.target {
+        maps.target = Some(resolve(&spec.target, f)?);
+    }
+    let scene = Scene::load_with(&spec, &maps).map_err(|e| e.to_string())?;
+    let pen = PenetrationSettings::default();
+    let source_parts = ArmParts::new(&scene.source, &scene.source_map, &pen);
+    let target_parts = ArmParts::new(&scene.target, &scene.target_map, &pen);
+    let perception = perceive(&scene, &settings)?;
+    Ok(Loaded {
+        spec,
+        maps,
+        scene: Arc::new(scene),
+        source_parts: Arc::new(source_parts),
+        target_parts: Arc::new(target_parts),
+        perception,
+    })
+}
+
+/// Sensors, pairs, the problem and the measures of source and copy for `settings`.
+pub fn perceive(scene: &Scene, settings: &RetargetSettings) -> Result<Perception, String> {
+    let prepared = build_problem(scene, settings)?;
+    let report = measure(scene, &prepared, None);
+    let diameters = settings.perception.contact_radius_arm_diameters;
+    let source_spread = SkinSpread::new(&scene.source, &scene.source_map, &prepared.source_sensors);
+    let target_spread = SkinSpread::new(&scene.target, &scene.target_map, &prepared.target_sensors);
+    Ok(Perception {
+        source_contact_radius: diameters * 2.0 * arm_radius(&scene.source, &scene.source_map),
+        target_contact_radius: diameters * 2.0 * arm_radius(&scene.target, &scene.target_map),
+        prepared: Arc::new(prepared),
+        settings: settings.clone(),
+        report,
+        source_spread,
+        target_spread,
+    })
+}
+
+/// The solver's current answer.
+#[derive(Clone)]
+pub struct Solution {
+    /// The solver's variables (zeros: the copy).
+    pub x: Vec<f64>,
+    pub clip: Arc<Clip>,
+    /// Iterations done so far, over all runs since the last reset.
+    pub iterations: usize,
+    /// Measures of `clip`, once measured (after a run ends).
+    pub measures: Option<Measures>,
+    pub result: Option<SolveResult>,
+}
+
+/// One point of the loss curve.
+#[derive(Clone, Copy, Debug)]
+pub struct LossPoint {
+    /// Iterations since the last reset.
+    pub iteration: usize,
+    pub total: f64,
+    pub terms: TermValues,
+}

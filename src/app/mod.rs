@@ -1,0 +1,60 @@
+//! The editor: an eframe app over the headless core. It owns UI state and starts work
+//! (loading, perception, solving, measuring, exporting) on other threads; it never computes
+//! on the UI thread beyond what one displayed frame needs.
+//!
+//! Layout: a menu bar; the solver panel on the left (settings, Run, progress, loss curve,
+//! measures); the timeline at the bottom (transport and the per-frame strip); the source and
+//! target views side by side in the middle.
+
+pub mod camera;
+pub mod document;
+pub mod files;
+pub mod frame;
+pub mod jobs;
+pub mod maps_panel;
+pub mod overlays;
+pub mod playback;
+pub mod session;
+pub mod solver_panel;
+pub mod state;
+pub mod timeline;
+pub mod undo;
+pub mod viewport;
+
+pub use state::{AppOptions, TangentApp};
+
+use std::path::PathBuf;
+
+/// What the command line asks of the editor.
+#[derive(Clone, Debug, Default)]
+pub struct Launch {
+    /// Files to open (bodies, a motion, or a session); empty: the built-in default scene.
+    pub files: Vec<PathBuf>,
+    /// Scripted run for screenshots and the UI benchmark (hidden flags).
+    pub script: state::Script,
+}
+
+/// Open the editor window (blocks until it is closed).
+pub fn run(launch: Launch) -> anyhow::Result<()> {
+    let options = eframe::NativeOptions {
+        viewport: egui::ViewportBuilder::default()
+            .with_title("Tangent")
+            .with_inner_size([1280.0, 720.0])
+            .with_min_inner_size([800.0, 480.0])
+            .with_drag_and_drop(true),
+        renderer: eframe::Renderer::Wgpu,
+        ..Default::default()
+    };
+    let opts = AppOptions {
+        config_dir: files::config_dir(),
+        script: launch.script.clone(),
+        hide_timings: false,
+    };
+    let files = launch.files.clone();
+    eframe::run_native(
+        "Tangent",
+        options,
+        Box::new(move |cc| Ok(Box::new(TangentApp::new(cc, opts, &files)))),
+    )
+    .map_err(|e| anyhow::anyhow!("cannot open the editor window: {e}"))
+}

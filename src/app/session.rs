@@ -1,0 +1,89 @@
+//! A saved session: the files of the scene, edited bone maps, settings, overlays and cameras.
+//! RON on disk, written atomically.
+
+use super::camera::OrbitCamera;
+use super::overlays::Overlays;
+use crate::io::FileError;
+use crate::retarget::problem::RetargetSettings;
+use crate::retarget::scene::SceneSpec;
+use crate::rig::bone_map::BoneMapFile;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// What the target view shows.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub enum TargetShow {
+    /// The skeletal copy (before).
+    Copy,
+    /// The solved motion (after), when there is one.
+    #[default]
+    Solved,
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default)]
+pub struct Session {
+    pub scene: SceneSpec,
+    /// Bone maps edited in the editor (joint names), replacing files and detection.
+    pub source_map: Option<BoneMapFile>,
+    pub target_map: Option<BoneMapFile>,
+    pub settings: RetargetSettings,
+    pub overlays: Overlays,
+    pub cameras: [OrbitCamera; 2],
+    pub link_cameras: bool,
+    pub target_show: TargetShow,
+    pub frame: usize,
+}
+
+impl Session {
+    pub fn load(path: &Path) -> Result<Session, FileError> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
+        ron::from_str(&text)
+            .map_err(|e| FileError::new(path, format!("not a Tangent session: {e}")))
+    }
+
+    pub fn save(&self, path: &Path) -> Result<(), FileError> {
+        let text = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
+            .map_err(|e| FileError::new(path, e.to_string()))?;
+        crate::io::write_atomic(path, text.as_bytes())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_session_round_trips() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("s.tangent.ron");
+        let mut s = Session {
+            scene: SceneSpec {
+                source: "builtin:slim".into(),
+                motion: Some("builtin:clap".into()),
+                target: "builtin:heavy".into(),
+                ..Default::default()
+            },
+            link_cameras: true,
+            frame: 12,
+            ..Default::default()
+        };
+        s.settings.weights.contact = 7.0;
+        s.cameras[1].yaw = -0.4;
+        s.save(&path).unwrap();
+        assert_eq!(Session::load(&path).unwrap(), s);
+    }
+
+    #[test]
+    fn a_bad_session_names_the_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("bad.ron");
+        std::fs::write(&path, "(scene: 3").unwrap();
+        let e = Session::load(&path).unwrap_err().to_string();
+        assert!(
+            e.contains("bad.ron") && e.contains("not a Tangent session"),
+            "{e}"
+        );
+    }
+}

@@ -1,0 +1,1036 @@
+//! The editor's state and its frame loop: poll the jobs, apply what arrived, lay out the panels.
+
+use super::camera::OrbitCamera;
+use super::document::{self, needs_rebuild, Loaded, LossPoint, Perception, Side, Solution};
+use super::files::{self, Recent};
+use super::frame::{side_frame, Layers, SideFrame, SideInput};
+use super::jobs::Job;
+use super::overlays::Overlays;
+use super::playback::Playback;
+use super::session::{Session, TargetShow};
+use super::undo::UndoStack;
+use super::viewport::Gpu;
+use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
+use crate::render::palette;
+use crate::retarget::problem::{apply_solution, RetargetSettings};
+use crate::retarget::report::Measures;
+use crate::retarget::scene::{MapOverrides, SceneSpec};
+use crate::retarget::solver::{Progress, SolverJob};
+use crate::rig::bone_map::BoneMap;
+use crate::rig::ProfileBone;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+use std::time::Instant;
+
+/// Scripted behaviour for screenshots, the Xvfb test and the UI benchmark.
+#[derive(Clone, Debug, Default)]
+pub struct Script {
+    /// Press Run once the scene is loaded.
+    pub solve: bool,
+    /// Save a screenshot of the window here once loaded (and solved, with `solve`), then quit.
+    pub screenshot: Option<PathBuf>,
+    /// Quit this many seconds after the scene loaded (and print frame-time figures).
+    pub quit_after_s: Option<f32>,
+    /// Show sensor rays (for the screenshots).
+    pub rays: bool,
+    /// A settings preset to start with.
+    pub settings: Option<PathBuf>,
+    /// Start playing.
+    pub play: bool,
+    /// Show this frame.
+    pub frame: Option<usize>,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct AppOptions {
+    /// Where recent files are kept (`None`: not kept, as in tests).
+    pub config_dir: Option<PathBuf>,
+    pub script: Script,
+    /// Leave out wall-clock times (for snapshot tests, whose pictures must not change).
+    pub hide_timings: bool,
+}
+
+/// A line in the status bar.
+#[derive(Clone, Debug)]
+pub struct Message {
+    pub text: String,
+    pub error: bool,
+    pub at: Instant,
+}
+
+/// A solve in progress.
+pub struct Running {
+    pub job: SolverJob,
+    pub problem: Arc<crate::retarget::objective::Problem>,
+    /// Iterations done before this run (runs continue the loss curve).
+    pub iteration_offset: usize,
+    pub started: Instant,
+    pub last: Option<(usize, f64, f64)>,
+}
+
+/// The open scene and its solution.
+pub struct Doc {
+    pub loaded: Loaded,
+    pub solution: Option<Solution>,
+    pub history: Vec<LossPoint>,
+    /// Bumped whenever the target's shown clip changes (frame caches key on it).
+    pub clip_version: u64,
+    /// Per view (source, target): the shift that stands the body on the grid with its first
+    /// frame's root over the origin (metres).
+    pub offsets: [glam::Vec3; 2],
+}
+
+impl Doc {
+    pub fn perception(&self) -> &Perception {
+        &self.loaded.perception
+    }
+}
+
+/// Cache key of the displayed frame.
+#[derive(Clone, Copy, Debug, PartialEq)]
+struct FrameKey {
+    frame: usize,
+    clip_version: u64,
+    show: TargetShow,
+    layers: Layers,
+    perception: usize,
+}
+
+pub struct TangentApp {
+    pub opts: AppOptions,
+    pub gpu: Option<Gpu>,
+    pub settings: RetargetSettings,
+    pub undo: UndoStack<RetargetSettings>,
+    pub doc: Option<Doc>,
+    /// The files the next load uses (what the menus edit).
+    pub spec: SceneSpec,
+    pub maps: MapOverrides,
+    pub loading: Option<Job<Result<Loaded, String>>>,
+    pub perceiving: Option<Job<Result<Perception, String>>>,
+    /// Run as soon as the perception being built arrives.
+    pub run_after_perceive: bool,
+    pub measuring: Option<(Job<Measures>, u64)>,
+    pub exporting: Option<Job<Result<PathBuf, String>>>,
+    pub dialog: Option<Job<files::DialogAnswer>>,
+    pub solver: Option<Running>,
+    pub playback: Playback,
+    pub overlays: Overlays,
+    pub cameras: [OrbitCamera; 2],
+    pub link_cameras: bool,
+    pub target_show: TargetShow,
+    pub messages: Vec<Message>,
+    pub recent: Recent,
+    frame_key: Option<FrameKey>,
+    pub source_frame: SideFrame,
+    pub target_frame: SideFrame,
+    /// The sensor under the pointer (same index on both bodies).
+    pub hovered_sensor: Option<usize>,
+    pub selected_bone: Option<ProfileBone>,
+    pub show_maps: bool,
+    /// The view under the pointer, where a single dropped body goes.
+    pub drop_side: Side,
+    /// Bone maps being edited (source, target), applied with "Apply maps".
+    pub map_edit: [Option<BoneMap>; 2],
+    perception_counter: usize,
+    /// CPU time of recent UI frames (ms), as eframe reports it.
+    pub frame_cpu_ms: Vec<f32>,
+    /// The same, only frames drawn while the solver ran.
+    pub frame_cpu_solving_ms: Vec<f32>,
+    loaded_at: Option<Instant>,
+    script_state: ScriptState,
+    /// Ask for the camera to frame the bodies after the next load.
+    frame_on_load: bool,
+    /// Edited bone maps of a session being opened (joint names), resolved by the load.
+    pub pending_session_maps: Option<document::MapFiles>,
+    screenshot_done: Arc<std::sync::atomic::AtomicBool>,
+    /// The frame to show once the next scene has loaded (a session's, or `--frame`).
+    pub pending_frame: Option<usize>,
+    /// A session chose what the target shows; keep it through the load.
+    keep_target_show: bool,
+}
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+enum ScriptState {
+    #[default]
+    WaitLoad,
+    WaitSolve,
+    Settle(u32),
+    Shot,
+    Done,
+}
+
+impl TangentApp {
+    /// The editor on `files` (or the built-in default scene). Loading starts at once, in the
+    /// background.
+    pub fn new(cc: &eframe::CreationContext<'_>, opts: AppOptions, files: &[PathBuf]) -> Self {
+        let gpu = cc.wgpu_render_state.as_ref().map(|rs| Gpu::new(rs.clone()));
+        let recent = Recent::load(opts.config_dir.as_deref());
+        let mut app = TangentApp {
+            gpu,
+            settings: RetargetSettings::default(),
+            undo: UndoStack::new(RetargetSettings::default()),
+            doc: None,
+            spec: SceneSpec {
+                source: DEFAULT_SOURCE.into(),
+                motion: Some(DEFAULT_MOTION.into()),
+                target: DEFAULT_TARGET.into(),
+                ..Default::default()
+            },
+            maps: MapOverrides::default(),
+            loading: None,
+            perceiving: None,
+            run_after_perceive: false,
+            measuring: None,
+            exporting: None,
+            dialog: None,
+            solver: None,
+            playback: Playback::default(),
+            overlays: Overlays {
+                rays: opts.script.rays,
+                ..Default::default()
+            },
+            cameras: [OrbitCamera::default(); 2],
+            link_cameras: true,
+            target_show: TargetShow::Copy,
+            messages: Vec::new(),
+            recent,
+            frame_key: None,
+            source_frame: SideFrame::default(),
+            target_frame: SideFrame::default(),
+            hovered_sensor: None,
+            selected_bone: None,
+            show_maps: false,
+            drop_side: Side::Target,
+            map_edit: [None, None],
+            perception_counter: 0,
+            frame_cpu_ms: Vec::new(),
+            frame_cpu_solving_ms: Vec::new(),
+            loaded_at: None,
+            script_state: ScriptState::WaitLoad,
+            frame_on_load: true,
+            pending_session_maps: None,
+            screenshot_done: Default::default(),
+            pending_frame: None,
+            keep_target_show: false,
+            opts,
+        };
+        if let Some(p) = &app.opts.script.settings {
+            match RetargetSettings::load(p) {
+                Ok(s) => {
+                    app.undo.reset(s.clone());
+                    app.settings = s;
+                }
+                Err(e) => app.error(e.to_string()),
+            }
+        }
+        app.playback.playing = app.opts.script.play;
+        app.pending_frame = app.opts.script.frame;
+        if app.gpu.is_none() {
+            app.error("no wgpu device: the 3D views are off (start with the wgpu renderer)");
+        }
+        app.open_files(files, &cc.egui_ctx);
+        if app.loading.is_none() {
+            app.start_load(&cc.egui_ctx);
+        }
+        app
+    }
+
+    pub fn info(&mut self, text: impl Into<String>) {
+        self.messages.push(Message {
+            text: text.into(),
+            error: false,
+            at: Instant::now(),
+        });
+    }
+
+    pub fn error(&mut self, text: impl Into<String>) {
+        self.messages.push(Message {
+            text: text.into(),
+            error: true,
+            at: Instant::now(),
+        });
+    }
+
+    /// Open files named on the command line or dropped on the window.
+    pub fn open_files(&mut self, paths: &[PathBuf], ctx: &egui::Context) {
+        if paths.is_empty() {
+            return;
+        }
+        if let Some(session) = paths.iter().find(|p| files::is_session(p)) {
+            self.load_session(session, ctx);
+            return;
+        }
+        match files::assign(&self.spec, paths, self.drop_side) {
+            Ok(spec) => {
+                self.spec = spec;
+                self.maps = MapOverrides::default();
+                for p in paths {
+                    self.recent.add(p, self.opts.config_dir.as_deref());
+                }
+                self.start_load(ctx);
+            }
+            Err(e) => self.error(e),
+        }
+    }
+
+    /// Load `self.spec` in the background; the current scene stays until it arrives.
+    pub fn start_load(&mut self, ctx: &egui::Context) {
+        let spec = self.spec.clone();
+        let maps = self.maps.clone();
+        let map_files = self.pending_session_maps.take().unwrap_or_default();
+        let settings = self.settings.clone();
+        let wake = ctx.clone();
+        let label = format!(
+            "loading {} onto {}",
+            spec.motion.as_ref().unwrap_or(&spec.source).display(),
+            spec.target.display()
+        );
+        self.loading = Some(Job::spawn(
+            label,
+            move || wake.request_repaint(),
+            move || document::load(spec, maps, map_files, settings),
+        ));
+    }
+
+    /// Rebuild perception for the current settings in the background.
+    fn start_perceive(&mut self, ctx: &egui::Context) {
+        let Some(doc) = &self.doc else { return };
+        let scene = doc.loaded.scene.clone();
+        let settings = self.settings.clone();
+        let wake = ctx.clone();
+        self.perceiving = Some(Job::spawn(
+            "building sensors and pairs",
+            move || wake.request_repaint(),
+            move || document::perceive(&scene, &settings),
+        ));
+    }
+
+    /// Start the solver from the current solution (or the copy); rebuild perception first when
+    /// its settings changed.
+    pub fn run_solver(&mut self, ctx: &egui::Context) {
+        let Some(doc) = &self.doc else { return };
+        if self.solver.is_some() {
+            return;
+        }
+        if needs_rebuild(&doc.perception().settings, &self.settings) {
+            self.run_after_perceive = true;
+            if self.perceiving.is_none() {
+                self.start_perceive(ctx);
+            }
+            return;
+        }
+        let mut problem = doc.perception().prepared.problem.clone();
+        problem.weights = self.settings.weights;
+        let n = problem.variable_count();
+        let x0 = match &doc.solution {
+            Some(s) if s.x.len() == n => s.x.clone(),
+            _ => vec![0.0; n],
+        };
+        let offset = doc.solution.as_ref().map_or(0, |s| s.iterations);
+        let problem = Arc::new(problem);
+        let job = SolverJob::start(problem.clone(), x0, self.settings.solve);
+        self.solver = Some(Running {
+            job,
+            problem,
+            iteration_offset: offset,
+            started: Instant::now(),
+            last: None,
+        });
+        self.target_show = TargetShow::Solved;
+        ctx.request_repaint();
+    }
+
+    pub fn stop_solver(&mut self) {
+        if let Some(r) = &self.solver {
+            r.job.cancel();
+        }
+    }
+
+    /// Back to the copy: drop the solution and the loss curve.
+    pub fn reset_to_copy(&mut self) {
+        self.stop_solver();
+        if let Some(doc) = &mut self.doc {
+            doc.solution = None;
+            doc.history.clear();
+            doc.clip_version += 1;
+        }
+        self.target_show = TargetShow::Copy;
+        self.measuring = None;
+    }
+
+    /// Whether any background work is running (tests wait on this).
+    pub fn busy(&self) -> bool {
+        self.loading.is_some()
+            || self.perceiving.is_some()
+            || self.solver.is_some()
+            || self.measuring.is_some()
+            || self.exporting.is_some()
+            || self.run_after_perceive
+    }
+
+    /// Measures of the solved clip, when measured.
+    pub fn solved_measures(&self) -> Option<&Measures> {
+        self.doc.as_ref()?.solution.as_ref()?.measures.as_ref()
+    }
+
+    pub fn copy_measures(&self) -> Option<&Measures> {
+        Some(&self.doc.as_ref()?.perception().report.copy)
+    }
+
+    /// Export the target wearing the shown motion (solved, else the copy) as GLB, in the
+    /// background, through the CLI's exporter (temporary file, then rename).
+    pub fn export_to(&mut self, path: PathBuf, ctx: &egui::Context) {
+        let Some(doc) = &self.doc else {
+            self.error("nothing to export: no scene is open");
+            return;
+        };
+        let scene = doc.loaded.scene.clone();
+        let clip = match (&doc.solution, self.target_show) {
+            (Some(s), TargetShow::Solved) => (*s.clip).clone(),
+            _ => scene.copy.clone(),
+        };
+        let spec = doc.loaded.spec.clone();
+        let wake = ctx.clone();
+        self.exporting = Some(Job::spawn(
+            format!("exporting {}", path.display()),
+            move || wake.request_repaint(),
+            move || {
+                let mut inputs: Vec<&Path> = vec![&spec.source, &spec.target];
+                if let Some(m) = &spec.motion {
+                    inputs.push(m);
+                }
+                crate::io::glb_export::export_glb(&scene.target, &[clip], &path, &inputs)
+                    .map(|_| path)
+                    .map_err(|e| e.to_string())
+            },
+        ));
+    }
+
+    pub fn session(&self) -> Session {
+        let (source_map, target_map) = match &self.doc {
+            Some(doc) => {
+                let s = &doc.loaded.scene;
+                (
+                    self.maps
+                        .source
+                        .as_ref()
+                        .map(|m| m.to_file(&s.source.skeleton)),
+                    self.maps
+                        .target
+                        .as_ref()
+                        .map(|m| m.to_file(&s.target.skeleton)),
+                )
+            }
+            None => (None, None),
+        };
+        Session {
+            scene: self.spec.clone(),
+            source_map,
+            target_map,
+            settings: self.settings.clone(),
+            overlays: self.overlays.clone(),
+            cameras: self.cameras,
+            link_cameras: self.link_cameras,
+            target_show: self.target_show,
+            frame: self.playback.frame,
+        }
+    }
+
+    pub fn save_session(&mut self, path: &Path) {
+        match self.session().save(path) {
+            Ok(()) => {
+                self.recent.add(path, self.opts.config_dir.as_deref());
+                self.info(format!("saved session {}", path.display()));
+            }
+            Err(e) => self.error(e.to_string()),
+        }
+    }
+
+    pub fn load_session(&mut self, path: &Path, ctx: &egui::Context) {
+        let s = match Session::load(path) {
+            Ok(s) => s,
+            Err(e) => return self.error(e.to_string()),
+        };
+        self.spec = s.scene.clone();
+        // Edited maps come back by joint name once the skeletons are loaded.
+        self.maps = MapOverrides::default();
+        self.pending_session_maps = Some(document::MapFiles {
+            source: s.source_map.clone(),
+            target: s.target_map.clone(),
+        });
+        self.settings = s.settings.clone();
+        self.undo.reset(s.settings.clone());
+        self.overlays = s.overlays.clone();
+        self.cameras = s.cameras;
+        self.link_cameras = s.link_cameras;
+        self.target_show = s.target_show;
+        self.pending_frame = Some(s.frame);
+        self.keep_target_show = true;
+        self.frame_on_load = false;
+        self.recent.add(path, self.opts.config_dir.as_deref());
+        self.start_load(ctx);
+    }
+}
+
+impl TangentApp {
+    /// Apply whatever the background jobs delivered.
+    fn poll(&mut self, ctx: &egui::Context) {
+        if let Some(job) = &self.loading {
+            if let Some(result) = job.poll() {
+                self.loading = None;
+                match result {
+                    Ok(loaded) => self.adopt(loaded),
+                    Err(e) => {
+                        self.error(e);
+                        // The scene on screen stays, and so do the files it came from.
+                        if let Some(doc) = &self.doc {
+                            self.spec = doc.loaded.spec.clone();
+                            self.maps = doc.loaded.maps.clone();
+                        }
+                    }
+                }
+            } else if job.is_lost() {
+                self.loading = None;
+                self.error("loading stopped unexpectedly (a bug: please report it)");
+            }
+        }
+        if let Some(job) = &self.perceiving {
+            if let Some(result) = job.poll() {
+                self.perceiving = None;
+                match result {
+                    Ok(p) => {
+                        if let Some(doc) = &mut self.doc {
+                            doc.loaded.perception = p;
+                            self.perception_counter += 1;
+                        }
+                        if self.run_after_perceive {
+                            self.run_after_perceive = false;
+                            self.run_solver(ctx);
+                        } else {
+                            self.measure_solution(ctx);
+                        }
+                    }
+                    Err(e) => {
+                        self.run_after_perceive = false;
+                        self.error(e);
+                    }
+                }
+            } else if job.is_lost() {
+                self.perceiving = None;
+                self.run_after_perceive = false;
+                self.error("building perception stopped unexpectedly");
+            }
+        }
+        self.poll_solver(ctx);
+        if let Some((job, version)) = &self.measuring {
+            let version = *version;
+            if let Some(m) = job.poll() {
+                self.measuring = None;
+                if let Some(doc) = &mut self.doc {
+                    if doc.clip_version == version {
+                        if let Some(s) = &mut doc.solution {
+                            s.measures = Some(m);
+                        }
+                    }
+                }
+            } else if job.is_lost() {
+                self.measuring = None;
+            }
+        }
+        if let Some(job) = &self.exporting {
+            if let Some(result) = job.poll() {
+                self.exporting = None;
+                match result {
+                    Ok(p) => self.info(format!("exported {}", p.display())),
+                    Err(e) => self.error(e),
+                }
+            }
+        }
+        if let Some(job) = &self.dialog {
+            if let Some(answer) = job.poll() {
+                self.dialog = None;
+                files::apply_dialog(self, answer, ctx);
+            }
+        }
+    }
+
+    fn adopt(&mut self, loaded: Loaded) {
+        let frames = loaded.scene.copy.frame_count();
+        let fps = loaded.scene.copy.fps;
+        self.info(format!(
+            "loaded {} ({} frames at {:.0} fps): {} onto {}",
+            loaded
+                .spec
+                .motion
+                .as_ref()
+                .unwrap_or(&loaded.spec.source)
+                .display(),
+            frames,
+            fps,
+            loaded.spec.source.display(),
+            loaded.spec.target.display()
+        ));
+        self.maps = loaded.maps.clone();
+        self.map_edit = [None, None];
+        self.stop_solver();
+        self.solver = None;
+        self.measuring = None;
+        let version = self.doc.as_ref().map_or(0, |d| d.clip_version + 1);
+        if self.frame_on_load {
+            // Both bodies fit under the linked camera: frame the taller.
+            let s = &loaded.scene;
+            let (lo, hi) = [&s.source, &s.target]
+                .iter()
+                .map(|c| {
+                    let (lo, hi) = c.rest_bounds();
+                    let mid = (lo + hi) * 0.5;
+                    let shift = glam::Vec3::new(mid.x, lo.y, mid.z);
+                    (lo - shift, hi - shift)
+                })
+                .fold(
+                    (
+                        glam::Vec3::splat(f32::INFINITY),
+                        glam::Vec3::splat(f32::NEG_INFINITY),
+                    ),
+                    |a, b| (a.0.min(b.0), a.1.max(b.1)),
+                );
+            for cam in &mut self.cameras {
+                cam.frame(lo, hi);
+            }
+        }
+        self.frame_on_load = true;
+        self.playback.set_clip(frames, fps);
+        if let Some(f) = self.pending_frame.take() {
+            self.playback.frame = f.min(frames.saturating_sub(1));
+        }
+        if !self.keep_target_show {
+            self.target_show = TargetShow::Copy;
+        }
+        self.keep_target_show = false;
+        let s = &loaded.scene;
+        let offsets = [(&s.source, &s.source_clip), (&s.target, &s.copy)].map(|(c, clip)| {
+            let floor = c.rest_bounds().0.y;
+            let root = crate::rig::fk::global_pose(&c.skeleton, clip, 0)
+                .first()
+                .map_or(glam::Vec3::ZERO, |m| glam::Vec3::from(m.translation));
+            glam::Vec3::new(-root.x, -floor, -root.z)
+        });
+        self.doc = Some(Doc {
+            loaded,
+            solution: None,
+            history: Vec::new(),
+            clip_version: version,
+            offsets,
+        });
+        self.perception_counter += 1;
+        self.loaded_at = Some(Instant::now());
+    }
+
+    fn poll_solver(&mut self, ctx: &egui::Context) {
+        let Some(run) = &mut self.solver else { return };
+        let Some(doc) = &mut self.doc else {
+            self.solver = None;
+            return;
+        };
+        let mut done = None;
+        let mut snapshot = None;
+        while let Some(p) = run.job.try_recv() {
+            match p {
+                Progress::Iteration {
+                    iteration,
+                    total,
+                    terms,
+                    elapsed_s,
+                } => {
+                    let it = run.iteration_offset + iteration;
+                    doc.history.push(LossPoint {
+                        iteration: it,
+                        total,
+                        terms,
+                    });
+                    run.last = Some((it, total, elapsed_s));
+                }
+                Progress::Snapshot { iteration, x } => snapshot = Some((iteration, x)),
+                Progress::Done(result) => done = Some(result),
+            }
+        }
+        let problem = run.problem.clone();
+        let offset = run.iteration_offset;
+        let copy = &doc.loaded.scene.copy;
+        let finished = done.is_some();
+        let latest = match done {
+            Some(result) => Some((result.iterations, result.x.clone(), Some(result))),
+            None => snapshot.map(|(it, x)| (it, x, None)),
+        };
+        if let Some((it, x, result)) = latest {
+            let clip = apply_solution(&problem, copy, &x);
+            doc.solution = Some(Solution {
+                x,
+                clip: Arc::new(clip),
+                iterations: offset + it,
+                measures: None,
+                result,
+            });
+            doc.clip_version += 1;
+        }
+        if finished {
+            self.solver = None;
+            self.measure_solution(ctx);
+        } else {
+            ctx.request_repaint_after(std::time::Duration::from_millis(30));
+        }
+    }
+
+    /// Measure the current solution in the background.
+    fn measure_solution(&mut self, ctx: &egui::Context) {
+        let Some(doc) = &self.doc else { return };
+        let Some(sol) = &doc.solution else { return };
+        let scene = doc.loaded.scene.clone();
+        let prepared = doc.perception().prepared.clone();
+        let clip = sol.clip.clone();
+        let wake = ctx.clone();
+        self.measuring = Some((
+            Job::spawn(
+                "measuring the solution",
+                move || wake.request_repaint(),
+                move || crate::retarget::run::measure_clip(&scene, &prepared, &clip),
+            ),
+            doc.clip_version,
+        ));
+    }
+
+    /// The frames both views draw, rebuilt when the frame, the clip or the layers change.
+    pub fn update_frames(&mut self) {
+        let Some(doc) = &self.doc else { return };
+        let layers = Layers {
+            heatmap: self.overlays.heatmap,
+            penetration: self.overlays.penetration,
+        };
+        let key = FrameKey {
+            frame: self.playback.frame,
+            clip_version: doc.clip_version,
+            show: self.target_show,
+            layers,
+            perception: self.perception_counter,
+        };
+        if self.frame_key == Some(key) {
+            return;
+        }
+        self.frame_key = Some(key);
+        let l = &doc.loaded;
+        let p = doc.perception();
+        let target_clip = match (&doc.solution, self.target_show) {
+            (Some(s), TargetShow::Solved) => &*s.clip,
+            _ => &l.scene.copy,
+        };
+        let source = SideInput {
+            side: Side::Source,
+            character: &l.scene.source,
+            clip: &l.scene.source_clip,
+            sensors: &p.prepared.source_sensors,
+            pairs: &p.prepared.pairs,
+            spread: &p.source_spread,
+            parts: &l.source_parts,
+            contact_radius: p.source_contact_radius,
+            base_color: palette::SOURCE,
+        };
+        let shows_solved = doc.solution.is_some() && self.target_show == TargetShow::Solved;
+        let target = SideInput {
+            side: Side::Target,
+            character: &l.scene.target,
+            clip: target_clip,
+            sensors: &p.prepared.target_sensors,
+            pairs: &p.prepared.pairs,
+            spread: &p.target_spread,
+            parts: &l.target_parts,
+            contact_radius: p.target_contact_radius,
+            base_color: if shows_solved {
+                palette::SOLVED
+            } else {
+                palette::COPY
+            },
+        };
+        let frame = self.playback.frame;
+        let (a, b) = rayon::join(
+            || side_frame(&source, frame, layers),
+            || side_frame(&target, frame, layers),
+        );
+        self.source_frame = a;
+        self.target_frame = b;
+    }
+
+    /// Keyboard shortcuts and dropped files.
+    fn handle_input(&mut self, ctx: &egui::Context) {
+        let typing = ctx.egui_wants_keyboard_input();
+        let (space, left, right, undo, redo, home, end, dropped) = ctx.input_mut(|i| {
+            use egui::{Key, KeyboardShortcut, Modifiers};
+            let redo = i.consume_shortcut(&KeyboardShortcut::new(
+                Modifiers::COMMAND | Modifiers::SHIFT,
+                Key::Z,
+            )) || i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y));
+            let undo = i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z));
+            (
+                !typing && i.key_pressed(Key::Space),
+                !typing && i.key_pressed(Key::ArrowLeft),
+                !typing && i.key_pressed(Key::ArrowRight),
+                undo,
+                redo,
+                !typing && i.key_pressed(Key::Home),
+                !typing && i.key_pressed(Key::End),
+                i.raw
+                    .dropped_files
+                    .iter()
+                    .map(|f| f.path().to_path_buf())
+                    .collect::<Vec<_>>(),
+            )
+        });
+        if space {
+            self.playback.playing = !self.playback.playing;
+        }
+        if left {
+            self.playback.step(-1);
+        }
+        if right {
+            self.playback.step(1);
+        }
+        if home {
+            self.playback.frame = 0;
+        }
+        if end {
+            self.playback.frame = self.playback.frames.saturating_sub(1);
+        }
+        if undo {
+            self.undo_settings();
+        }
+        if redo {
+            self.redo_settings();
+        }
+        if !dropped.is_empty() {
+            self.open_files(&dropped, ctx);
+        }
+    }
+
+    pub fn undo_settings(&mut self) {
+        if let Some(s) = self.undo.undo() {
+            self.settings = s;
+        }
+    }
+
+    pub fn redo_settings(&mut self) {
+        if let Some(s) = self.undo.redo() {
+            self.settings = s;
+        }
+    }
+
+    /// After the frame: record an undo step when the user let go, and rebuild perception when
+    /// a perception setting changed.
+    fn commit_settings(&mut self, ctx: &egui::Context) {
+        let interacting = ctx.input(|i| i.pointer.any_down()) || ctx.dragged_id().is_some();
+        if interacting {
+            return;
+        }
+        self.undo.observe(&self.settings, false);
+        let Some(doc) = &self.doc else { return };
+        if self.perceiving.is_none() && needs_rebuild(&doc.perception().settings, &self.settings) {
+            self.start_perceive(ctx);
+        }
+    }
+
+    fn status_bar(&mut self, ui: &mut egui::Ui) {
+        ui.horizontal(|ui| {
+            let mut work: Vec<String> = Vec::new();
+            if let Some(j) = &self.loading {
+                work.push(if self.opts.hide_timings {
+                    j.label.clone()
+                } else {
+                    format!("{} ({:.0} s)", j.label, j.started.elapsed().as_secs_f32())
+                });
+            }
+            if let Some(j) = &self.perceiving {
+                work.push(j.label.clone());
+            }
+            if self.measuring.is_some() {
+                work.push("measuring".into());
+            }
+            if let Some(j) = &self.exporting {
+                work.push(j.label.clone());
+            }
+            if !work.is_empty() {
+                ui.spinner();
+                ui.label(work.join(" · "));
+                ui.separator();
+            }
+            if let Some(m) = self.messages.last() {
+                let text = egui::RichText::new(&m.text);
+                if m.error {
+                    ui.colored_label(ui.visuals().error_fg_color, text)
+                        .on_hover_text("click to dismiss");
+                } else {
+                    ui.label(text);
+                }
+            }
+            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
+                if let (Some(ms), false) = (self.frame_cpu_ms.last(), self.opts.hide_timings) {
+                    ui.weak(format!("UI {ms:.1} ms"));
+                }
+                if let Some(gpu) = &self.gpu {
+                    ui.weak(gpu.adapter_name());
+                }
+            });
+        });
+    }
+
+    /// The scripted run of `--screenshot` / `--quit-after`.
+    fn script(&mut self, ctx: &egui::Context) {
+        let script = self.opts.script.clone();
+        if script.screenshot.is_none() && script.quit_after_s.is_none() && !script.solve {
+            return;
+        }
+        ctx.request_repaint();
+        match self.script_state {
+            ScriptState::WaitLoad => {
+                if self.doc.is_some() && self.loading.is_none() {
+                    if script.solve {
+                        self.run_solver(ctx);
+                        self.script_state = ScriptState::WaitSolve;
+                    } else {
+                        self.script_state = ScriptState::Settle(0);
+                    }
+                } else if self.loading.is_none() && self.doc.is_none() {
+                    eprintln!("error: the scene did not load");
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                    self.script_state = ScriptState::Done;
+                }
+            }
+            ScriptState::WaitSolve => {
+                if !self.busy() {
+                    self.script_state = ScriptState::Settle(0);
+                }
+            }
+            ScriptState::Settle(n) if n < 8 => self.script_state = ScriptState::Settle(n + 1),
+            ScriptState::Settle(_) => {
+                // Tests wait for this line before they look at the window.
+                println!("ready");
+                use std::io::Write;
+                let _ = std::io::stdout().flush();
+                if let Some(path) = script.screenshot.clone() {
+                    let done = self.screenshot_done.clone();
+                    let wake = ctx.clone();
+                    ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(
+                        egui::ScreenshotCallback::new(move |image| {
+                            save_screenshot(&image, &path);
+                            done.store(true, std::sync::atomic::Ordering::SeqCst);
+                            wake.request_repaint();
+                        }),
+                    ));
+                    self.script_state = ScriptState::Shot;
+                } else {
+                    self.script_state = ScriptState::Done;
+                }
+            }
+            ScriptState::Shot => {
+                if self
+                    .screenshot_done
+                    .load(std::sync::atomic::Ordering::SeqCst)
+                {
+                    self.script_state = ScriptState::Done;
+                    if script.quit_after_s.is_none() {
+                        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                    }
+                }
+            }
+            ScriptState::Done => {}
+        }
+        if let (Some(s), Some(t0)) = (script.quit_after_s, self.loaded_at) {
+            if t0.elapsed().as_secs_f32() > s {
+                print_frame_stats("all", &self.frame_cpu_ms);
+                print_frame_stats("while solving", &self.frame_cpu_solving_ms);
+                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        }
+    }
+}
+
+fn save_screenshot(image: &egui::ColorImage, path: &Path) {
+    let [w, h] = image.size;
+    let rgb: Vec<u8> = image
+        .pixels
+        .iter()
+        .flat_map(|c| {
+            let [r, g, b, _] = c.to_array();
+            [r, g, b]
+        })
+        .collect();
+    match image::RgbImage::from_raw(w as u32, h as u32, rgb) {
+        Some(img) => match crate::render::raster::save_png(&img, path) {
+            Ok(()) => println!("screenshot: {}", path.display()),
+            Err(e) => eprintln!("error: {e}"),
+        },
+        None => eprintln!("error: bad screenshot size {w}×{h}"),
+    }
+}
+
+/// Median, 95th percentile and worst UI frame CPU time (ms).
+pub fn frame_stats(ms: &[f32]) -> Option<(f32, f32, f32)> {
+    if ms.is_empty() {
+        return None;
+    }
+    let mut v = ms.to_vec();
+    v.sort_by(f32::total_cmp);
+    let at = |q: f32| v[((v.len() - 1) as f32 * q).round() as usize];
+    Some((at(0.5), at(0.95), *v.last().unwrap()))
+}
+
+fn print_frame_stats(what: &str, ms: &[f32]) {
+    match frame_stats(ms) {
+        Some((median, p95, worst)) => println!(
+            "ui frames ({what}): {} · CPU per frame: median {median:.1} ms, 95th percentile {p95:.1} ms, worst {worst:.1} ms",
+            ms.len()
+        ),
+        None => println!("ui frames ({what}): none measured"),
+    }
+}
+
+impl eframe::App for TangentApp {
+    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let ctx = ui.ctx().clone();
+        if let Some(cpu) = frame.info().cpu_usage {
+            if self.frame_cpu_ms.len() >= 100_000 {
+                self.frame_cpu_ms.clear();
+            }
+            self.frame_cpu_ms.push(cpu * 1000.0);
+            if self.solver.is_some() {
+                self.frame_cpu_solving_ms.push(cpu * 1000.0);
+            }
+        }
+        self.poll(&ctx);
+        self.handle_input(&ctx);
+        if self.playback.advance(ctx.input(|i| i.stable_dt)) {
+            ctx.request_repaint();
+        }
+        self.update_frames();
+
+        egui::Panel::top("menu").show(ui, |ui| files::menu_bar(self, ui));
+        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
+        egui::Panel::bottom("timeline")
+            .resizable(true)
+            .default_size(180.0)
+            .show(ui, |ui| super::timeline::ui(self, ui));
+        egui::Panel::left("solver")
+            .resizable(true)
+            .default_size(330.0)
+            .show(ui, |ui| {
+                egui::ScrollArea::vertical().show(ui, |ui| super::solver_panel::ui(self, ui))
+            });
+        if self.show_maps {
+            super::maps_panel::window(self, &ctx);
+        }
+        egui::CentralPanel::default().show(ui, |ui| super::viewport::ui(self, ui));
+
+        self.commit_settings(&ctx);
+        if self.busy() {
+            ctx.request_repaint_after(std::time::Duration::from_millis(50));
+        }
+        self.script(&ctx);
+    }
+}

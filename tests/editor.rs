@@ -1,0 +1,250 @@
+//! The editor, driven headless with egui_kittest and rendered with wgpu (lavapipe or llvmpipe
+//! in CI): open on the built-in scene, toggle every overlay, run the solver to the end, check
+//! the measures shown, export and validate, and compare snapshots of the main states.
+
+mod common;
+
+use egui_kittest::kittest::Queryable;
+use egui_kittest::{Harness, SnapshotOptions};
+use std::time::{Duration, Instant};
+use tangent::app::session::TargetShow;
+use tangent::app::{AppOptions, TangentApp};
+
+/// Whether a wgpu adapter exists; without one the test is skipped, except in CI.
+fn have_gpu() -> bool {
+    match tangent::render::gpu::GpuContext::headless() {
+        Ok(_) => true,
+        Err(e) => {
+            if std::env::var_os("CI").is_some() {
+                panic!("CI is set but there is no wgpu adapter: {e}");
+            }
+            eprintln!("skipped: no wgpu adapter ({e})");
+            false
+        }
+    }
+}
+
+fn editor() -> Harness<'static, TangentApp> {
+    let opts = AppOptions {
+        config_dir: None,
+        hide_timings: true,
+        ..Default::default()
+    };
+    Harness::builder()
+        .with_size([1280.0, 720.0])
+        .wgpu()
+        .build_eframe(move |cc| TangentApp::new(cc, opts, &[]))
+}
+
+/// Step the UI until `done` holds (background work runs on its own threads meanwhile).
+fn step_until(
+    h: &mut Harness<'_, TangentApp>,
+    what: &str,
+    limit_s: u64,
+    done: impl Fn(&TangentApp) -> bool,
+) {
+    let t0 = Instant::now();
+    while !done(h.state()) {
+        assert!(
+            t0.elapsed() < Duration::from_secs(limit_s),
+            "timed out after {limit_s} s waiting for {what}; messages: {:?}",
+            h.state()
+                .messages
+                .iter()
+                .map(|m| &m.text)
+                .collect::<Vec<_>>()
+        );
+        h.step();
+        std::thread::sleep(Duration::from_millis(20));
+    }
+    // A few more frames so the views show the new state.
+    for _ in 0..3 {
+        h.step();
+    }
+}
+
+fn snapshot_options() -> SnapshotOptions {
+    // Software rasterisers agree to the bit on one Mesa version; allow a little for others.
+    SnapshotOptions::new()
+        .threshold(1.0)
+        .max_failed_pixels(2000)
+}
+
+#[test]
+fn the_editor_opens_runs_and_exports() {
+    if !have_gpu() {
+        return;
+    }
+    let mut h = editor();
+    step_until(&mut h, "the built-in scene", 300, |a| {
+        a.doc.is_some() && !a.busy()
+    });
+    assert!(h.state().gpu.is_some(), "the views have a wgpu device");
+    assert!(
+        !h.state().messages.iter().any(|m| m.error),
+        "no errors on opening: {:?}",
+        h.state()
+            .messages
+            .iter()
+            .map(|m| &m.text)
+            .collect::<Vec<_>>()
+    );
+    let copy = h.state().copy_measures().unwrap().clone();
+    // The copy's measures are on screen.
+    h.get_by_label(&format!("{:.2}%", copy.penetration_pct));
+    let mut snapshots = egui_kittest::SnapshotResults::new();
+    snapshots.add(h.try_snapshot_options("editor_open", &snapshot_options()));
+
+    // Every overlay toggles from its checkbox.
+    type Get = fn(&TangentApp) -> bool;
+    let toggles: [(&str, Get); 7] = [
+        ("Skeleton", |a| a.overlays.skeleton),
+        ("Sensors", |a| a.overlays.sensors),
+        ("Rays", |a| a.overlays.rays),
+        ("Pairs", |a| a.overlays.pairs),
+        ("Contact heatmap", |a| a.overlays.heatmap),
+        ("Penetrating vertices", |a| a.overlays.penetration),
+        ("Grid", |a| a.overlays.grid),
+    ];
+    for (label, get) in toggles {
+        let before = get(h.state());
+        h.get_by_label(label).click();
+        h.run_steps(2);
+        assert_ne!(get(h.state()), before, "{label} did not toggle");
+        h.get_by_label(label).click();
+        h.run_steps(2);
+        assert_eq!(get(h.state()), before, "{label} did not toggle back");
+    }
+    h.get_by_label("See-through").click();
+    h.run_steps(2);
+    assert_eq!(
+        h.state().overlays.mesh,
+        tangent::app::overlays::MeshStyle::SeeThrough
+    );
+    h.get_by_label("Solid").click();
+    // Sensors and rays on for the solved snapshot.
+    h.get_by_label("Sensors").click();
+    h.get_by_label("Rays").click();
+    h.run_steps(2);
+
+    // Run to the end (few iterations: the test build is not optimised).
+    h.state_mut().settings.solve.iterations = 12;
+    h.get_by_label("Run").click();
+    h.run_steps(2);
+    assert!(h.state().solver.is_some(), "Run started the solver");
+    step_until(&mut h, "the solve and its measures", 600, |a| {
+        !a.busy() && a.solved_measures().is_some()
+    });
+    let app = h.state();
+    let solved = app.solved_measures().unwrap().clone();
+    let sol = app.doc.as_ref().unwrap().solution.as_ref().unwrap();
+    let solved_frames = sol.clip.frame_count();
+    let result = sol.result.as_ref().expect("the run finished");
+    assert!(
+        result.total < result.initial,
+        "the loss fell: {} → {}",
+        result.initial,
+        result.total
+    );
+    assert!(
+        solved.penetration_pct < copy.penetration_pct,
+        "penetration fell: copy {} %, solved {} %",
+        copy.penetration_pct,
+        solved.penetration_pct
+    );
+    assert!(
+        !app.doc.as_ref().unwrap().history.is_empty(),
+        "the loss curve has points"
+    );
+    assert_eq!(app.target_show, TargetShow::Solved);
+    // The solved measures are on screen.
+    h.get_by_label(&format!("{:.2}%", solved.penetration_pct));
+    snapshots.add(h.try_snapshot_options("editor_solved", &snapshot_options()));
+
+    // Before/after switch.
+    h.get_by_label("Copy (before)").click();
+    h.run_steps(2);
+    assert_eq!(h.state().target_show, TargetShow::Copy);
+    h.get_by_label("Solved (after)").click();
+    h.run_steps(2);
+
+    // Export through the same exporter as the CLI, then validate and read it back.
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("solved.glb");
+    let ctx = h.ctx.clone();
+    h.state_mut().export_to(out.clone(), &ctx);
+    step_until(&mut h, "the export", 120, |a| a.exporting.is_none());
+    assert!(
+        h.state()
+            .messages
+            .last()
+            .is_some_and(|m| !m.error && m.text.contains("exported")),
+        "{:?}",
+        h.state().messages.last()
+    );
+    common::run_validator(&out);
+    let back = tangent::io::gltf_import::load_gltf(&out).expect("the export reads back");
+    assert_eq!(back.clips.len(), 1);
+    assert_eq!(back.clips[0].frame_count(), solved_frames);
+
+    // Reset to copy drops the solution.
+    h.get_by_label("Reset to copy").click();
+    h.run_steps(2);
+    assert!(h.state().doc.as_ref().unwrap().solution.is_none());
+    snapshots.unwrap();
+}
+
+#[test]
+fn settings_undo_as_whole_steps_and_a_bad_file_keeps_the_scene() {
+    if !have_gpu() {
+        return;
+    }
+    let mut h = editor();
+    step_until(&mut h, "the built-in scene", 300, |a| {
+        a.doc.is_some() && !a.busy()
+    });
+    // Two edits, each committed when no pointer is down.
+    h.state_mut().settings.weights.contact = 3.0;
+    h.run_steps(2);
+    h.state_mut().settings.weights.contact = 4.0;
+    h.run_steps(2);
+    h.state_mut().undo_settings();
+    assert_eq!(h.state().settings.weights.contact, 3.0);
+    h.state_mut().undo_settings();
+    assert_eq!(h.state().settings.weights.contact, 20.0);
+    h.state_mut().redo_settings();
+    assert_eq!(h.state().settings.weights.contact, 3.0);
+
+    // A file that is not a body: an error in the window, the scene stays.
+    let dir = tempfile::tempdir().unwrap();
+    let bad = dir.path().join("broken.glb");
+    std::fs::write(&bad, b"not a glb at all").unwrap();
+    let ctx = h.ctx.clone();
+    h.state_mut().open_files(&[bad.clone()], &ctx);
+    step_until(&mut h, "the failed load", 120, |a| a.loading.is_none());
+    let app = h.state();
+    let err = app
+        .messages
+        .iter()
+        .rev()
+        .find(|m| m.error)
+        .expect("an error is shown");
+    assert!(err.text.contains("broken.glb"), "{}", err.text);
+    assert_eq!(
+        app.doc.as_ref().unwrap().loaded.spec.target,
+        std::path::PathBuf::from(tangent::io::builtin::DEFAULT_TARGET),
+        "the previous scene stays"
+    );
+    let text = err.text.clone();
+    h.get_by_label(&text);
+
+    // A session saves and loads back.
+    let session = dir.path().join("s.tangent.ron");
+    h.state_mut().settings.weights.dmi = 7.5;
+    h.run_steps(2);
+    h.state_mut().save_session(&session);
+    h.state_mut().settings.weights.dmi = 1.0;
+    h.state_mut().load_session(&session, &ctx);
+    step_until(&mut h, "the session", 300, |a| a.doc.is_some() && !a.busy());
+    assert_eq!(h.state().settings.weights.dmi, 7.5);
+}
