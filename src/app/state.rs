@@ -136,6 +136,9 @@ pub struct TangentApp {
     pub frame_cpu_ms: Vec<f32>,
     /// The same, only frames drawn while the solver ran.
     pub frame_cpu_solving_ms: Vec<f32>,
+    /// Time in [`eframe::App::ui`] alone (ms; our code, egui's layout, recording the 3D views),
+    /// frames drawn while the solver ran.
+    pub app_ui_solving_ms: Vec<f32>,
     loaded_at: Option<Instant>,
     script_state: ScriptState,
     /// Ask for the camera to frame the bodies after the next load.
@@ -205,6 +208,7 @@ impl TangentApp {
             perception_counter: 0,
             frame_cpu_ms: Vec::new(),
             frame_cpu_solving_ms: Vec::new(),
+            app_ui_solving_ms: Vec::new(),
             loaded_at: None,
             script_state: ScriptState::WaitLoad,
             frame_on_load: true,
@@ -945,6 +949,7 @@ impl TangentApp {
             if t0.elapsed().as_secs_f32() > s {
                 print_frame_stats("all", &self.frame_cpu_ms);
                 print_frame_stats("while solving", &self.frame_cpu_solving_ms);
+                print_frame_stats("while solving, App::ui alone", &self.app_ui_solving_ms);
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
             }
         }
@@ -993,6 +998,7 @@ fn print_frame_stats(what: &str, ms: &[f32]) {
 
 impl eframe::App for TangentApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
+        let started = Instant::now();
         let ctx = ui.ctx().clone();
         if let Some(cpu) = frame.info().cpu_usage {
             if self.frame_cpu_ms.len() >= 100_000 {
@@ -1032,5 +1038,9 @@ impl eframe::App for TangentApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         self.script(&ctx);
+        let ms = started.elapsed().as_secs_f32() * 1000.0;
+        if self.solver.is_some() {
+            self.app_ui_solving_ms.push(ms);
+        }
     }
 }
