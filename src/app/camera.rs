@@ -72,6 +72,20 @@ impl OrbitCamera {
         self.distance = (self.distance * 0.9f32.powf(steps)).clamp(0.2, 50.0);
     }
 
+    /// Zoom by `steps` toward the point under the pointer: `at` is the pointer in the view,
+    /// `-1..1` from left to right and bottom to top, `aspect` the view's width over height. The
+    /// point of the focal plane (through the target, facing the camera) under the pointer
+    /// stays under it.
+    pub fn zoom_at(&mut self, steps: f32, at: glam::Vec2, aspect: f32) {
+        let before = self.distance;
+        self.zoom(steps);
+        let k = self.distance / before;
+        let (right, up, _) = self.camera().basis();
+        let half_h = before * (DEFAULT_FOV_Y_DEG.to_radians() * 0.5).tan();
+        let p = self.target + right * (at.x * half_h * aspect) + up * (at.y * half_h);
+        self.target += (p - self.target) * (1.0 - k);
+    }
+
     /// Look at the box `lo..hi` (metres) so it fills the view, keeping the direction.
     pub fn frame(&mut self, lo: Vec3, hi: Vec3) {
         if !(lo.x <= hi.x) {
@@ -108,6 +122,24 @@ mod tests {
                 "{s}"
             );
         }
+    }
+
+    #[test]
+    fn zooming_at_the_pointer_keeps_the_point_under_it() {
+        let mut c = OrbitCamera::default();
+        let at = glam::Vec2::new(0.5, -0.3);
+        let aspect = 1.5;
+        let (w, h) = (900u32, 600u32);
+        let px = glam::Vec2::new((at.x * 0.5 + 0.5) * w as f32, (0.5 - at.y * 0.5) * h as f32);
+        // The focal-plane point under the pointer before zooming.
+        let (right, up, _) = c.camera().basis();
+        let half_h = c.distance * (DEFAULT_FOV_Y_DEG.to_radians() * 0.5).tan();
+        let p = c.target + right * (at.x * half_h * aspect) + up * (at.y * half_h);
+        assert!(c.camera().project(p, w, h).unwrap().distance(px) < 0.5);
+        c.zoom_at(3.0, at, aspect);
+        let q = c.camera().project(p, w, h).unwrap();
+        assert!(q.distance(px) < 0.5, "{q} vs {px}");
+        assert!(c.distance < OrbitCamera::default().distance);
     }
 
     #[test]

@@ -286,8 +286,8 @@ impl TangentApp {
         let wake = ctx.clone();
         let label = format!(
             "loading {} onto {}",
-            spec.motion.as_ref().unwrap_or(&spec.source).display(),
-            spec.target.display()
+            super::viewport::short_name(spec.motion.as_ref().unwrap_or(&spec.source)),
+            super::viewport::short_name(&spec.target)
         );
         self.loading = Some(Job::spawn(
             label,
@@ -561,18 +561,14 @@ impl TangentApp {
     fn adopt(&mut self, loaded: Loaded) {
         let frames = loaded.scene.copy.frame_count();
         let fps = loaded.scene.copy.fps;
+        let name = super::viewport::short_name;
         self.info(format!(
             "loaded {} ({} frames at {:.0} fps): {} onto {}",
-            loaded
-                .spec
-                .motion
-                .as_ref()
-                .unwrap_or(&loaded.spec.source)
-                .display(),
+            name(loaded.spec.motion.as_ref().unwrap_or(&loaded.spec.source)),
             frames,
             fps,
-            loaded.spec.source.display(),
-            loaded.spec.target.display()
+            name(&loaded.spec.source),
+            name(&loaded.spec.target)
         ));
         self.maps = loaded.maps.clone();
         self.map_edit = [None, None];

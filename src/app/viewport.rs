@@ -182,24 +182,35 @@ fn view_header(app: &mut TangentApp, ui: &mut egui::Ui, rect: egui::Rect, k: usi
     let Some(doc) = &app.doc else { return };
     let spec = &doc.loaded.spec;
     let has_solution = doc.solution.is_some();
-    let name = |p: &std::path::Path| p.display().to_string();
     let mut child = ui.new_child(
         egui::UiBuilder::new()
             .max_rect(rect)
             .layout(egui::Layout::left_to_right(egui::Align::Center)),
     );
+    child.set_clip_rect(rect);
     if k == 0 {
         let motion = spec
             .motion
             .as_deref()
-            .map(name)
+            .map(short_name)
             .unwrap_or_else(|| "its own animation".into());
         child.strong("Source");
-        child.label(format!("{} wearing {}", name(&spec.source), motion));
+        let full = format!(
+            "{} wearing {}",
+            spec.source.display(),
+            spec.motion
+                .as_deref()
+                .map_or("its own animation".into(), |m| m.display().to_string())
+        );
+        child
+            .add(
+                egui::Label::new(format!("{} wearing {motion}", short_name(&spec.source)))
+                    .truncate(),
+            )
+            .on_hover_text(full);
     } else {
         child.strong("Target");
-        child.label(name(&spec.target));
-        child.separator();
+        // The switch first, so a long name cannot push it out of view.
         child.selectable_value(&mut app.target_show, TargetShow::Copy, "Copy (before)");
         child
             .add_enabled_ui(has_solution, |ui| {
@@ -207,7 +218,21 @@ fn view_header(app: &mut TangentApp, ui: &mut egui::Ui, rect: egui::Rect, k: usi
             })
             .inner
             .on_disabled_hover_text("press Run first");
+        child.separator();
+        child
+            .add(egui::Label::new(short_name(&spec.target)).truncate())
+            .on_hover_text(spec.target.display().to_string());
     }
+}
+
+/// A file's name without its folders (built-in names as they are).
+pub fn short_name(p: &std::path::Path) -> String {
+    let s = p.to_string_lossy();
+    if s.starts_with("builtin:") {
+        return s.to_string();
+    }
+    p.file_name()
+        .map_or_else(|| s.to_string(), |n| n.to_string_lossy().to_string())
 }
 
 fn camera_input(
@@ -237,7 +262,16 @@ fn camera_input(
         cam.pan(d.x, d.y, rect.height());
     }
     if resp.hovered() && scroll != 0.0 {
-        cam.zoom(scroll / 50.0);
+        match resp.hover_pos() {
+            Some(p) => {
+                let at = glam::Vec2::new(
+                    (p.x - rect.center().x) / (rect.width() * 0.5),
+                    -(p.y - rect.center().y) / (rect.height() * 0.5),
+                );
+                cam.zoom_at(scroll / 50.0, at, rect.width() / rect.height().max(1.0));
+            }
+            None => cam.zoom(scroll / 50.0),
+        }
     }
     if resp.hovered() && f_key && !ui.ctx().egui_wants_keyboard_input() {
         frame_bodies(app);

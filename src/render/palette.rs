@@ -9,16 +9,16 @@ pub const SOLVED: [f32; 3] = [0.55, 0.80, 0.55];
 /// Penetrating vertices.
 pub const PENETRATION: [u8; 4] = [230, 25, 25, 255];
 
-/// The heatmap's stops, weak to strong contact: teal, then green, then yellow (red is left to
-/// penetration).
-const RAMP: [[f32; 3]; 3] = [[0.10, 0.55, 0.75], [0.35, 0.80, 0.35], [1.00, 0.88, 0.15]];
+/// The heatmap's stops, weak to strong contact: violet, then pink, then yellow. Unlike the body
+/// colours (blue, orange, green) and the penetration red.
+const RAMP: [[f32; 3]; 3] = [[0.55, 0.25, 0.90], [0.95, 0.40, 0.75], [1.00, 0.92, 0.20]];
 
 fn to_u8(c: f32) -> u8 {
     (c.clamp(0.0, 1.0) * 255.0 + 0.5) as u8
 }
 
 /// `base` blended toward the heat ramp by contact strength `s` (`0..1`): 0 keeps the body
-/// colour, small values tint it teal, 1 is yellow.
+/// colour, small values tint it violet, 1 is yellow.
 pub fn heat(base: [f32; 3], s: f32) -> [u8; 4] {
     let s = if s.is_finite() {
         s.clamp(0.0, 1.0)
@@ -50,7 +50,7 @@ mod tests {
     fn no_contact_keeps_the_body_colour_and_full_contact_is_yellow() {
         assert_eq!(heat([0.5, 0.5, 0.5], 0.0), [128, 128, 128, 255]);
         assert_eq!(heat([0.5, 0.5, 0.5], f32::NAN), [128, 128, 128, 255]);
-        assert_eq!(heat([0.5, 0.5, 0.5], 1.0), [255, 224, 38, 255]);
+        assert_eq!(heat([0.5, 0.5, 0.5], 1.0), [255, 235, 51, 255]);
         assert_eq!(heat([0.5, 0.5, 0.5], 7.0), heat([0.5, 0.5, 0.5], 1.0));
         // Never red: red means penetration.
         for i in 0..=20 {
