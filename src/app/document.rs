@@ -27,8 +27,8 @@ pub struct Perception {
     /// The settings it was built with.
     pub settings: RetargetSettings,
     pub report: Report,
-    pub source_spread: SkinSpread,
-    pub target_spread: SkinSpread,
+    pub source_spread: Arc<SkinSpread>,
+    pub target_spread: Arc<SkinSpread>,
     /// Contact radius on each body (m): the settings' arm diameters times the arm diameter.
     pub source_contact_radius: f32,
     pub target_contact_radius: f32,
@@ -107,8 +107,8 @@ pub fn perceive(scene: &Scene, settings: &RetargetSettings) -> Result<Perception
         prepared: Arc::new(prepared),
         settings: settings.clone(),
         report,
-        source_spread,
-        target_spread,
+        source_spread: Arc::new(source_spread),
+        target_spread: Arc::new(target_spread),
     })
 }
 

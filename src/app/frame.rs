@@ -1,6 +1,7 @@
 //! One displayed frame of one side (source or target): the pose, the posed sensors, and the
 //! per-vertex colours of the heatmap and the penetration overlay. Built with the core's
-//! functions when the frame, the clip or the overlays change, never per UI frame.
+//! functions on a background job when the frame, the clip or the overlays change; the views
+//! draw the last finished one.
 
 use super::document::Side;
 use crate::perception::dmi::dmi_frame_into;
@@ -9,8 +10,11 @@ use crate::perception::measures::penetration::ArmParts;
 use crate::perception::pairs::PairSet;
 use crate::perception::sensors::SensorSet;
 use crate::render::palette;
+use crate::retarget::problem::Prepared;
+use crate::retarget::scene::Scene;
 use crate::rig::{fk, Character, Clip};
 use glam::{Affine3A, Mat3, Vec3};
+use std::sync::Arc;
 
 /// What a view draws of one character at one frame. World space, metres, before the view's
 /// floor offset.
@@ -49,6 +53,59 @@ pub struct SideInput<'a> {
     /// Contact radius (m) on this body.
     pub contact_radius: f32,
     pub base_color: [f32; 3],
+}
+
+/// Everything both sides' frames are built from, shared with the job that builds them.
+#[derive(Clone)]
+pub struct FrameInputs {
+    pub scene: Arc<Scene>,
+    pub prepared: Arc<Prepared>,
+    /// Source, target.
+    pub spreads: [Arc<SkinSpread>; 2],
+    pub parts: [Arc<ArmParts>; 2],
+    pub contact_radii: [f32; 2],
+    /// The target's clip when it shows the solution (else the copy).
+    pub solved: Option<Arc<Clip>>,
+    pub layers: Layers,
+    pub frame: usize,
+}
+
+impl FrameInputs {
+    /// The source's and the target's frame.
+    pub fn build(&self) -> (SideFrame, SideFrame) {
+        let s = &self.scene;
+        let p = &self.prepared;
+        let source = SideInput {
+            side: Side::Source,
+            character: &s.source,
+            clip: &s.source_clip,
+            sensors: &p.source_sensors,
+            pairs: &p.pairs,
+            spread: &self.spreads[0],
+            parts: &self.parts[0],
+            contact_radius: self.contact_radii[0],
+            base_color: palette::SOURCE,
+        };
+        let target = SideInput {
+            side: Side::Target,
+            character: &s.target,
+            clip: self.solved.as_deref().unwrap_or(&s.copy),
+            sensors: &p.target_sensors,
+            pairs: &p.pairs,
+            spread: &self.spreads[1],
+            parts: &self.parts[1],
+            contact_radius: self.contact_radii[1],
+            base_color: if self.solved.is_some() {
+                palette::SOLVED
+            } else {
+                palette::COPY
+            },
+        };
+        (
+            side_frame(&source, self.frame, self.layers),
+            side_frame(&target, self.frame, self.layers),
+        )
+    }
 }
 
 /// Build one side's frame `frame` (clamped to the clip).

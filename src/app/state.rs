@@ -3,7 +3,7 @@
 use super::camera::OrbitCamera;
 use super::document::{self, needs_rebuild, Loaded, LossPoint, Perception, Side, Solution};
 use super::files::{self, Recent};
-use super::frame::{side_frame, Layers, SideFrame, SideInput};
+use super::frame::{FrameInputs, Layers, SideFrame};
 use super::jobs::Job;
 use super::overlays::Overlays;
 use super::playback::Playback;
@@ -11,7 +11,6 @@ use super::session::{Session, TargetShow};
 use super::undo::UndoStack;
 use super::viewport::Gpu;
 use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
-use crate::render::palette;
 use crate::retarget::problem::{apply_solution, RetargetSettings};
 use crate::retarget::report::Measures;
 use crate::retarget::scene::{MapOverrides, SceneSpec};
@@ -121,6 +120,7 @@ pub struct TangentApp {
     pub messages: Vec<Message>,
     pub recent: Recent,
     frame_key: Option<FrameKey>,
+    frame_job: Option<(Job<(SideFrame, SideFrame)>, FrameKey)>,
     pub source_frame: SideFrame,
     pub target_frame: SideFrame,
     /// The sensor under the pointer (same index on both bodies).
@@ -136,8 +136,8 @@ pub struct TangentApp {
     pub frame_cpu_ms: Vec<f32>,
     /// The same, only frames drawn while the solver ran.
     pub frame_cpu_solving_ms: Vec<f32>,
-    /// Time in [`eframe::App::ui`] alone (ms; our code, egui's layout, recording the 3D views),
-    /// frames drawn while the solver ran.
+    /// CPU time of the UI thread in [`eframe::App::ui`] (ms; our code, egui's layout,
+    /// recording and submitting the 3D views), frames drawn while the solver ran.
     pub app_ui_solving_ms: Vec<f32>,
     loaded_at: Option<Instant>,
     script_state: ScriptState,
@@ -198,6 +198,7 @@ impl TangentApp {
             messages: Vec::new(),
             recent,
             frame_key: None,
+            frame_job: None,
             source_frame: SideFrame::default(),
             target_frame: SideFrame::default(),
             hovered_sensor: None,
@@ -369,6 +370,7 @@ impl TangentApp {
             || self.solver.is_some()
             || self.measuring.is_some()
             || self.exporting.is_some()
+            || self.frame_job.is_some()
             || self.run_after_perceive
     }
 
@@ -699,8 +701,21 @@ impl TangentApp {
         ));
     }
 
-    /// The frames both views draw, rebuilt when the frame, the clip or the layers change.
-    pub fn update_frames(&mut self) {
+    /// The frames both views draw: when the frame, the clip, the layers or the perception
+    /// changed, build them on a job; the views keep the last finished ones meanwhile.
+    pub fn update_frames(&mut self, ctx: &egui::Context) {
+        if let Some((job, key)) = &self.frame_job {
+            match job.poll() {
+                Some((a, b)) => {
+                    self.frame_key = Some(*key);
+                    self.source_frame = a;
+                    self.target_frame = b;
+                    self.frame_job = None;
+                }
+                None if job.is_lost() => self.frame_job = None,
+                None => return,
+            }
+        }
         let Some(doc) = &self.doc else { return };
         let layers = Layers {
             heatmap: self.overlays.heatmap,
@@ -716,47 +731,30 @@ impl TangentApp {
         if self.frame_key == Some(key) {
             return;
         }
-        self.frame_key = Some(key);
         let l = &doc.loaded;
         let p = doc.perception();
-        let target_clip = match (&doc.solution, self.target_show) {
-            (Some(s), TargetShow::Solved) => &*s.clip,
-            _ => &l.scene.copy,
-        };
-        let source = SideInput {
-            side: Side::Source,
-            character: &l.scene.source,
-            clip: &l.scene.source_clip,
-            sensors: &p.prepared.source_sensors,
-            pairs: &p.prepared.pairs,
-            spread: &p.source_spread,
-            parts: &l.source_parts,
-            contact_radius: p.source_contact_radius,
-            base_color: palette::SOURCE,
-        };
-        let shows_solved = doc.solution.is_some() && self.target_show == TargetShow::Solved;
-        let target = SideInput {
-            side: Side::Target,
-            character: &l.scene.target,
-            clip: target_clip,
-            sensors: &p.prepared.target_sensors,
-            pairs: &p.prepared.pairs,
-            spread: &p.target_spread,
-            parts: &l.target_parts,
-            contact_radius: p.target_contact_radius,
-            base_color: if shows_solved {
-                palette::SOLVED
-            } else {
-                palette::COPY
+        let inputs = FrameInputs {
+            scene: l.scene.clone(),
+            prepared: p.prepared.clone(),
+            spreads: [p.source_spread.clone(), p.target_spread.clone()],
+            parts: [l.source_parts.clone(), l.target_parts.clone()],
+            contact_radii: [p.source_contact_radius, p.target_contact_radius],
+            solved: match (&doc.solution, self.target_show) {
+                (Some(s), TargetShow::Solved) => Some(s.clip.clone()),
+                _ => None,
             },
+            layers,
+            frame: self.playback.frame,
         };
-        let frame = self.playback.frame;
-        let (a, b) = rayon::join(
-            || side_frame(&source, frame, layers),
-            || side_frame(&target, frame, layers),
-        );
-        self.source_frame = a;
-        self.target_frame = b;
+        let wake = ctx.clone();
+        self.frame_job = Some((
+            Job::spawn(
+                "frame",
+                move || wake.request_repaint(),
+                move || inputs.build(),
+            ),
+            key,
+        ));
     }
 
     /// Keyboard shortcuts and dropped files.
@@ -945,8 +943,9 @@ impl TangentApp {
             if t0.elapsed().as_secs_f32() > s {
                 print_frame_stats("all", &self.frame_cpu_ms);
                 print_frame_stats("while solving", &self.frame_cpu_solving_ms);
-                print_frame_stats("while solving, App::ui alone", &self.app_ui_solving_ms);
+                print_frame_stats("while solving, App::ui thread CPU", &self.app_ui_solving_ms);
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+                self.opts.script.quit_after_s = None;
             }
         }
     }
@@ -969,6 +968,25 @@ fn save_screenshot(image: &egui::ColorImage, path: &Path) {
         },
         None => eprintln!("error: bad screenshot size {w}×{h}"),
     }
+}
+
+/// CPU time of the calling thread (s): what the OS charged it, not wall time, so another
+/// busy thread (the solver) does not inflate it.
+fn thread_cpu_s() -> f64 {
+    #[cfg(unix)]
+    {
+        let mut ts = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: clock_gettime writes into the timespec we own.
+        let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } == 0;
+        if ok {
+            return ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9;
+        }
+    }
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64()
 }
 
 /// Median, 95th percentile and worst UI frame CPU time (ms).
@@ -994,7 +1012,7 @@ fn print_frame_stats(what: &str, ms: &[f32]) {
 
 impl eframe::App for TangentApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
-        let started = Instant::now();
+        let started = thread_cpu_s();
         let ctx = ui.ctx().clone();
         if let Some(cpu) = frame.info().cpu_usage {
             if self.frame_cpu_ms.len() >= 100_000 {
@@ -1010,7 +1028,7 @@ impl eframe::App for TangentApp {
         if self.playback.advance(ctx.input(|i| i.stable_dt)) {
             ctx.request_repaint();
         }
-        self.update_frames();
+        self.update_frames(&ctx);
 
         egui::Panel::top("menu").show(ui, |ui| files::menu_bar(self, ui));
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
@@ -1034,7 +1052,7 @@ impl eframe::App for TangentApp {
             ctx.request_repaint_after(std::time::Duration::from_millis(50));
         }
         self.script(&ctx);
-        let ms = started.elapsed().as_secs_f32() * 1000.0;
+        let ms = ((thread_cpu_s() - started) * 1000.0) as f32;
         if self.solver.is_some() {
             self.app_ui_solving_ms.push(ms);
         }

@@ -357,13 +357,25 @@ fn draw_view(
     let w = (rect.width() * ppp).round().max(1.0) as u32;
     let h = (rect.height() * ppp).round().max(1.0) as u32;
     let camera = app.cameras[if app.link_cameras { 0 } else { k }].camera();
+    // The displayed frame is built on a job: until it matches this scene and perception
+    // (just after a load or a change of sensor density) the view shows no body.
+    let ready = view.frame.pose.len() == view.character.skeleton.len()
+        && view.frame.sensors.len() == view.sensors.len()
+        && view
+            .frame
+            .colors
+            .as_ref()
+            .is_none_or(|c| c.len() == view.character.vertex_count());
 
     // Picking: the valid sensor nearest the pointer within 10 points.
     let pointer = resp
         .hover_pos()
         .map(|p| Vec2::new((p.x - rect.min.x) * ppp, (p.y - rect.min.y) * ppp));
     let mut picked = None;
-    if let (Some(ptr), true) = (pointer, app.overlays.sensors || app.overlays.pairs) {
+    if let (Some(ptr), true) = (
+        pointer,
+        ready && (app.overlays.sensors || app.overlays.pairs),
+    ) {
         let mut best = (10.0 * ppp) * (10.0 * ppp);
         for (s, sensor) in view.sensors.sensors.iter().enumerate() {
             if !sensor.valid {
@@ -378,14 +390,20 @@ fn draw_view(
             }
         }
     }
-    let highlight = picked.or(app.hovered_sensor);
+    let highlight = picked
+        .or(app.hovered_sensor)
+        .filter(|s| ready && *s < view.sensors.len());
     let clicked_bone = if resp.clicked() {
         picked.map(|s| view.sensors.sensors[s].bone)
     } else {
         None
     };
 
-    let lines = overlay_lines(app, &view, &prepared.pairs, highlight);
+    let lines = if ready {
+        overlay_lines(app, &view, &prepared.pairs, highlight)
+    } else {
+        Vec::new()
+    };
     let labels = if app.overlays.pairs {
         pair_labels(&view, &prepared.pairs, highlight, &camera, w, h)
     } else {
@@ -406,16 +424,19 @@ fn draw_view(
     };
     let scene_key = std::sync::Arc::as_ptr(&scene) as usize;
     if gpu.characters.as_ref().map(|c| c.0) != Some(scene_key) {
-        let src = CharacterGpu::new(&gpu.ctx, &gpu.renderer, &scene.source);
-        let tgt = CharacterGpu::new(&gpu.ctx, &gpu.renderer, &scene.target);
-        gpu.characters = Some((scene_key, [src, tgt]));
+        gpu.characters = None;
     }
     let texture = gpu.view(k, w, h);
-    let Some((_, chars)) = &mut gpu.characters else {
-        unreachable!()
-    };
+    let (ctx, renderer) = (&gpu.ctx, &gpu.renderer);
+    let (_, chars) = gpu.characters.get_or_insert_with(|| {
+        let src = CharacterGpu::new(ctx, renderer, &scene.source);
+        let tgt = CharacterGpu::new(ctx, renderer, &scene.target);
+        (scene_key, [src, tgt])
+    });
     let ch = &mut chars[k];
-    ch.set_pose(&gpu.ctx, view.character, &view.frame.pose);
+    if ready {
+        ch.set_pose(&gpu.ctx, view.character, &view.frame.pose);
+    }
     let color = match &view.frame.colors {
         Some(c) => {
             ch.set_vertex_colors(&gpu.ctx, c);
@@ -424,6 +445,7 @@ fn draw_view(
         None => ColorMode::Uniform(view.base),
     };
     let draws = match app.overlays.mesh {
+        _ if !ready => vec![],
         MeshStyle::Hidden => vec![],
         style => vec![CharacterDraw {
             character: &chars[k],
@@ -481,8 +503,8 @@ fn draw_view(
     }
     if view.frame.penetrating > 0 && app.overlays.penetration {
         painter.text(
-            rect.right_bottom() + egui::vec2(-8.0, -8.0),
-            egui::Align2::RIGHT_BOTTOM,
+            rect.right_top() + egui::vec2(-8.0, 8.0),
+            egui::Align2::RIGHT_TOP,
             format!("{} arm vertices inside", view.frame.penetrating),
             egui::FontId::proportional(13.0),
             egui::Color32::from_rgb(255, 120, 120),
@@ -541,7 +563,7 @@ fn overlay_lines(
                 lines.push(
                     Line::new(p, p, part_colour(sensor.bone))
                         .with_depth_test(true)
-                        .with_width(4.0),
+                        .with_width(6.0),
                 );
             }
         }
