@@ -487,7 +487,8 @@ fn draw_view(
     }
     if let Some(s) = highlight {
         let sensor = &view.sensors.sensors[s];
-        painter.text(
+        badge(
+            &painter,
             rect.left_bottom() + egui::vec2(8.0, -8.0),
             egui::Align2::LEFT_BOTTOM,
             format!(
@@ -497,20 +498,33 @@ fn draw_view(
                 sensor.phi.to_degrees(),
                 view.frame.sensor_contact.get(s).copied().unwrap_or(0.0)
             ),
-            egui::FontId::proportional(13.0),
             egui::Color32::WHITE,
         );
     }
     if view.frame.penetrating > 0 && app.overlays.penetration {
-        painter.text(
+        badge(
+            &painter,
             rect.right_top() + egui::vec2(-8.0, 8.0),
             egui::Align2::RIGHT_TOP,
             format!("{} arm vertices inside", view.frame.penetrating),
-            egui::FontId::proportional(13.0),
             egui::Color32::from_rgb(255, 120, 120),
         );
     }
     (picked, clicked_bone)
+}
+
+/// Text on a dark plate, readable over any skin.
+fn badge(
+    painter: &egui::Painter,
+    pos: egui::Pos2,
+    align: egui::Align2,
+    text: String,
+    color: egui::Color32,
+) {
+    let galley = painter.layout_no_wrap(text, egui::FontId::proportional(13.0), color);
+    let rect = align.anchor_size(pos, galley.size()).expand(4.0);
+    painter.rect_filled(rect, 4.0, egui::Color32::from_black_alpha(170));
+    painter.galley(rect.min + egui::vec2(4.0, 4.0), galley, color);
 }
 
 /// Skeleton, sensors, rays and the highlighted sensor's pairs, offset into the view.
