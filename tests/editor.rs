@@ -63,6 +63,20 @@ fn step_until(
     }
 }
 
+/// A file dropped on the window.
+#[derive(Debug)]
+struct Dropped(std::path::PathBuf);
+
+impl egui::DroppedFile for Dropped {
+    fn path(&self) -> &std::path::Path {
+        &self.0
+    }
+
+    fn bytes(&self) -> Result<Vec<u8>, String> {
+        std::fs::read(&self.0).map_err(|e| e.to_string())
+    }
+}
+
 fn snapshot_options() -> SnapshotOptions {
     // Software rasterisers agree to the bit on one Mesa version; allow a little for others.
     SnapshotOptions::new()
@@ -237,6 +251,28 @@ fn settings_undo_as_whole_steps_and_a_bad_file_keeps_the_scene() {
     );
     let text = err.text.clone();
     h.get_by_label(&text);
+
+    // A motion dropped on the window replaces the source's motion.
+    h.input_mut()
+        .dropped_files
+        .push(std::sync::Arc::new(Dropped("builtin:squat".into())));
+    h.run_steps(2);
+    step_until(&mut h, "the dropped motion", 300, |a| {
+        a.loading.is_none() && !a.busy()
+    });
+    assert_eq!(
+        h.state().doc.as_ref().unwrap().loaded.spec.motion,
+        Some(std::path::PathBuf::from("builtin:squat"))
+    );
+    // A file dialog's answer (as the Save session dialog would give it) goes through the same
+    // path as the menus.
+    let answered = dir.path().join("from_dialog.tangent.ron");
+    tangent::app::files::apply_dialog(
+        h.state_mut(),
+        tangent::app::files::DialogAnswer::SaveSession(Some(answered.clone())),
+        &ctx,
+    );
+    assert!(answered.is_file(), "the dialog's answer saved the session");
 
     // A session saves and loads back.
     let session = dir.path().join("s.tangent.ron");

@@ -4,6 +4,7 @@
 use super::document::Side;
 use super::jobs::Job;
 use super::state::TangentApp;
+use crate::io::builtin::{Kind, BUILTINS};
 use crate::retarget::scene::SceneSpec;
 use std::path::{Path, PathBuf};
 
@@ -30,6 +31,13 @@ fn ext(p: &Path) -> String {
         .unwrap_or_default()
 }
 
+/// The kind of a `builtin:NAME`, if `p` names one.
+fn builtin_kind(p: &Path) -> Option<Kind> {
+    let s = p.to_string_lossy();
+    let name = s.strip_prefix(crate::io::builtin::PREFIX)?;
+    BUILTINS.iter().find(|b| b.0 == name).map(|b| b.1)
+}
+
 /// Put opened files into a scene: a `.bvh` is the motion; of `.glb`/`.gltf` bodies the first of
 /// two is the source and the second the target, and a single one replaces the body of
 /// `single_body` (the view it was dropped on; the target when unknown).
@@ -40,7 +48,8 @@ pub fn assign(spec: &SceneSpec, paths: &[PathBuf], single_body: Side) -> Result<
         match ext(p).as_str() {
             "bvh" => out.motion = Some(p.clone()),
             "glb" | "gltf" => bodies.push(p.clone()),
-            _ if p.to_string_lossy().starts_with("builtin:") => bodies.push(p.clone()),
+            _ if builtin_kind(p) == Some(Kind::Motion) => out.motion = Some(p.clone()),
+            _ if builtin_kind(p) == Some(Kind::Body) => bodies.push(p.clone()),
             _ => {
                 return Err(format!(
                     "{}: not a file Tangent opens (bodies: .glb/.gltf, motions: .bvh or .glb, sessions: .ron)",
@@ -394,6 +403,14 @@ mod tests {
         let s = assign(&spec(), &["c.glb".into()], Side::Source).unwrap();
         assert_eq!(s.source, PathBuf::from("c.glb"));
         assert_eq!(s.target, PathBuf::from("builtin:heavy"));
+        let s = assign(
+            &spec(),
+            &["builtin:walk".into(), "builtin:child".into()],
+            Side::Target,
+        )
+        .unwrap();
+        assert_eq!(s.motion, Some(PathBuf::from("builtin:walk")));
+        assert_eq!(s.target, PathBuf::from("builtin:child"));
         let e = assign(&spec(), &["notes.txt".into()], Side::Target).unwrap_err();
         assert!(e.contains("notes.txt"), "{e}");
     }
