@@ -31,12 +31,13 @@ pub fn ui(app: &mut TangentApp, ui: &mut egui::Ui) {
         .default_open(false)
         .show(ui, |ui| {
             let d = RetargetSettings::default();
-            slider_usize(
+            slider(
                 ui,
                 &mut app.settings.solve.iterations,
                 1..=500,
                 "Iterations",
                 d.solve.iterations,
+                false,
             );
             if ui.button("Reset all settings").clicked() {
                 app.settings = RetargetSettings::default();
@@ -194,83 +195,26 @@ fn loss_curve(app: &mut TangentApp, ui: &mut egui::Ui) {
         });
 }
 
-/// A slider with the default marked in its hover text and a reset button beside it.
-fn slider_f64(
+/// A slider with the default in its hover text and a `default` button beside it that puts it
+/// back. `log`: logarithmic, with three decimals (the loss weights).
+fn slider<N>(
     ui: &mut egui::Ui,
-    v: &mut f64,
-    range: std::ops::RangeInclusive<f64>,
+    v: &mut N,
+    range: std::ops::RangeInclusive<N>,
     label: &str,
-    default: f64,
-) {
+    default: N,
+    log: bool,
+) where
+    N: egui::emath::Numeric + std::fmt::Display,
+{
     ui.horizontal(|ui| {
-        ui.add(
-            egui::Slider::new(v, range)
+        let mut s = egui::Slider::new(v, range).text(label);
+        if log {
+            s = s
                 .logarithmic(true)
-                .text(label)
-                .custom_formatter(|x, _| format!("{x:.3}")),
-        )
-        .on_hover_text(format!("default {default}"));
-        let changed = *v != default;
-        if ui
-            .add_enabled(changed, egui::Button::new("default").small())
-            .on_hover_text(format!("reset to {default}"))
-            .clicked()
-        {
-            *v = default;
+                .custom_formatter(|x, _| format!("{x:.3}"));
         }
-    });
-}
-
-fn slider_usize(
-    ui: &mut egui::Ui,
-    v: &mut usize,
-    range: std::ops::RangeInclusive<usize>,
-    label: &str,
-    default: usize,
-) {
-    ui.horizontal(|ui| {
-        ui.add(egui::Slider::new(v, range).text(label))
-            .on_hover_text(format!("default {default}"));
-        if ui
-            .add_enabled(*v != default, egui::Button::new("default").small())
-            .on_hover_text(format!("reset to {default}"))
-            .clicked()
-        {
-            *v = default;
-        }
-    });
-}
-
-fn slider_u32(
-    ui: &mut egui::Ui,
-    v: &mut u32,
-    range: std::ops::RangeInclusive<u32>,
-    label: &str,
-    default: u32,
-) {
-    ui.horizontal(|ui| {
-        ui.add(egui::Slider::new(v, range).text(label))
-            .on_hover_text(format!("default {default}"));
-        if ui
-            .add_enabled(*v != default, egui::Button::new("default").small())
-            .on_hover_text(format!("reset to {default}"))
-            .clicked()
-        {
-            *v = default;
-        }
-    });
-}
-
-fn slider_f32(
-    ui: &mut egui::Ui,
-    v: &mut f32,
-    range: std::ops::RangeInclusive<f32>,
-    label: &str,
-    default: f32,
-) {
-    ui.horizontal(|ui| {
-        ui.add(egui::Slider::new(v, range).text(label))
-            .on_hover_text(format!("default {default}"));
+        ui.add(s).on_hover_text(format!("default {default}"));
         if ui
             .add_enabled(*v != default, egui::Button::new("default").small())
             .on_hover_text(format!("reset to {default}"))
@@ -294,7 +238,7 @@ fn weights_ui(w: &mut Weights, ui: &mut egui::Ui) {
         ("Foot plant", |w| &mut w.foot, d.foot),
     ];
     for (label, get, default) in rows {
-        slider_f64(ui, get(w), 0.0..=2000.0, label, default);
+        slider(ui, get(w), 0.0..=2000.0, label, default, true);
     }
 }
 
@@ -302,19 +246,21 @@ fn perception_ui(s: &mut RetargetSettings, ui: &mut egui::Ui) {
     let d = RetargetSettings::default();
     let ps = &mut s.perception;
     ui.label("Sensor density (per bone)");
-    slider_u32(
+    slider(
         ui,
         &mut ps.sensors.l_count,
         1..=12,
         "along the bone",
         d.perception.sensors.l_count,
+        false,
     );
-    slider_u32(
+    slider(
         ui,
         &mut ps.sensors.phi_count,
         1..=16,
         "around the bone",
         d.perception.sensors.phi_count,
+        false,
     );
     ui.separator();
     ui.label("Pair selection: which parts observe which");
@@ -322,26 +268,29 @@ fn perception_ui(s: &mut RetargetSettings, ui: &mut egui::Ui) {
     if ui.small_button("Paper's groups").clicked() {
         ps.pairs.groups = crate::perception::PairSettings::paper_groups();
     }
-    slider_u32(
+    slider(
         ui,
         &mut ps.pairs.targets_per_part,
         1..=60,
         "L (targets per part)",
         d.perception.pairs.targets_per_part,
+        false,
     );
-    slider_f32(
+    slider(
         ui,
         &mut ps.pairs.nearest_share,
         0.0..=1.0,
         "nearest share",
         d.perception.pairs.nearest_share,
+        false,
     );
-    slider_f32(
+    slider(
         ui,
         &mut ps.contact_radius_arm_diameters,
         0.1..=3.0,
         "contact radius (arm diameters)",
         d.perception.contact_radius_arm_diameters,
+        false,
     );
     ui.weak("Changing these rebuilds sensors and pairs in the background.");
 }

@@ -34,6 +34,15 @@ pub struct SensorCounts {
     pub target_valid: usize,
 }
 
+/// The target's penetration parts (built once per scene and measure).
+fn target_parts(scene: &Scene) -> ArmParts {
+    ArmParts::new(
+        &scene.target,
+        &scene.target_map,
+        &PenetrationSettings::default(),
+    )
+}
+
 fn source_side<'a>(scene: &'a Scene, prepared: &'a Prepared) -> SourceSide<'a> {
     SourceSide {
         character: &scene.source,
@@ -47,11 +56,7 @@ fn source_side<'a>(scene: &'a Scene, prepared: &'a Prepared) -> SourceSide<'a> {
 /// The measures of one target motion `clip` of a prepared scene (the editor measures each
 /// solution this way, without measuring source and copy again).
 pub fn measure_clip(scene: &Scene, prepared: &Prepared, clip: &Clip) -> Measures {
-    let target_parts = ArmParts::new(
-        &scene.target,
-        &scene.target_map,
-        &PenetrationSettings::default(),
-    );
+    let target_parts = target_parts(scene);
     measure_target(
         &source_side(scene, prepared),
         &scene.target,
@@ -68,11 +73,7 @@ pub fn measure_clip(scene: &Scene, prepared: &Prepared, clip: &Clip) -> Measures
 pub fn measure(scene: &Scene, prepared: &Prepared, solved: Option<&Clip>) -> Report {
     let src = source_side(scene, prepared);
     let hand_pairs = contact_pairs(&prepared.source_sensors, &prepared.pairs);
-    let target_parts = ArmParts::new(
-        &scene.target,
-        &scene.target_map,
-        &PenetrationSettings::default(),
-    );
+    let target_parts = target_parts(scene);
     let target = |clip: &Clip| {
         measure_target(
             &src,
