@@ -6,6 +6,8 @@ use std::sync::mpsc;
 /// A closure running on a thread; its result arrives once through [`Job::poll`].
 pub struct Job<T> {
     rx: mpsc::Receiver<T>,
+    /// Set by [`Job::poll`] when the thread ended without sending.
+    lost: std::cell::Cell<bool>,
     /// What the job does, for the status line ("loading builtin:heavy").
     pub label: String,
     pub started: std::time::Instant,
@@ -30,20 +32,29 @@ impl<T: Send + 'static> Job<T> {
             .expect("cannot start a thread");
         Job {
             rx,
+            lost: std::cell::Cell::new(false),
             label,
             started: std::time::Instant::now(),
         }
     }
 
-    /// The result, once; `None` while running. A job whose thread panicked reports as done
-    /// through [`Job::is_lost`].
+    /// The result, once; `None` while running, and when the thread ended without one (then
+    /// [`Job::is_lost`] says so).
     pub fn poll(&self) -> Option<T> {
-        self.rx.try_recv().ok()
+        match self.rx.try_recv() {
+            Ok(v) => Some(v),
+            Err(mpsc::TryRecvError::Disconnected) => {
+                self.lost.set(true);
+                None
+            }
+            Err(mpsc::TryRecvError::Empty) => None,
+        }
     }
 
-    /// The thread ended without a result (it panicked).
+    /// The last [`Job::poll`] found the thread gone without a result (it panicked). Never
+    /// consumes a result.
     pub fn is_lost(&self) -> bool {
-        matches!(self.rx.try_recv(), Err(mpsc::TryRecvError::Disconnected))
+        self.lost.get()
     }
 }
 
@@ -71,5 +82,16 @@ mod tests {
         assert_eq!(got, 4);
         assert!(job.poll().is_none());
         assert!(woke.load(std::sync::atomic::Ordering::SeqCst));
+    }
+
+    #[test]
+    fn a_job_that_panics_is_lost_not_pending_forever() {
+        let job: Job<u32> = Job::spawn("boom", || {}, || panic!("on purpose"));
+        let t0 = std::time::Instant::now();
+        while !job.is_lost() {
+            assert!(job.poll().is_none());
+            assert!(t0.elapsed().as_secs() < 10, "never noticed the panic");
+            std::thread::sleep(std::time::Duration::from_millis(1));
+        }
     }
 }

@@ -550,12 +550,18 @@ impl TangentApp {
                     Ok(p) => self.info(format!("exported {}", p.display())),
                     Err(e) => self.error(e),
                 }
+            } else if job.is_lost() {
+                self.exporting = None;
+                self.error("the export stopped unexpectedly (a bug: please report it)");
             }
         }
         if let Some(job) = &self.dialog {
             if let Some(answer) = job.poll() {
                 self.dialog = None;
                 files::apply_dialog(self, answer, ctx);
+            } else if job.is_lost() {
+                self.dialog = None;
+                self.error("the file dialog could not open");
             }
         }
     }
