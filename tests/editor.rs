@@ -284,3 +284,91 @@ fn settings_undo_as_whole_steps_and_a_bad_file_keeps_the_scene() {
     step_until(&mut h, "the session", 300, |a| a.doc.is_some() && !a.busy());
     assert_eq!(h.state().settings.weights.dmi, 7.5);
 }
+
+#[test]
+fn a_bone_map_is_fixed_applied_saved_and_kept_by_a_session() {
+    if !have_gpu() {
+        return;
+    }
+    use tangent::rig::ProfileBone;
+    let mut h = editor();
+    step_until(&mut h, "the built-in scene", 300, |a| {
+        a.doc.is_some() && !a.busy()
+    });
+    h.state_mut().show_maps = true;
+    h.run_steps(2);
+    // The window lists every profile bone of both bodies, none flagged on the built-ins.
+    assert!(h.query_by_label("! left_hand").is_none());
+    h.snapshot_options("editor_bone_maps", &snapshot_options());
+    // Unmap the target's left toe (as a technical artist fixing a wrong guess would change a
+    // joint), and see it flagged.
+    let toe_joint = h
+        .state()
+        .doc
+        .as_ref()
+        .unwrap()
+        .loaded
+        .scene
+        .target_map
+        .get(ProfileBone::LeftToe);
+    assert!(toe_joint.is_some());
+    h.state_mut().map_edit[1]
+        .as_mut()
+        .expect("the window holds an editable copy of the target's map")
+        .set(ProfileBone::LeftToe, None);
+    h.run_steps(2);
+    h.get_by_label("! left_toe");
+    h.get_by_label("Apply maps (reload the scene)").click();
+    h.run_steps(2);
+    step_until(&mut h, "the reload with the edited map", 300, |a| {
+        a.loading.is_none() && !a.busy()
+    });
+    let map = h
+        .state()
+        .doc
+        .as_ref()
+        .unwrap()
+        .loaded
+        .scene
+        .target_map
+        .clone();
+    assert_eq!(
+        map.get(ProfileBone::LeftToe),
+        None,
+        "the scene uses the edited map"
+    );
+
+    // Saved, it reads back the same.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("heavy_map.ron");
+    tangent::app::maps_panel::save_map(h.state_mut(), tangent::app::document::Side::Target, &file);
+    let target = h.state().doc.as_ref().unwrap().loaded.scene.target.clone();
+    let back = tangent::rig::BoneMap::load(&target.skeleton, &file).unwrap();
+    assert_eq!(back.joints, map.joints);
+
+    // A session keeps the edited map and the camera.
+    h.state_mut().cameras[0].yaw = 1.25;
+    h.state_mut().link_cameras = false;
+    let session = dir.path().join("mapped.tangent.ron");
+    h.state_mut().save_session(&session);
+    let ctx = h.ctx.clone();
+    h.state_mut().maps = Default::default();
+    h.state_mut().cameras[0].yaw = 0.0;
+    h.state_mut().load_session(&session, &ctx);
+    step_until(&mut h, "the session", 300, |a| {
+        a.loading.is_none() && !a.busy()
+    });
+    let app = h.state();
+    assert_eq!(
+        app.doc
+            .as_ref()
+            .unwrap()
+            .loaded
+            .scene
+            .target_map
+            .get(ProfileBone::LeftToe),
+        None
+    );
+    assert_eq!(app.cameras[0].yaw, 1.25);
+    assert!(!app.link_cameras);
+}

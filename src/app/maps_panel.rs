@@ -12,7 +12,7 @@ pub fn window(app: &mut TangentApp, ctx: &egui::Context) {
     let mut open = app.show_maps;
     egui::Window::new("Bone maps")
         .open(&mut open)
-        .default_width(560.0)
+        .default_width(660.0)
         .vscroll(true)
         .show(ctx, |ui| {
             let Some(doc) = &app.doc else {
@@ -21,6 +21,20 @@ pub fn window(app: &mut TangentApp, ctx: &egui::Context) {
             };
             let scene = doc.loaded.scene.clone();
             let mut save_request = None;
+            // The actions first, so they stay in view above the long lists.
+            let changed = [&scene.source_map, &scene.target_map]
+                .iter()
+                .zip(&app.map_edit)
+                .any(|(m, e)| e.as_ref().is_some_and(|e| e != *m));
+            if ui
+                .add_enabled(changed, egui::Button::new("Apply maps (reload the scene)"))
+                .clicked()
+            {
+                app.maps.source = app.map_edit[0].clone();
+                app.maps.target = app.map_edit[1].clone();
+                app.start_load(ctx);
+            }
+            ui.separator();
             ui.horizontal_top(|ui| {
                 for (k, (side, skeleton, map)) in [
                     (Side::Source, &scene.source.skeleton, &scene.source_map),
@@ -35,10 +49,6 @@ pub fn window(app: &mut TangentApp, ctx: &egui::Context) {
                             Side::Target => "Target",
                         });
                         let edit = app.map_edit[k].get_or_insert_with(|| map.clone());
-                        map_grid(ui, k, skeleton, edit);
-                        for problem in edit.check(skeleton) {
-                            ui.colored_label(ui.visuals().warn_fg_color, problem);
-                        }
                         ui.horizontal(|ui| {
                             if ui.button("Re-detect").clicked() {
                                 *edit = BoneMap::detect(skeleton);
@@ -47,24 +57,15 @@ pub fn window(app: &mut TangentApp, ctx: &egui::Context) {
                                 save_request = Some(side);
                             }
                         });
+                        for problem in edit.check(skeleton) {
+                            ui.colored_label(ui.visuals().warn_fg_color, problem);
+                        }
+                        map_grid(ui, k, skeleton, edit);
                     });
                 }
             });
             if let Some(side) = save_request {
                 app.dialog_save_map(side, ctx);
-            }
-            ui.separator();
-            let changed = [&scene.source_map, &scene.target_map]
-                .iter()
-                .zip(&app.map_edit)
-                .any(|(m, e)| e.as_ref().is_some_and(|e| e != *m));
-            if ui
-                .add_enabled(changed, egui::Button::new("Apply maps (reload the scene)"))
-                .clicked()
-            {
-                app.maps.source = app.map_edit[0].clone();
-                app.maps.target = app.map_edit[1].clone();
-                app.start_load(ctx);
             }
         });
     app.show_maps = open;
