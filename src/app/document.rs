@@ -29,7 +29,8 @@ pub struct Perception {
     pub report: Report,
     pub source_spread: Arc<SkinSpread>,
     pub target_spread: Arc<SkinSpread>,
-    /// Contact radius on each body (m): the settings' arm diameters times the arm diameter.
+    /// Contact radius on each body (m): `contact_radius_arm_diameters` times that body's arm
+    /// diameter.
     pub source_contact_radius: f32,
     pub target_contact_radius: f32,
 }

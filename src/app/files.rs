@@ -68,7 +68,17 @@ pub fn assign(spec: &SceneSpec, paths: &[PathBuf], single_body: Side) -> Result<
             out.source = src.clone();
             out.target = tgt.clone();
         }
-        _ => return Err("open at most two bodies (source and target) at once".into()),
+        // Source, a glTF motion, target (the command line's order).
+        [src, motion, tgt] => {
+            out.source = src.clone();
+            out.motion = Some(motion.clone());
+            out.target = tgt.clone();
+        }
+        _ => {
+            return Err(
+                "open at most three glTF files at once: source body, [motion,] target body".into(),
+            )
+        }
     }
     Ok(out)
 }
@@ -295,7 +305,11 @@ pub fn menu_bar(app: &mut TangentApp, ui: &mut egui::Ui) {
             }
             ui.separator();
             if ui
-                .add_enabled(app.doc.is_some(), egui::Button::new("Export GLB…"))
+                .add_enabled(
+                    app.doc.is_some() && app.solver.is_none(),
+                    egui::Button::new("Export GLB…"),
+                )
+                .on_disabled_hover_text("wait for the solver to end (or Stop it)")
                 .clicked()
             {
                 let name = app
@@ -411,6 +425,11 @@ mod tests {
         .unwrap();
         assert_eq!(s.motion, Some(PathBuf::from("builtin:walk")));
         assert_eq!(s.target, PathBuf::from("builtin:child"));
+        let three: Vec<PathBuf> = vec!["a.glb".into(), "m.glb".into(), "b.glb".into()];
+        let s = assign(&spec(), &three, Side::Target).unwrap();
+        assert_eq!(s.source, PathBuf::from("a.glb"));
+        assert_eq!(s.motion, Some(PathBuf::from("m.glb")));
+        assert_eq!(s.target, PathBuf::from("b.glb"));
         let e = assign(&spec(), &["notes.txt".into()], Side::Target).unwrap_err();
         assert!(e.contains("notes.txt"), "{e}");
     }

@@ -14,14 +14,16 @@ use std::path::Path;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
 pub enum TargetShow {
     /// The skeletal copy (before).
+    #[default]
     Copy,
     /// The solved motion (after), when there is one.
-    #[default]
     Solved,
 }
 
+/// Unknown fields are refused, so a settings preset or a bone map (also `.ron`) is not taken
+/// for a session.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct Session {
     pub scene: SceneSpec,
     /// Bone maps edited in the editor (joint names), replacing files and detection.
@@ -31,7 +33,6 @@ pub struct Session {
     pub overlays: Overlays,
     pub cameras: [OrbitCamera; 2],
     pub link_cameras: bool,
-    pub target_show: TargetShow,
     pub frame: usize,
 }
 
@@ -73,6 +74,14 @@ mod tests {
         s.cameras[1].yaw = -0.4;
         s.save(&path).unwrap();
         assert_eq!(Session::load(&path).unwrap(), s);
+    }
+
+    #[test]
+    fn a_settings_preset_is_not_a_session() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("preset.ron");
+        RetargetSettings::default().save(&path).unwrap();
+        assert!(Session::load(&path).is_err());
     }
 
     #[test]

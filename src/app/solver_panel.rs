@@ -70,8 +70,8 @@ fn run_controls(app: &mut TangentApp, ui: &mut egui::Ui, ctx: &egui::Context) {
             app.reset_to_copy();
         }
     });
-    let total = app.settings.solve.iterations.max(1);
     if let Some(run) = &app.solver {
+        let total = run.iterations.max(1);
         let (it, loss, secs) = run.last.unwrap_or((run.iteration_offset, f64::NAN, 0.0));
         let done = it.saturating_sub(run.iteration_offset);
         ui.add(
@@ -208,7 +208,11 @@ fn slider<N>(
     N: egui::emath::Numeric + std::fmt::Display,
 {
     ui.horizontal(|ui| {
-        let mut s = egui::Slider::new(v, range).text(label);
+        // A preset or session may hold values past the slider's range: showing them must
+        // not change them.
+        let mut s = egui::Slider::new(v, range)
+            .text(label)
+            .clamping(egui::SliderClamping::Never);
         if log {
             s = s
                 .logarithmic(true)

@@ -60,10 +60,13 @@ pub struct Message {
 /// A solve in progress.
 pub struct Running {
     pub job: SolverJob,
-    pub problem: Arc<crate::retarget::objective::Problem>,
+    /// The perception and problem it solves (its weights may differ: the job sets them).
+    pub prepared: Arc<crate::retarget::problem::Prepared>,
     /// Iterations done before this run (runs continue the loss curve).
     pub iteration_offset: usize,
-    pub started: Instant,
+    /// Iterations this run may take.
+    pub iterations: usize,
+    /// Last iteration seen: (iteration over all runs, loss, seconds into this run).
     pub last: Option<(usize, f64, f64)>,
 }
 
@@ -74,6 +77,8 @@ pub struct Doc {
     pub history: Vec<LossPoint>,
     /// Bumped whenever the target's shown clip changes (frame caches key on it).
     pub clip_version: u64,
+    /// Which load this is (jobs started for an earlier scene are dropped when they end).
+    pub generation: u64,
     /// Per view (source, target): the shift that stands the body on the grid with its first
     /// frame's root over the origin (metres).
     pub offsets: [glam::Vec3; 2],
@@ -105,7 +110,10 @@ pub struct TangentApp {
     pub spec: SceneSpec,
     pub maps: MapOverrides,
     pub loading: Option<Job<Result<Loaded, String>>>,
-    pub perceiving: Option<Job<Result<Perception, String>>>,
+    /// Perception being rebuilt, for the scene of this load generation.
+    pub perceiving: Option<(Job<Result<Perception, String>>, u64)>,
+    /// Settings whose perception failed to build (not retried until they change).
+    failed_perception: Option<RetargetSettings>,
     /// Run as soon as the perception being built arrives.
     pub run_after_perceive: bool,
     pub measuring: Option<(Job<Measures>, u64)>,
@@ -132,8 +140,12 @@ pub struct TangentApp {
     /// Bone maps being edited (source, target), applied with "Apply maps".
     pub map_edit: [Option<BoneMap>; 2],
     perception_counter: usize,
-    /// CPU time of recent UI frames (ms), as eframe reports it.
+    /// eframe's `cpu_usage` of recent frames (ms): wall time of a frame from the start of
+    /// `App::ui` to the end of painting, without waiting for vsync.
     pub frame_cpu_ms: Vec<f32>,
+    /// UI-thread CPU time per frame cycle (ms, thread clock), frames drawn while solving.
+    pub ui_thread_solving_ms: Vec<f32>,
+    last_frame_start_cpu: Option<f64>,
     /// The same, only frames drawn while the solver ran.
     pub frame_cpu_solving_ms: Vec<f32>,
     /// CPU time of the UI thread in [`eframe::App::ui`] (ms; our code, egui's layout,
@@ -142,14 +154,13 @@ pub struct TangentApp {
     loaded_at: Option<Instant>,
     script_state: ScriptState,
     /// Ask for the camera to frame the bodies after the next load.
-    frame_on_load: bool,
+    /// A session being opened: applied when its scene has loaded, dropped if it fails.
+    pub pending_session: Option<Session>,
     /// Edited bone maps of a session being opened (joint names), resolved by the load.
     pub pending_session_maps: Option<document::MapFiles>,
     screenshot_done: Arc<std::sync::atomic::AtomicBool>,
     /// The frame to show once the next scene has loaded (a session's, or `--frame`).
     pub pending_frame: Option<usize>,
-    /// A session chose what the target shows; keep it through the load.
-    keep_target_show: bool,
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -166,7 +177,14 @@ impl TangentApp {
     /// The editor on `files` (or the built-in default scene). Loading starts at once, in the
     /// background.
     pub fn new(cc: &eframe::CreationContext<'_>, opts: AppOptions, files: &[PathBuf]) -> Self {
-        let gpu = cc.wgpu_render_state.as_ref().map(|rs| Gpu::new(rs.clone()));
+        let (gpu, gpu_error) = match cc.wgpu_render_state.as_ref().map(|rs| Gpu::new(rs.clone())) {
+            Some(Ok(g)) => (Some(g), None),
+            Some(Err(e)) => (None, Some(e)),
+            None => (
+                None,
+                Some("no wgpu device: the 3D views are off (start with the wgpu renderer)".into()),
+            ),
+        };
         let recent = Recent::load(opts.config_dir.as_deref());
         let mut app = TangentApp {
             gpu,
@@ -182,6 +200,7 @@ impl TangentApp {
             maps: MapOverrides::default(),
             loading: None,
             perceiving: None,
+            failed_perception: None,
             run_after_perceive: false,
             measuring: None,
             exporting: None,
@@ -209,14 +228,15 @@ impl TangentApp {
             perception_counter: 0,
             frame_cpu_ms: Vec::new(),
             frame_cpu_solving_ms: Vec::new(),
+            ui_thread_solving_ms: Vec::new(),
+            last_frame_start_cpu: None,
             app_ui_solving_ms: Vec::new(),
             loaded_at: None,
             script_state: ScriptState::WaitLoad,
-            frame_on_load: true,
+            pending_session: None,
             pending_session_maps: None,
             screenshot_done: Default::default(),
             pending_frame: None,
-            keep_target_show: false,
             opts,
         };
         if let Some(p) = &app.opts.script.settings {
@@ -230,8 +250,8 @@ impl TangentApp {
         }
         app.playback.playing = app.opts.script.play;
         app.pending_frame = app.opts.script.frame;
-        if app.gpu.is_none() {
-            app.error("no wgpu device: the 3D views are off (start with the wgpu renderer)");
+        if let Some(e) = gpu_error {
+            app.error(e);
         }
         app.open_files(files, &cc.egui_ctx);
         if app.loading.is_none() {
@@ -261,8 +281,18 @@ impl TangentApp {
         if paths.is_empty() {
             return;
         }
-        if let Some(session) = paths.iter().find(|p| files::is_session(p)) {
-            self.load_session(session, ctx);
+        if let Some(ron) = paths.iter().find(|p| files::is_session(p)) {
+            // A `.ron` is a session, or else a settings preset.
+            match Session::load(ron) {
+                Ok(_) => self.load_session(ron, ctx),
+                Err(not_session) => match RetargetSettings::load(ron) {
+                    Ok(s) => {
+                        self.settings = s;
+                        self.info(format!("loaded settings {}", ron.display()));
+                    }
+                    Err(_) => self.error(not_session.to_string()),
+                },
+            }
             return;
         }
         match files::assign(&self.spec, paths, self.drop_side) {
@@ -283,7 +313,10 @@ impl TangentApp {
         let spec = self.spec.clone();
         let maps = self.maps.clone();
         let map_files = self.pending_session_maps.take().unwrap_or_default();
-        let settings = self.settings.clone();
+        let settings = match &self.pending_session {
+            Some(s) => s.settings.clone(),
+            None => self.settings.clone(),
+        };
         let wake = ctx.clone();
         let label = format!(
             "loading {} onto {}",
@@ -301,12 +334,16 @@ impl TangentApp {
     fn start_perceive(&mut self, ctx: &egui::Context) {
         let Some(doc) = &self.doc else { return };
         let scene = doc.loaded.scene.clone();
+        let generation = doc.generation;
         let settings = self.settings.clone();
         let wake = ctx.clone();
-        self.perceiving = Some(Job::spawn(
-            "building sensors and pairs",
-            move || wake.request_repaint(),
-            move || document::perceive(&scene, &settings),
+        self.perceiving = Some((
+            Job::spawn(
+                "building sensors and pairs",
+                move || wake.request_repaint(),
+                move || document::perceive(&scene, &settings),
+            ),
+            generation,
         ));
     }
 
@@ -324,21 +361,31 @@ impl TangentApp {
             }
             return;
         }
-        let mut problem = doc.perception().prepared.problem.clone();
-        problem.weights = self.settings.weights;
-        let n = problem.variable_count();
+        let prepared = doc.perception().prepared.clone();
+        let n = prepared.problem.variable_count();
         let x0 = match &doc.solution {
             Some(s) if s.x.len() == n => s.x.clone(),
             _ => vec![0.0; n],
         };
         let offset = doc.solution.as_ref().map_or(0, |s| s.iterations);
-        let problem = Arc::new(problem);
-        let job = SolverJob::start(problem.clone(), x0, self.settings.solve);
+        let weights = self.settings.weights;
+        let shared = prepared.clone();
+        // The problem is large (the source's field over every frame): clone it with the new
+        // weights on the solver's thread.
+        let job = SolverJob::start_with(
+            move || {
+                let mut problem = shared.problem.clone();
+                problem.weights = weights;
+                Arc::new(problem)
+            },
+            x0,
+            self.settings.solve,
+        );
         self.solver = Some(Running {
             job,
-            problem,
+            prepared,
             iteration_offset: offset,
-            started: Instant::now(),
+            iterations: self.settings.solve.iterations,
             last: None,
         });
         self.target_show = TargetShow::Solved;
@@ -401,10 +448,14 @@ impl TangentApp {
             format!("exporting {}", path.display()),
             move || wake.request_repaint(),
             move || {
-                let mut inputs: Vec<&Path> = vec![&spec.source, &spec.target];
-                if let Some(m) = &spec.motion {
-                    inputs.push(m);
-                }
+                // Built-in names stand for files in assets/: protect those files too.
+                let inputs: Vec<PathBuf> =
+                    [Some(&spec.source), Some(&spec.target), spec.motion.as_ref()]
+                        .into_iter()
+                        .flatten()
+                        .map(|p| crate::io::builtin::resolve(p).unwrap_or_else(|_| p.clone()))
+                        .collect();
+                let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
                 crate::io::glb_export::export_glb(&scene.target, &[clip], &path, &inputs)
                     .map(|_| path)
                     .map_err(|e| e.to_string())
@@ -437,7 +488,6 @@ impl TangentApp {
             overlays: self.overlays.clone(),
             cameras: self.cameras,
             link_cameras: self.link_cameras,
-            target_show: self.target_show,
             frame: self.playback.frame,
         }
     }
@@ -464,15 +514,8 @@ impl TangentApp {
             source: s.source_map.clone(),
             target: s.target_map.clone(),
         });
-        self.settings = s.settings.clone();
-        self.undo.reset(s.settings.clone());
-        self.overlays = s.overlays.clone();
-        self.cameras = s.cameras;
-        self.link_cameras = s.link_cameras;
-        self.target_show = s.target_show;
-        self.pending_frame = Some(s.frame);
-        self.keep_target_show = true;
-        self.frame_on_load = false;
+        // Settings, overlays and cameras change only once the scene has loaded.
+        self.pending_session = Some(s);
         self.recent.add(path, self.opts.config_dir.as_deref());
         self.start_load(ctx);
     }
@@ -488,6 +531,8 @@ impl TangentApp {
                     Ok(loaded) => self.adopt(loaded),
                     Err(e) => {
                         self.error(e);
+                        self.pending_session = None;
+                        self.pending_frame = None;
                         // The scene on screen stays, and so do the files it came from.
                         if let Some(doc) = &self.doc {
                             self.spec = doc.loaded.spec.clone();
@@ -500,31 +545,46 @@ impl TangentApp {
                 self.error("loading stopped unexpectedly (a bug: please report it)");
             }
         }
-        if let Some(job) = &self.perceiving {
-            if let Some(result) = job.poll() {
+        if let Some((job, generation)) = &self.perceiving {
+            let generation = *generation;
+            let result = job.poll();
+            let lost = result.is_none() && job.is_lost();
+            if result.is_some() || lost {
                 self.perceiving = None;
-                match result {
-                    Ok(p) => {
-                        if let Some(doc) = &mut self.doc {
-                            doc.loaded.perception = p;
-                            self.perception_counter += 1;
-                        }
-                        if self.run_after_perceive {
-                            self.run_after_perceive = false;
-                            self.run_solver(ctx);
-                        } else {
-                            self.measure_solution(ctx);
-                        }
+            }
+            let current = self
+                .doc
+                .as_ref()
+                .is_some_and(|d| d.generation == generation);
+            match result {
+                // Built for a scene no longer open: drop it.
+                Some(_) if !current => {}
+                Some(Ok(p)) => {
+                    if let Some(doc) = &mut self.doc {
+                        doc.loaded.perception = p;
+                        self.perception_counter += 1;
                     }
-                    Err(e) => {
+                    self.failed_perception = None;
+                    if self.run_after_perceive {
                         self.run_after_perceive = false;
-                        self.error(e);
+                        self.run_solver(ctx);
+                    } else {
+                        self.measure_solution(ctx);
                     }
                 }
-            } else if job.is_lost() {
-                self.perceiving = None;
-                self.run_after_perceive = false;
-                self.error("building perception stopped unexpectedly");
+                Some(Err(e)) => {
+                    self.run_after_perceive = false;
+                    self.failed_perception = Some(self.settings.clone());
+                    self.error(e);
+                }
+                None if lost => {
+                    self.run_after_perceive = false;
+                    self.failed_perception = Some(self.settings.clone());
+                    self.error(
+                        "building perception stopped unexpectedly (a bug: please report it)",
+                    );
+                }
+                None => {}
             }
         }
         self.poll_solver(ctx);
@@ -584,7 +644,13 @@ impl TangentApp {
         self.solver = None;
         self.measuring = None;
         let version = self.doc.as_ref().map_or(0, |d| d.clip_version + 1);
-        if self.frame_on_load {
+        let generation = self.doc.as_ref().map_or(0, |d| d.generation + 1);
+        // Work started for the previous scene no longer applies.
+        self.perceiving = None;
+        self.run_after_perceive = false;
+        self.failed_perception = None;
+        let session = self.pending_session.take();
+        if session.is_none() {
             // Both bodies fit under the linked camera: frame the taller.
             let s = &loaded.scene;
             let (lo, hi) = [&s.source, &s.target]
@@ -606,15 +672,20 @@ impl TangentApp {
                 cam.frame(lo, hi);
             }
         }
-        self.frame_on_load = true;
         self.playback.set_clip(frames, fps);
         if let Some(f) = self.pending_frame.take() {
             self.playback.frame = f.min(frames.saturating_sub(1));
         }
-        if !self.keep_target_show {
-            self.target_show = TargetShow::Copy;
+        // A new scene has no solution yet.
+        self.target_show = TargetShow::Copy;
+        if let Some(s) = session {
+            self.undo.reset(s.settings.clone());
+            self.settings = s.settings;
+            self.overlays = s.overlays;
+            self.cameras = s.cameras;
+            self.link_cameras = s.link_cameras;
+            self.playback.frame = s.frame.min(frames.saturating_sub(1));
         }
-        self.keep_target_show = false;
         let s = &loaded.scene;
         let offsets = [(&s.source, &s.source_clip), (&s.target, &s.copy)].map(|(c, clip)| {
             let floor = c.rest_bounds().0.y;
@@ -628,6 +699,7 @@ impl TangentApp {
             solution: None,
             history: Vec::new(),
             clip_version: version,
+            generation,
             offsets,
         });
         self.perception_counter += 1;
@@ -662,7 +734,21 @@ impl TangentApp {
                 Progress::Done(result) => done = Some(result),
             }
         }
-        let problem = run.problem.clone();
+        // A thread that ended without its `Done` panicked.
+        let lost = done.is_none() && run.job.is_finished() && {
+            while let Some(p) = run.job.try_recv() {
+                if let Progress::Done(result) = p {
+                    done = Some(result);
+                }
+            }
+            done.is_none()
+        };
+        if lost {
+            self.solver = None;
+            self.error("the solver stopped unexpectedly (a bug: please report it)");
+            return;
+        }
+        let prepared = run.prepared.clone();
         let offset = run.iteration_offset;
         let copy = &doc.loaded.scene.copy;
         let finished = done.is_some();
@@ -671,7 +757,7 @@ impl TangentApp {
             None => snapshot.map(|(it, x)| (it, x, None)),
         };
         if let Some((it, x, result)) = latest {
-            let clip = apply_solution(&problem, copy, &x);
+            let clip = apply_solution(&prepared.problem, copy, &x);
             doc.solution = Some(Solution {
                 x,
                 clip: Arc::new(clip),
@@ -718,7 +804,13 @@ impl TangentApp {
                     self.target_frame = b;
                     self.frame_job = None;
                 }
-                None if job.is_lost() => self.frame_job = None,
+                None if job.is_lost() => {
+                    // Do not rebuild the same frame again and again: keep its key.
+                    self.frame_key = Some(*key);
+                    self.frame_job = None;
+                    self.error("drawing this frame failed (a bug: please report it)");
+                    return;
+                }
                 None => return,
             }
         }
@@ -768,11 +860,14 @@ impl TangentApp {
         let typing = ctx.egui_wants_keyboard_input();
         let (space, left, right, undo, redo, home, end, dropped) = ctx.input_mut(|i| {
             use egui::{Key, KeyboardShortcut, Modifiers};
-            let redo = i.consume_shortcut(&KeyboardShortcut::new(
-                Modifiers::COMMAND | Modifiers::SHIFT,
-                Key::Z,
-            )) || i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y));
-            let undo = i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z));
+            // A text field being edited keeps its own undo.
+            let redo = !typing
+                && (i.consume_shortcut(&KeyboardShortcut::new(
+                    Modifiers::COMMAND | Modifiers::SHIFT,
+                    Key::Z,
+                )) || i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y)));
+            let undo =
+                !typing && i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z));
             (
                 !typing && i.key_pressed(Key::Space),
                 !typing && i.key_pressed(Key::ArrowLeft),
@@ -835,7 +930,12 @@ impl TangentApp {
         }
         self.undo.observe(&self.settings, false);
         let Some(doc) = &self.doc else { return };
-        if self.perceiving.is_none() && needs_rebuild(&doc.perception().settings, &self.settings) {
+        let failed_before = self.failed_perception.as_ref() == Some(&self.settings);
+        if self.perceiving.is_none()
+            && self.loading.is_none()
+            && !failed_before
+            && needs_rebuild(&doc.perception().settings, &self.settings)
+        {
             self.start_perceive(ctx);
         }
     }
@@ -851,7 +951,7 @@ impl TangentApp {
                 });
             }
             if let Some(j) = &self.perceiving {
-                work.push(j.label.clone());
+                work.push(j.0.label.clone());
             }
             if self.measuring.is_some() {
                 work.push("measuring".into());
@@ -877,7 +977,7 @@ impl TangentApp {
                 if let (Some(ms), false) = (self.frame_cpu_ms.last(), self.opts.hide_timings) {
                     ui.weak(format!("UI {ms:.1} ms"));
                 }
-                if let Some(gpu) = &self.gpu {
+                if let (Some(gpu), false) = (&self.gpu, self.opts.hide_timings) {
                     ui.weak(gpu.adapter_name());
                 }
             });
@@ -947,9 +1047,19 @@ impl TangentApp {
         }
         if let (Some(s), Some(t0)) = (script.quit_after_s, self.loaded_at) {
             if t0.elapsed().as_secs_f32() > s {
-                print_frame_stats("all", &self.frame_cpu_ms);
-                print_frame_stats("while solving", &self.frame_cpu_solving_ms);
-                print_frame_stats("while solving, App::ui thread CPU", &self.app_ui_solving_ms);
+                print_frame_stats("all, eframe frame time", &self.frame_cpu_ms);
+                print_frame_stats(
+                    "while solving, eframe frame time",
+                    &self.frame_cpu_solving_ms,
+                );
+                print_frame_stats(
+                    "while solving, UI thread CPU in App::ui",
+                    &self.app_ui_solving_ms,
+                );
+                print_frame_stats(
+                    "while solving, UI thread CPU per whole frame",
+                    &self.ui_thread_solving_ms,
+                );
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
                 self.opts.script.quit_after_s = None;
             }
@@ -974,6 +1084,14 @@ fn save_screenshot(image: &egui::ColorImage, path: &Path) {
         },
         None => eprintln!("error: bad screenshot size {w}×{h}"),
     }
+}
+
+/// Keep at most the last 100 000 figures.
+fn push_capped(v: &mut Vec<f32>, x: f32) {
+    if v.len() >= 100_000 {
+        v.drain(..50_000);
+    }
+    v.push(x);
 }
 
 /// CPU time of the calling thread (s): what the OS charged it, not wall time, so another
@@ -1009,7 +1127,7 @@ pub fn frame_stats(ms: &[f32]) -> Option<(f32, f32, f32)> {
 fn print_frame_stats(what: &str, ms: &[f32]) {
     match frame_stats(ms) {
         Some((median, p95, worst)) => println!(
-            "ui frames ({what}): {} · CPU per frame: median {median:.1} ms, 95th percentile {p95:.1} ms, worst {worst:.1} ms",
+            "ui frames ({what}): {} · per frame: median {median:.1} ms, 95th percentile {p95:.1} ms, worst {worst:.1} ms",
             ms.len()
         ),
         None => println!("ui frames ({what}): none measured"),
@@ -1019,14 +1137,20 @@ fn print_frame_stats(what: &str, ms: &[f32]) {
 impl eframe::App for TangentApp {
     fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
         let started = thread_cpu_s();
+        // The UI thread's CPU from one frame's start to the next: App::ui, egui's tessellation,
+        // painting and presenting (waiting for vsync costs no CPU).
+        if let (Some(prev), true) = (self.last_frame_start_cpu, self.solver.is_some()) {
+            push_capped(
+                &mut self.ui_thread_solving_ms,
+                ((started - prev) * 1000.0) as f32,
+            );
+        }
+        self.last_frame_start_cpu = Some(started);
         let ctx = ui.ctx().clone();
         if let Some(cpu) = frame.info().cpu_usage {
-            if self.frame_cpu_ms.len() >= 100_000 {
-                self.frame_cpu_ms.clear();
-            }
-            self.frame_cpu_ms.push(cpu * 1000.0);
+            push_capped(&mut self.frame_cpu_ms, cpu * 1000.0);
             if self.solver.is_some() {
-                self.frame_cpu_solving_ms.push(cpu * 1000.0);
+                push_capped(&mut self.frame_cpu_solving_ms, cpu * 1000.0);
             }
         }
         self.poll(&ctx);
@@ -1060,7 +1184,7 @@ impl eframe::App for TangentApp {
         self.script(&ctx);
         let ms = ((thread_cpu_s() - started) * 1000.0) as f32;
         if self.solver.is_some() {
-            self.app_ui_solving_ms.push(ms);
+            push_capped(&mut self.app_ui_solving_ms, ms);
         }
     }
 }

@@ -29,7 +29,22 @@ pub struct Gpu {
 }
 
 impl Gpu {
-    pub fn new(render_state: egui_wgpu::RenderState) -> Gpu {
+    /// Our renderer on eframe's device, or why it cannot run there (GPU skinning reads a
+    /// storage buffer in the vertex shader, which some GL adapters lack).
+    pub fn new(render_state: egui_wgpu::RenderState) -> Result<Gpu, String> {
+        let caps = render_state.adapter.get_downlevel_capabilities();
+        if !caps.flags.contains(wgpu::DownlevelFlags::VERTEX_STORAGE)
+            || render_state
+                .device
+                .limits()
+                .max_storage_buffers_per_shader_stage
+                == 0
+        {
+            return Err(format!(
+                "the graphics adapter ({}) has no storage buffers in vertex shaders: the 3D views are off",
+                render_state.adapter.get_info().name
+            ));
+        }
         let ctx = GpuContext::new(
             render_state.device.clone(),
             render_state.queue.clone(),
@@ -38,13 +53,13 @@ impl Gpu {
         let mut renderer = SceneRenderer::new(&ctx);
         // The PNGs' look: a dark gradient behind the bodies.
         renderer.style = crate::render::gpu::Style::raster();
-        Gpu {
+        Ok(Gpu {
             render_state,
             ctx,
             renderer,
             views: [None, None],
             characters: None,
-        }
+        })
     }
 
     pub fn adapter_name(&self) -> &str {
@@ -438,11 +453,12 @@ fn draw_view(
         ch.set_pose(&gpu.ctx, view.character, &view.frame.pose);
     }
     let color = match &view.frame.colors {
-        Some(c) => {
+        Some(c) if ready => {
             ch.set_vertex_colors(&gpu.ctx, c);
             ColorMode::PerVertex
         }
-        None => ColorMode::Uniform(view.base),
+        // The palette is sRGB-encoded; the renderer's uniform colour is linear.
+        _ => ColorMode::Uniform(crate::render::gpu::srgb_to_linear(view.base)),
     };
     let draws = match app.overlays.mesh {
         _ if !ready => vec![],
@@ -582,9 +598,10 @@ fn overlay_lines(
             }
         }
     }
-    if let (true, Some(h)) = (app.overlays.pairs, highlight) {
+    if let (true, Some(h)) = (app.overlays.pairs || app.overlays.sensors, highlight) {
         let p = f.sensors[h] + off;
-        for pair in pairs.pairs.iter().filter(|p| p.i as usize == h) {
+        let shown = pairs.pairs.iter().filter(|_| app.overlays.pairs);
+        for pair in shown.filter(|p| p.i as usize == h) {
             let q = f.sensors[pair.j as usize] + off;
             let d = p.distance(q);
             // Near pairs warm, far pairs cool.

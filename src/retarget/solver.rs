@@ -141,12 +141,23 @@ pub struct SolverJob {
 impl SolverJob {
     /// Start solving; returns at once.
     pub fn start(problem: Arc<Problem>, x0: Vec<f64>, settings: SolveSettings) -> SolverJob {
+        SolverJob::start_with(move || problem, x0, settings)
+    }
+
+    /// Start solving the problem `make` returns, calling it on the solver's thread (the
+    /// editor clones a large problem with new weights there, not on the UI thread).
+    pub fn start_with(
+        make: impl FnOnce() -> Arc<Problem> + Send + 'static,
+        x0: Vec<f64>,
+        settings: SolveSettings,
+    ) -> SolverJob {
         let (tx, rx) = mpsc::channel();
         let cancel = Arc::new(AtomicBool::new(false));
         let flag = cancel.clone();
         let thread = std::thread::Builder::new()
             .name("tangent-solver".into())
             .spawn(move || {
+                let problem = make();
                 let result = solve(&problem, &x0, &settings, &flag, |p| {
                     let _ = tx.send(p);
                 });
@@ -168,6 +179,11 @@ impl SolverJob {
     /// The next event, if one is waiting (never blocks).
     pub fn try_recv(&self) -> Option<Progress> {
         self.events.try_recv().ok()
+    }
+
+    /// The solver's thread has ended (after its `Done`, or without one if it panicked).
+    pub fn is_finished(&self) -> bool {
+        self.thread.as_ref().is_none_or(|t| t.is_finished())
     }
 
     /// Block until the solve ends and return its result (for the CLI and tests).
