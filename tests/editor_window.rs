@@ -44,15 +44,27 @@ fn the_editor_window_shows_the_scene_under_xvfb() {
     }
     // A display number of our own.
     let display = format!(":{}", 90 + std::process::id() % 500);
-    let _xvfb = Killed(
+    let mut xvfb = Killed(
         Command::new("Xvfb")
             .args([&display, "-screen", "0", "1280x720x24", "-nolisten", "tcp"])
             .stdout(Stdio::null())
-            .stderr(Stdio::null())
+            .stderr(Stdio::inherit())
             .spawn()
             .expect("start Xvfb"),
     );
-    std::thread::sleep(Duration::from_millis(800));
+    // Ready when its socket appears; an Xvfb that exits (the display is taken) fails here.
+    let socket = format!("/tmp/.X11-unix/X{}", &display[1..]);
+    let t0 = Instant::now();
+    while !Path::new(&socket).exists() {
+        if let Ok(Some(status)) = xvfb.0.try_wait() {
+            panic!("Xvfb {display} exited: {status}");
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(20),
+            "Xvfb {display} never started"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
     let mut app = Killed(
         Command::new(env!("CARGO_BIN_EXE_tangent"))
             .args(["--quit-after", "120"])

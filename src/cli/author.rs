@@ -77,8 +77,8 @@ pub fn run(args: &AuthorArgs) -> anyhow::Result<()> {
             let copy = skeletal_copy(&src.skeleton, &src_map, &clip, &heavy.skeleton, &heavy_map)?;
             let (frames, view, band) = key_frames(&r.name);
             let items = [
-                (&src, &clip, [0.55, 0.68, 0.85]),
-                (&heavy, &copy, [0.85, 0.62, 0.50]),
+                (&src, &clip, crate::render::palette::SOURCE),
+                (&heavy, &copy, crate::render::palette::COPY),
             ];
             let rows: Vec<_> = frames
                 .iter()

@@ -54,9 +54,9 @@ pub enum Renderer {
     Cpu,
 }
 
-const SOURCE_COLOR: [f32; 3] = [0.55, 0.68, 0.85];
-const TARGET_COLOR: [f32; 3] = [0.85, 0.62, 0.50];
-const SOLVED_COLOR: [f32; 3] = [0.55, 0.80, 0.55];
+use crate::render::palette::{
+    COPY as TARGET_COLOR, SOLVED as SOLVED_COLOR, SOURCE as SOURCE_COLOR,
+};
 
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let pb = super::spinner("loading and copying");
