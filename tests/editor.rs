@@ -63,6 +63,34 @@ fn step_until(
     }
 }
 
+/// A few frames, then until the displayed frames are built.
+fn settle(h: &mut Harness<'_, TangentApp>) {
+    h.run_steps(2);
+    step_until(h, "the displayed frame", 60, |a| !a.busy());
+}
+
+/// Pixels that differ by more than a little between two renders.
+fn changed_pixels(a: &image::RgbaImage, b: &image::RgbaImage) -> usize {
+    a.pixels()
+        .zip(b.pixels())
+        .filter(|(p, q)| {
+            p.0.iter()
+                .zip(q.0)
+                .any(|(x, y)| (*x as i32 - y as i32).abs() > 8)
+        })
+        .count()
+}
+
+/// How many undo steps the app holds (undoing them all, then redoing them all).
+fn undo_depth(app: &mut TangentApp) -> usize {
+    let mut n = 0;
+    while app.undo.undo().is_some() {
+        n += 1;
+    }
+    while app.undo.redo().is_some() {}
+    n
+}
+
 /// A file dropped on the window.
 #[derive(Debug)]
 struct Dropped(std::path::PathBuf);
@@ -109,26 +137,37 @@ fn the_editor_opens_runs_and_exports() {
     let mut snapshots = egui_kittest::SnapshotResults::new();
     snapshots.add(h.try_snapshot_options("editor_open", &snapshot_options()));
 
-    // Every overlay toggles from its checkbox.
+    // Every overlay toggles from its checkbox, and (but for Pairs, which needs a sensor under
+    // the pointer) changes what the views show. At frame 37 the palms touch and the copy's
+    // hands are inside each other, so the heatmap and the penetration red both show.
+    h.state_mut().playback.frame = 37;
+    settle(&mut h);
     type Get = fn(&TangentApp) -> bool;
-    let toggles: [(&str, Get); 7] = [
-        ("Skeleton", |a| a.overlays.skeleton),
-        ("Sensors", |a| a.overlays.sensors),
-        ("Rays", |a| a.overlays.rays),
-        ("Pairs", |a| a.overlays.pairs),
-        ("Contact heatmap", |a| a.overlays.heatmap),
-        ("Penetrating vertices", |a| a.overlays.penetration),
-        ("Grid", |a| a.overlays.grid),
+    let toggles: [(&str, Get, bool); 7] = [
+        ("Skeleton", |a| a.overlays.skeleton, true),
+        ("Sensors", |a| a.overlays.sensors, true),
+        ("Rays", |a| a.overlays.rays, true),
+        ("Pairs", |a| a.overlays.pairs, false),
+        ("Contact heatmap", |a| a.overlays.heatmap, true),
+        ("Penetrating vertices", |a| a.overlays.penetration, true),
+        ("Grid", |a| a.overlays.grid, true),
     ];
-    for (label, get) in toggles {
+    for (label, get, visible) in toggles {
         let before = get(h.state());
+        let picture = h.render().unwrap();
         h.get_by_label(label).click();
-        h.run_steps(2);
+        settle(&mut h);
         assert_ne!(get(h.state()), before, "{label} did not toggle");
+        if visible {
+            let changed = changed_pixels(&picture, &h.render().unwrap());
+            assert!(changed > 200, "{label}: only {changed} pixels changed");
+        }
         h.get_by_label(label).click();
-        h.run_steps(2);
+        settle(&mut h);
         assert_eq!(get(h.state()), before, "{label} did not toggle back");
     }
+    h.state_mut().playback.frame = 0;
+    settle(&mut h);
     h.get_by_label("See-through").click();
     h.run_steps(2);
     assert_eq!(
@@ -159,6 +198,12 @@ fn the_editor_opens_runs_and_exports() {
         "the loss fell: {} → {}",
         result.initial,
         result.total
+    );
+    assert!(
+        solved.contact_error.unwrap() <= copy.contact_error.unwrap(),
+        "contact error did not rise: copy {:?}, solved {:?}",
+        copy.contact_error,
+        solved.contact_error
     );
     assert!(
         solved.penetration_pct < copy.penetration_pct,
@@ -228,6 +273,67 @@ fn settings_undo_as_whole_steps_and_a_bad_file_keeps_the_scene() {
     assert_eq!(h.state().settings.weights.contact, 20.0);
     h.state_mut().redo_settings();
     assert_eq!(h.state().settings.weights.contact, 3.0);
+
+    // A real drag of the DMI weight's slider, over several frames with the button held, is one
+    // undo step.
+    h.state_mut().settings = tangent::retarget::problem::RetargetSettings::default();
+    h.run_steps(2);
+    let steps_before = undo_depth(h.state_mut());
+    let rect = h
+        .get_by_role_and_label(egui::accesskit::Role::Slider, "DMI")
+        .rect();
+    let y = rect.center().y;
+    let (x0, x1) = (
+        rect.left() + 0.3 * rect.width(),
+        rect.left() + 0.9 * rect.width(),
+    );
+    h.event(egui::Event::PointerMoved(egui::pos2(x0, y)));
+    h.event(egui::Event::PointerButton {
+        pos: egui::pos2(x0, y),
+        button: egui::PointerButton::Primary,
+        pressed: true,
+        modifiers: Default::default(),
+    });
+    h.run_steps(2);
+    let mut seen = Vec::new();
+    for k in 1..=8 {
+        let x = x0 + (x1 - x0) * k as f32 / 8.0;
+        h.event(egui::Event::PointerMoved(egui::pos2(x, y)));
+        h.run_steps(1);
+        seen.push(h.state().settings.weights.dmi);
+    }
+    h.event(egui::Event::PointerButton {
+        pos: egui::pos2(x1, y),
+        button: egui::PointerButton::Primary,
+        pressed: false,
+        modifiers: Default::default(),
+    });
+    h.run_steps(3);
+    let after = h.state().settings.weights.dmi;
+    let distinct = {
+        let mut v = seen.clone();
+        v.dedup();
+        v.len()
+    };
+    assert!(
+        distinct >= 3,
+        "the drag moved the weight through several values: {seen:?}"
+    );
+    assert_ne!(
+        after, 5.0,
+        "the drag changed the weight: {seen:?}, rect {rect:?}"
+    );
+    assert_eq!(
+        undo_depth(h.state_mut()),
+        steps_before + 1,
+        "one drag, one step"
+    );
+    h.state_mut().undo_settings();
+    assert_eq!(
+        h.state().settings.weights.dmi,
+        5.0,
+        "one undo takes the whole drag back"
+    );
 
     // A file that is not a body: an error in the window, the scene stays.
     let dir = tempfile::tempdir().unwrap();
