@@ -148,6 +148,7 @@ fn ask(
     make: impl FnOnce() -> DialogAnswer + Send + 'static,
 ) {
     if app.dialog.is_some() {
+        app.info("a file dialog is already open");
         return;
     }
     let wake = ctx.clone();

@@ -32,6 +32,8 @@ pub struct SideFrame {
     pub colors: Option<Vec<[u8; 4]>>,
     /// How many tested arm vertices are inside the body this frame.
     pub penetrating: usize,
+    /// The body's colour (sRGB-encoded), under the heatmap.
+    pub base_color: [f32; 3],
 }
 
 /// Which per-vertex layers to paint.
@@ -163,5 +165,6 @@ pub fn side_frame(input: &SideInput, frame: usize, layers: Layers) -> SideFrame 
         sensor_contact,
         colors,
         penetrating,
+        base_color: input.base_color,
     }
 }

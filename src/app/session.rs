@@ -22,7 +22,7 @@ pub enum TargetShow {
 
 /// Unknown fields are refused, so a settings preset or a bone map (also `.ron`) is not taken
 /// for a session.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
 pub struct Session {
     pub scene: SceneSpec,
@@ -34,6 +34,29 @@ pub struct Session {
     pub cameras: [OrbitCamera; 2],
     pub link_cameras: bool,
     pub frame: usize,
+    /// Playback speed and loop.
+    pub speed: f32,
+    pub looping: bool,
+    /// The bone whose rays are shown when the rays are filtered to one bone.
+    pub selected_bone: Option<crate::rig::ProfileBone>,
+}
+
+impl Default for Session {
+    fn default() -> Self {
+        Session {
+            scene: SceneSpec::default(),
+            source_map: None,
+            target_map: None,
+            settings: RetargetSettings::default(),
+            overlays: Overlays::default(),
+            cameras: Default::default(),
+            link_cameras: true,
+            frame: 0,
+            speed: 1.0,
+            looping: true,
+            selected_bone: None,
+        }
+    }
 }
 
 impl Session {

@@ -218,10 +218,14 @@ fn slider<N>(
                 .logarithmic(true)
                 .custom_formatter(|x, _| format!("{x:.3}"));
         }
-        ui.add(s).on_hover_text(format!("default {default}"));
+        ui.add(s);
+        // The default, always in view; pressing it puts the value back.
         if ui
-            .add_enabled(*v != default, egui::Button::new("default").small())
-            .on_hover_text(format!("reset to {default}"))
+            .add_enabled(
+                *v != default,
+                egui::Button::new(format!("default {default}")).small(),
+            )
+            .on_hover_text("reset to the default")
             .clicked()
         {
             *v = default;

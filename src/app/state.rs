@@ -489,6 +489,9 @@ impl TangentApp {
             cameras: self.cameras,
             link_cameras: self.link_cameras,
             frame: self.playback.frame,
+            speed: self.playback.speed,
+            looping: self.playback.looping,
+            selected_bone: self.selected_bone,
         }
     }
 
@@ -601,6 +604,7 @@ impl TangentApp {
                 }
             } else if job.is_lost() {
                 self.measuring = None;
+                self.error("measuring the solution stopped unexpectedly (a bug: please report it)");
             }
         }
         if let Some(job) = &self.exporting {
@@ -685,6 +689,9 @@ impl TangentApp {
             self.cameras = s.cameras;
             self.link_cameras = s.link_cameras;
             self.playback.frame = s.frame.min(frames.saturating_sub(1));
+            self.playback.speed = s.speed;
+            self.playback.looping = s.looping;
+            self.selected_bone = s.selected_bone;
         }
         let s = &loaded.scene;
         let offsets = [(&s.source, &s.source_clip), (&s.target, &s.copy)].map(|(c, clip)| {

@@ -12,9 +12,9 @@ use crate::perception::sensors::SensorSet;
 use crate::render::gpu::{
     CharacterDraw, CharacterGpu, ColorMode, GpuContext, SceneRenderer, ViewDraw, ViewTarget,
 };
+use crate::render::raster;
 use crate::render::raster::{Camera, Line};
 use crate::render::sensors_view::part_colour;
-use crate::render::{palette, raster};
 use crate::rig::{Character, ProfileBone};
 use glam::{Vec2, Vec3};
 
@@ -25,7 +25,7 @@ pub struct Gpu {
     renderer: SceneRenderer,
     views: [Option<(ViewTarget, egui::TextureId)>; 2],
     /// The characters uploaded, keyed by the scene they came from.
-    characters: Option<(usize, [CharacterGpu; 2])>,
+    characters: Option<(u64, [CharacterGpu; 2])>,
 }
 
 impl Gpu {
@@ -140,7 +140,6 @@ struct ViewSpec<'a> {
     sensors: &'a SensorSet,
     frame: &'a SideFrame,
     offset: Vec3,
-    base: [f32; 3],
 }
 
 pub fn ui(app: &mut TangentApp, ui: &mut egui::Ui) {
@@ -343,13 +342,9 @@ fn draw_view(
         return (None, None);
     };
     let scene = doc.loaded.scene.clone();
+    let generation = doc.generation;
     let perception = &doc.loaded.perception;
     let prepared = perception.prepared.clone();
-    let target_base = if doc.solution.is_some() && app.target_show == TargetShow::Solved {
-        palette::SOLVED
-    } else {
-        palette::COPY
-    };
     let view = match k {
         0 => ViewSpec {
             side: Side::Source,
@@ -357,7 +352,6 @@ fn draw_view(
             sensors: &prepared.source_sensors,
             frame: &app.source_frame,
             offset: doc.offsets[0],
-            base: palette::SOURCE,
         },
         _ => ViewSpec {
             side: Side::Target,
@@ -365,7 +359,6 @@ fn draw_view(
             sensors: &prepared.target_sensors,
             frame: &app.target_frame,
             offset: doc.offsets[1],
-            base: target_base,
         },
     };
     let ppp = ui.ctx().pixels_per_point();
@@ -437,7 +430,7 @@ fn draw_view(
         );
         return (picked, clicked_bone);
     };
-    let scene_key = std::sync::Arc::as_ptr(&scene) as usize;
+    let scene_key = generation;
     if gpu.characters.as_ref().map(|c| c.0) != Some(scene_key) {
         gpu.characters = None;
     }
@@ -458,7 +451,7 @@ fn draw_view(
             ColorMode::PerVertex
         }
         // The palette is sRGB-encoded; the renderer's uniform colour is linear.
-        _ => ColorMode::Uniform(crate::render::gpu::srgb_to_linear(view.base)),
+        _ => ColorMode::Uniform(crate::render::gpu::srgb_to_linear(view.frame.base_color)),
     };
     let draws = match app.overlays.mesh {
         _ if !ready => vec![],

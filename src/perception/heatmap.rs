@@ -92,10 +92,9 @@ impl SkinSpread {
         let mut taps = Vec::with_capacity(character.vertex_count());
         for mesh in &character.meshes {
             for (v, p) in mesh.positions.iter().enumerate() {
-                let part = mesh
-                    .joints
-                    .get(v)
-                    .and_then(|js| part_of_joint.get(js[0] as usize).copied().flatten());
+                let part = (v < mesh.joints.len())
+                    .then(|| part_of_joint.get(mesh.dominant_joint(v)).copied().flatten())
+                    .flatten();
                 let mut best = [(u32::MAX, f32::INFINITY, 0usize); SPREAD_K];
                 for (n, (k, q, sp)) in valid.iter().enumerate() {
                     if part.is_some_and(|pt| pt != *sp) {
