@@ -56,5 +56,11 @@ pub fn run(launch: Launch) -> anyhow::Result<()> {
         options,
         Box::new(move |cc| Ok(Box::new(TangentApp::new(cc, opts, &files)))),
     )
-    .map_err(|e| anyhow::anyhow!("cannot open the editor window: {e}"))
+    .map_err(|e| {
+        anyhow::anyhow!(
+            "cannot open the editor window: {e}. The editor needs a display and a Vulkan, Metal or \
+             DX12 device (on Linux without a GPU: `apt-get install mesa-vulkan-drivers`); \
+             `tangent demo` and the other commands run without one"
+        )
+    })
 }
