@@ -262,6 +262,14 @@ fn settings_undo_as_whole_steps_and_a_bad_file_keeps_the_scene() {
     step_until(&mut h, "the built-in scene", 300, |a| {
         a.doc.is_some() && !a.busy()
     });
+    // Following the body brings a camera that looked away back over the hips.
+    h.state_mut().cameras[0].target.x = 5.0;
+    h.state_mut().overlays.follow = true;
+    h.run_steps(2);
+    assert!(h.state().cameras[0].target.x.abs() < 0.3, "{:?}", h.state().cameras[0].target);
+    h.state_mut().overlays.follow = false;
+    h.run_steps(1);
+
     // Two edits, each committed when no pointer is down.
     h.state_mut().settings.weights.contact = 3.0;
     h.run_steps(2);

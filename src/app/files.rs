@@ -372,6 +372,8 @@ pub fn menu_bar(app: &mut TangentApp, ui: &mut egui::Ui) {
             super::viewport::overlay_toggles(app, ui);
             ui.separator();
             ui.checkbox(&mut app.link_cameras, "Link cameras");
+            ui.checkbox(&mut app.overlays.follow, "Follow the body")
+                .on_hover_text("the cameras keep the hips in view as the body travels");
             ui.checkbox(&mut app.show_maps, "Bone maps…");
         });
     });

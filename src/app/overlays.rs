@@ -33,6 +33,8 @@ pub struct Overlays {
     /// Penetrating arm vertices in red.
     pub penetration: bool,
     pub grid: bool,
+    /// The camera follows the body's hips over the ground (for motions that travel).
+    pub follow: bool,
 }
 
 impl Default for Overlays {
@@ -47,6 +49,7 @@ impl Default for Overlays {
             heatmap: true,
             penetration: true,
             grid: true,
+            follow: false,
         }
     }
 }

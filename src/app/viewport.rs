@@ -165,6 +165,9 @@ pub fn ui(app: &mut TangentApp, ui: &mut egui::Ui) {
             egui::vec2(half, full.height()),
         ),
     ];
+    if app.overlays.follow {
+        follow_bodies(app);
+    }
     let header_h = 22.0;
     let mut hovered: Option<usize> = None;
     let mut clicked_bone: Option<ProfileBone> = None;
@@ -289,6 +292,34 @@ fn camera_input(
     }
     if resp.hovered() && f_key && !ui.ctx().egui_wants_keyboard_input() {
         frame_bodies(app);
+    }
+    if app.link_cameras {
+        app.cameras[1] = app.cameras[0];
+    }
+}
+
+/// Keep each camera's target over its body's hips (height and distance kept).
+fn follow_bodies(app: &mut TangentApp) {
+    let Some(doc) = &app.doc else { return };
+    let s = &doc.loaded.scene;
+    let hips = [
+        (
+            s.source_map.get(crate::rig::ProfileBone::Hips),
+            &app.source_frame,
+        ),
+        (
+            s.target_map.get(crate::rig::ProfileBone::Hips),
+            &app.target_frame,
+        ),
+    ];
+    for (k, (joint, frame)) in hips.into_iter().enumerate() {
+        let Some(m) = joint.and_then(|j| frame.pose.get(j)) else {
+            continue;
+        };
+        let p = Vec3::from(m.translation) + doc.offsets[k];
+        let cam = &mut app.cameras[k];
+        cam.target.x = p.x;
+        cam.target.z = p.z;
     }
     if app.link_cameras {
         app.cameras[1] = app.cameras[0];
