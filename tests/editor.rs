@@ -36,6 +36,18 @@ fn editor() -> Harness<'static, TangentApp> {
         .build_eframe(move |cc| TangentApp::new(cc, opts, &[]))
 }
 
+/// The editor with the built-in scene loaded, or `None` (skipped) without a wgpu adapter.
+fn opened() -> Option<Harness<'static, TangentApp>> {
+    if !have_gpu() {
+        return None;
+    }
+    let mut h = editor();
+    step_until(&mut h, "the built-in scene", 300, |a| {
+        a.doc.is_some() && !a.busy()
+    });
+    Some(h)
+}
+
 /// Step the UI until `done` holds (background work runs on its own threads meanwhile).
 fn step_until(
     h: &mut Harness<'_, TangentApp>,
@@ -114,13 +126,7 @@ fn snapshot_options() -> SnapshotOptions {
 
 #[test]
 fn the_editor_opens_runs_and_exports() {
-    if !have_gpu() {
-        return;
-    }
-    let mut h = editor();
-    step_until(&mut h, "the built-in scene", 300, |a| {
-        a.doc.is_some() && !a.busy()
-    });
+    let Some(mut h) = opened() else { return };
     assert!(h.state().gpu.is_some(), "the views have a wgpu device");
     assert!(
         !h.state().messages.iter().any(|m| m.error),
@@ -255,18 +261,16 @@ fn the_editor_opens_runs_and_exports() {
 
 #[test]
 fn settings_undo_as_whole_steps_and_a_bad_file_keeps_the_scene() {
-    if !have_gpu() {
-        return;
-    }
-    let mut h = editor();
-    step_until(&mut h, "the built-in scene", 300, |a| {
-        a.doc.is_some() && !a.busy()
-    });
+    let Some(mut h) = opened() else { return };
     // Following the body brings a camera that looked away back over the hips.
     h.state_mut().cameras[0].target.x = 5.0;
     h.state_mut().overlays.follow = true;
     h.run_steps(2);
-    assert!(h.state().cameras[0].target.x.abs() < 0.3, "{:?}", h.state().cameras[0].target);
+    assert!(
+        h.state().cameras[0].target.x.abs() < 0.3,
+        "{:?}",
+        h.state().cameras[0].target
+    );
     h.state_mut().overlays.follow = false;
     h.run_steps(1);
 
@@ -401,14 +405,8 @@ fn settings_undo_as_whole_steps_and_a_bad_file_keeps_the_scene() {
 
 #[test]
 fn a_bone_map_is_fixed_applied_saved_and_kept_by_a_session() {
-    if !have_gpu() {
-        return;
-    }
     use tangent::rig::ProfileBone;
-    let mut h = editor();
-    step_until(&mut h, "the built-in scene", 300, |a| {
-        a.doc.is_some() && !a.busy()
-    });
+    let Some(mut h) = opened() else { return };
     h.state_mut().show_maps = true;
     h.run_steps(2);
     // The window lists every profile bone of both bodies, none flagged on the built-ins.
