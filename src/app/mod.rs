@@ -14,10 +14,12 @@ pub mod jobs;
 pub mod maps_panel;
 pub mod overlays;
 pub mod playback;
+pub mod script;
 pub mod session;
 pub mod solver_panel;
 pub mod state;
 pub mod timeline;
+pub mod timing;
 pub mod undo;
 pub mod viewport;
 
@@ -31,7 +33,7 @@ pub struct Launch {
     /// Files to open (bodies, a motion, or a session); empty: the built-in default scene.
     pub files: Vec<PathBuf>,
     /// Scripted run for screenshots and the UI benchmark (hidden flags).
-    pub script: state::Script,
+    pub script: script::Script,
 }
 
 /// Open the editor window (blocks until it is closed).

@@ -7,7 +7,9 @@ use super::frame::{FrameInputs, Layers, SideFrame};
 use super::jobs::Job;
 use super::overlays::Overlays;
 use super::playback::Playback;
+use super::script::{self, Script};
 use super::session::{Session, TargetShow};
+use super::timing::{push_capped, thread_cpu_s};
 use super::undo::UndoStack;
 use super::viewport::Gpu;
 use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
@@ -20,25 +22,6 @@ use crate::rig::ProfileBone;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
-
-/// Scripted behaviour for screenshots, the Xvfb test and the UI benchmark.
-#[derive(Clone, Debug, Default)]
-pub struct Script {
-    /// Press Run once the scene is loaded.
-    pub solve: bool,
-    /// Save a screenshot of the window here once loaded (and solved, with `solve`), then quit.
-    pub screenshot: Option<PathBuf>,
-    /// Quit this many seconds after the scene loaded (and print frame-time figures).
-    pub quit_after_s: Option<f32>,
-    /// Show sensor rays (for the screenshots).
-    pub rays: bool,
-    /// A settings preset to start with.
-    pub settings: Option<PathBuf>,
-    /// Start playing.
-    pub play: bool,
-    /// Show this frame.
-    pub frame: Option<usize>,
-}
 
 #[derive(Clone, Debug, Default)]
 pub struct AppOptions {
@@ -151,26 +134,16 @@ pub struct TangentApp {
     /// CPU time of the UI thread in [`eframe::App::ui`] (ms; our code, egui's layout,
     /// recording and submitting the 3D views), frames drawn while the solver ran.
     pub app_ui_solving_ms: Vec<f32>,
-    loaded_at: Option<Instant>,
-    script_state: ScriptState,
+    pub(super) loaded_at: Option<Instant>,
+    pub(super) script_state: script::ScriptState,
     /// Ask for the camera to frame the bodies after the next load.
     /// A session being opened: applied when its scene has loaded, dropped if it fails.
     pub pending_session: Option<Session>,
     /// Edited bone maps of a session being opened (joint names), resolved by the load.
     pub pending_session_maps: Option<document::MapFiles>,
-    screenshot_done: Arc<std::sync::atomic::AtomicBool>,
+    pub(super) screenshot_done: Arc<std::sync::atomic::AtomicBool>,
     /// The frame to show once the next scene has loaded (a session's, or `--frame`).
     pub pending_frame: Option<usize>,
-}
-
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-enum ScriptState {
-    #[default]
-    WaitLoad,
-    WaitSolve,
-    Settle(u32),
-    Shot,
-    Done,
 }
 
 impl TangentApp {
@@ -232,7 +205,7 @@ impl TangentApp {
             last_frame_start_cpu: None,
             app_ui_solving_ms: Vec::new(),
             loaded_at: None,
-            script_state: ScriptState::WaitLoad,
+            script_state: script::ScriptState::WaitLoad,
             pending_session: None,
             pending_session_maps: None,
             screenshot_done: Default::default(),
@@ -989,155 +962,6 @@ impl TangentApp {
                 }
             });
         });
-    }
-
-    /// The scripted run of `--screenshot` / `--quit-after`.
-    fn script(&mut self, ctx: &egui::Context) {
-        let script = self.opts.script.clone();
-        if script.screenshot.is_none() && script.quit_after_s.is_none() && !script.solve {
-            return;
-        }
-        ctx.request_repaint();
-        match self.script_state {
-            ScriptState::WaitLoad => {
-                if self.doc.is_some() && self.loading.is_none() {
-                    if script.solve {
-                        self.run_solver(ctx);
-                        self.script_state = ScriptState::WaitSolve;
-                    } else {
-                        self.script_state = ScriptState::Settle(0);
-                    }
-                } else if self.loading.is_none() && self.doc.is_none() {
-                    eprintln!("error: the scene did not load");
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                    self.script_state = ScriptState::Done;
-                }
-            }
-            ScriptState::WaitSolve => {
-                if !self.busy() {
-                    self.script_state = ScriptState::Settle(0);
-                }
-            }
-            ScriptState::Settle(n) if n < 8 => self.script_state = ScriptState::Settle(n + 1),
-            ScriptState::Settle(_) => {
-                // Tests wait for this line before they look at the window.
-                println!("ready");
-                use std::io::Write;
-                let _ = std::io::stdout().flush();
-                if let Some(path) = script.screenshot.clone() {
-                    let done = self.screenshot_done.clone();
-                    let wake = ctx.clone();
-                    ctx.send_viewport_cmd(egui::ViewportCommand::Screenshot(
-                        egui::ScreenshotCallback::new(move |image| {
-                            save_screenshot(&image, &path);
-                            done.store(true, std::sync::atomic::Ordering::SeqCst);
-                            wake.request_repaint();
-                        }),
-                    ));
-                    self.script_state = ScriptState::Shot;
-                } else {
-                    self.script_state = ScriptState::Done;
-                }
-            }
-            ScriptState::Shot => {
-                if self
-                    .screenshot_done
-                    .load(std::sync::atomic::Ordering::SeqCst)
-                {
-                    self.script_state = ScriptState::Done;
-                    if script.quit_after_s.is_none() {
-                        ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                    }
-                }
-            }
-            ScriptState::Done => {}
-        }
-        if let (Some(s), Some(t0)) = (script.quit_after_s, self.loaded_at) {
-            if t0.elapsed().as_secs_f32() > s {
-                print_frame_stats("all, eframe frame time", &self.frame_cpu_ms);
-                print_frame_stats(
-                    "while solving, eframe frame time",
-                    &self.frame_cpu_solving_ms,
-                );
-                print_frame_stats(
-                    "while solving, UI thread CPU in App::ui",
-                    &self.app_ui_solving_ms,
-                );
-                print_frame_stats(
-                    "while solving, UI thread CPU per whole frame",
-                    &self.ui_thread_solving_ms,
-                );
-                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                self.opts.script.quit_after_s = None;
-            }
-        }
-    }
-}
-
-fn save_screenshot(image: &egui::ColorImage, path: &Path) {
-    let [w, h] = image.size;
-    let rgb: Vec<u8> = image
-        .pixels
-        .iter()
-        .flat_map(|c| {
-            let [r, g, b, _] = c.to_array();
-            [r, g, b]
-        })
-        .collect();
-    match image::RgbImage::from_raw(w as u32, h as u32, rgb) {
-        Some(img) => match crate::render::raster::save_png(&img, path) {
-            Ok(()) => println!("screenshot: {}", path.display()),
-            Err(e) => eprintln!("error: {e}"),
-        },
-        None => eprintln!("error: bad screenshot size {w}×{h}"),
-    }
-}
-
-/// Keep at most the last 100 000 figures.
-fn push_capped(v: &mut Vec<f32>, x: f32) {
-    if v.len() >= 100_000 {
-        v.drain(..50_000);
-    }
-    v.push(x);
-}
-
-/// CPU time of the calling thread (s): what the OS charged it, not wall time, so another
-/// busy thread (the solver) does not inflate it.
-fn thread_cpu_s() -> f64 {
-    #[cfg(unix)]
-    {
-        let mut ts = libc::timespec {
-            tv_sec: 0,
-            tv_nsec: 0,
-        };
-        // SAFETY: clock_gettime writes into the timespec we own.
-        let ok = unsafe { libc::clock_gettime(libc::CLOCK_THREAD_CPUTIME_ID, &mut ts) } == 0;
-        if ok {
-            return ts.tv_sec as f64 + ts.tv_nsec as f64 * 1e-9;
-        }
-    }
-    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
-    START.get_or_init(Instant::now).elapsed().as_secs_f64()
-}
-
-/// Median, 95th percentile and worst UI frame CPU time (ms).
-pub fn frame_stats(ms: &[f32]) -> Option<(f32, f32, f32)> {
-    if ms.is_empty() {
-        return None;
-    }
-    let mut v = ms.to_vec();
-    v.sort_by(f32::total_cmp);
-    let at = |q: f32| v[((v.len() - 1) as f32 * q).round() as usize];
-    Some((at(0.5), at(0.95), *v.last().unwrap()))
-}
-
-fn print_frame_stats(what: &str, ms: &[f32]) {
-    match frame_stats(ms) {
-        Some((median, p95, worst)) => println!(
-            "ui frames ({what}): {} · per frame: median {median:.1} ms, 95th percentile {p95:.1} ms, worst {worst:.1} ms",
-            ms.len()
-        ),
-        None => println!("ui frames ({what}): none measured"),
     }
 }
 

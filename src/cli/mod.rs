@@ -136,7 +136,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Demo) => demo(),
         None => crate::app::run(crate::app::Launch {
             files: cli.files,
-            script: crate::app::state::Script {
+            script: crate::app::script::Script {
                 solve: cli.editor.solve,
                 screenshot: cli.editor.screenshot,
                 quit_after_s: cli.editor.quit_after,
