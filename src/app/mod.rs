@@ -60,9 +60,10 @@ pub fn run(launch: Launch) -> anyhow::Result<()> {
     )
     .map_err(|e| {
         anyhow::anyhow!(
-            "cannot open the editor window: {e}. The editor needs a display and a Vulkan, Metal or \
+            "cannot open the editor window: {}. The editor needs a display and a Vulkan, Metal or \
              DX12 device (on Linux without a GPU: `apt-get install mesa-vulkan-drivers`); \
-             `tangent demo` and the other commands run without one"
+             `tangent demo` and the other commands run without one",
+            e.to_string().trim_end_matches('.')
         )
     })
 }
