@@ -3,14 +3,13 @@
 
 use crate::perception::heatmap::SkinSpread;
 use crate::perception::measures::contact::arm_radius;
-use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
+use crate::perception::measures::penetration::ArmParts;
 use crate::retarget::objective::TermValues;
 use crate::retarget::problem::{build_problem, Prepared, RetargetSettings};
 use crate::retarget::report::Measures;
-use crate::retarget::run::{measure, Report};
-use crate::retarget::scene::{MapOverrides, Scene, SceneSpec};
+use crate::retarget::run::{arm_parts, measure_with, Report};
+use crate::retarget::scene::{MapOverride, MapOverrides, Scene, SceneSpec};
 use crate::retarget::solver::SolveResult;
-use crate::rig::bone_map::{BoneMap, BoneMapFile};
 use crate::rig::Clip;
 use std::sync::Arc;
 
@@ -54,37 +53,24 @@ pub fn needs_rebuild(a: &RetargetSettings, b: &RetargetSettings) -> bool {
         || a.foot_plant_height != b.foot_plant_height
 }
 
-/// Bone maps saved in a session, by joint name (resolved against the loaded skeletons).
-#[derive(Clone, Debug, Default)]
-pub struct MapFiles {
-    pub source: Option<BoneMapFile>,
-    pub target: Option<BoneMapFile>,
-}
-
 /// Load the scene's files and build its perception (seconds on big bodies: run it in a
-/// [`super::jobs::Job`]). `map_files` (from a session) replace the maps of `maps`.
+/// [`super::jobs::Job`]). Maps given by joint name come back resolved.
 pub fn load(
     spec: SceneSpec,
     mut maps: MapOverrides,
-    map_files: MapFiles,
     settings: RetargetSettings,
 ) -> Result<Loaded, String> {
-    let resolve = |path: &std::path::Path, file: &BoneMapFile| -> Result<BoneMap, String> {
-        let c = crate::io::load::load_character(path).map_err(|e| e.to_string())?;
-        BoneMap::from_file(&c.character.skeleton, file)
-            .map_err(|e| format!("{}: bone map in the session: {e}", path.display()))
-    };
-    if let Some(f) = &map_files.source {
-        maps.source = Some(resolve(&spec.source, f)?);
-    }
-    if let Some(f) = &map_files.target {
-        maps.target = Some(resolve(&spec.target, f)?);
-    }
     let scene = Scene::load_with(&spec, &maps).map_err(|e| e.to_string())?;
-    let pen = PenetrationSettings::default();
-    let source_parts = ArmParts::new(&scene.source, &scene.source_map, &pen);
-    let target_parts = ArmParts::new(&scene.target, &scene.target_map, &pen);
-    let perception = perceive(&scene, &settings)?;
+    let [source_parts, target_parts] = arm_parts(&scene);
+    for (over, map) in [
+        (&mut maps.source, &scene.source_map),
+        (&mut maps.target, &scene.target_map),
+    ] {
+        if let Some(MapOverride::ByName(_)) = over {
+            *over = Some(MapOverride::Map(map.clone()));
+        }
+    }
+    let perception = perceive(&scene, [&source_parts, &target_parts], &settings)?;
     Ok(Loaded {
         spec,
         maps,
@@ -95,10 +81,15 @@ pub fn load(
     })
 }
 
-/// Sensors, pairs, the problem and the measures of source and copy for `settings`.
-pub fn perceive(scene: &Scene, settings: &RetargetSettings) -> Result<Perception, String> {
+/// Sensors, pairs, the problem and the measures of source and copy for `settings`; `parts`
+/// are the scene's arm parts (source, target).
+pub fn perceive(
+    scene: &Scene,
+    parts: [&ArmParts; 2],
+    settings: &RetargetSettings,
+) -> Result<Perception, String> {
     let prepared = build_problem(scene, settings)?;
-    let report = measure(scene, &prepared, None);
+    let report = measure_with(scene, &prepared, parts[0], parts[1], None);
     let diameters = settings.perception.contact_radius_arm_diameters;
     let source_spread = SkinSpread::new(&scene.source, &scene.source_map, &prepared.source_sensors);
     let target_spread = SkinSpread::new(&scene.target, &scene.target_map, &prepared.target_sensors);

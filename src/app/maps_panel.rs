@@ -4,6 +4,7 @@
 
 use super::document::Side;
 use super::state::TangentApp;
+use crate::retarget::scene::MapOverride;
 use crate::rig::bone_map::BoneMap;
 use crate::rig::{ProfileBone, Skeleton};
 use std::path::Path;
@@ -30,8 +31,8 @@ pub fn window(app: &mut TangentApp, ctx: &egui::Context) {
                 .add_enabled(changed, egui::Button::new("Apply maps (reload the scene)"))
                 .clicked()
             {
-                app.maps.source = app.map_edit[0].clone();
-                app.maps.target = app.map_edit[1].clone();
+                app.maps.source = app.map_edit[0].clone().map(MapOverride::Map);
+                app.maps.target = app.map_edit[1].clone().map(MapOverride::Map);
                 app.start_load(ctx);
             }
             ui.separator();

@@ -15,7 +15,7 @@ use super::viewport::Gpu;
 use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
 use crate::retarget::problem::{apply_solution, RetargetSettings};
 use crate::retarget::report::Measures;
-use crate::retarget::scene::{MapOverrides, SceneSpec};
+use crate::retarget::scene::{MapOverride, MapOverrides, SceneSpec};
 use crate::retarget::solver::{Progress, SolverJob};
 use crate::rig::bone_map::BoneMap;
 use crate::rig::ProfileBone;
@@ -139,8 +139,6 @@ pub struct TangentApp {
     /// Ask for the camera to frame the bodies after the next load.
     /// A session being opened: applied when its scene has loaded, dropped if it fails.
     pub pending_session: Option<Session>,
-    /// Edited bone maps of a session being opened (joint names), resolved by the load.
-    pub pending_session_maps: Option<document::MapFiles>,
     pub(super) screenshot_done: Arc<std::sync::atomic::AtomicBool>,
     /// The frame to show once the next scene has loaded (a session's, or `--frame`).
     pub pending_frame: Option<usize>,
@@ -207,7 +205,6 @@ impl TangentApp {
             loaded_at: None,
             script_state: script::ScriptState::WaitLoad,
             pending_session: None,
-            pending_session_maps: None,
             screenshot_done: Default::default(),
             pending_frame: None,
             opts,
@@ -285,7 +282,6 @@ impl TangentApp {
     pub fn start_load(&mut self, ctx: &egui::Context) {
         let spec = self.spec.clone();
         let maps = self.maps.clone();
-        let map_files = self.pending_session_maps.take().unwrap_or_default();
         let settings = match &self.pending_session {
             Some(s) => s.settings.clone(),
             None => self.settings.clone(),
@@ -299,7 +295,7 @@ impl TangentApp {
         self.loading = Some(Job::spawn(
             label,
             move || wake.request_repaint(),
-            move || document::load(spec, maps, map_files, settings),
+            move || document::load(spec, maps, settings),
         ));
     }
 
@@ -307,6 +303,10 @@ impl TangentApp {
     fn start_perceive(&mut self, ctx: &egui::Context) {
         let Some(doc) = &self.doc else { return };
         let scene = doc.loaded.scene.clone();
+        let parts = [
+            doc.loaded.source_parts.clone(),
+            doc.loaded.target_parts.clone(),
+        ];
         let generation = doc.generation;
         let settings = self.settings.clone();
         let wake = ctx.clone();
@@ -314,7 +314,7 @@ impl TangentApp {
             Job::spawn(
                 "building sensors and pairs",
                 move || wake.request_repaint(),
-                move || document::perceive(&scene, &settings),
+                move || document::perceive(&scene, [&parts[0], &parts[1]], &settings),
             ),
             generation,
         ));
@@ -438,17 +438,18 @@ impl TangentApp {
 
     pub fn session(&self) -> Session {
         let (source_map, target_map) = match &self.doc {
+            // An edited map is the one the open scene was loaded with; saved by joint name.
             Some(doc) => {
-                let s = &doc.loaded.scene;
+                let (l, s) = (&doc.loaded, &doc.loaded.scene);
                 (
-                    self.maps
+                    l.maps
                         .source
                         .as_ref()
-                        .map(|m| m.to_file(&s.source.skeleton)),
-                    self.maps
+                        .map(|_| s.source_map.to_file(&s.source.skeleton)),
+                    l.maps
                         .target
                         .as_ref()
-                        .map(|m| m.to_file(&s.target.skeleton)),
+                        .map(|_| s.target_map.to_file(&s.target.skeleton)),
                 )
             }
             None => (None, None),
@@ -484,12 +485,12 @@ impl TangentApp {
             Err(e) => return self.error(e.to_string()),
         };
         self.spec = s.scene.clone();
-        // Edited maps come back by joint name once the skeletons are loaded.
-        self.maps = MapOverrides::default();
-        self.pending_session_maps = Some(document::MapFiles {
-            source: s.source_map.clone(),
-            target: s.target_map.clone(),
-        });
+        // Edited maps come back by joint name, resolved when the skeletons are loaded.
+        self.maps = MapOverrides {
+            source: s.source_map.clone().map(MapOverride::ByName),
+            motion: None,
+            target: s.target_map.clone().map(MapOverride::ByName),
+        };
         // Settings, overlays and cameras change only once the scene has loaded.
         self.pending_session = Some(s);
         self.recent.add(path, self.opts.config_dir.as_deref());
@@ -762,12 +763,13 @@ impl TangentApp {
         let scene = doc.loaded.scene.clone();
         let prepared = doc.perception().prepared.clone();
         let clip = sol.clip.clone();
+        let parts = doc.loaded.target_parts.clone();
         let wake = ctx.clone();
         self.measuring = Some((
             Job::spawn(
                 "measuring the solution",
                 move || wake.request_repaint(),
-                move || crate::retarget::run::measure_clip(&scene, &prepared, &clip),
+                move || crate::retarget::run::measure_clip(&scene, &prepared, &parts, &clip),
             ),
             doc.clip_version,
         ));

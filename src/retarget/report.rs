@@ -2,7 +2,7 @@
 //! reports and the editor's strip show them.
 
 use crate::perception::measures::contact::{arm_radius, contact_error};
-use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
+use crate::perception::measures::penetration::ArmParts;
 use crate::perception::measures::pose::{jitter, pose_change_deg};
 use crate::perception::pairs::PairSet;
 use crate::perception::sensors::{PosedSensors, SensorSet};
@@ -61,9 +61,8 @@ pub struct SourceSide<'a> {
     pub radius: f32,
 }
 
-/// The source's own measures.
-pub fn measure_source(src: &SourceSide) -> Measures {
-    let parts = ArmParts::new(src.character, src.map, &PenetrationSettings::default());
+/// The source's own measures; `parts` is the source's [`ArmParts`].
+pub fn measure_source(src: &SourceSide, parts: &ArmParts) -> Measures {
     let pen = parts.clip(src.character, src.clip);
     Measures {
         penetration_pct: pen.clip_pct,

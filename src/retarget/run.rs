@@ -34,13 +34,13 @@ pub struct SensorCounts {
     pub target_valid: usize,
 }
 
-/// The target's penetration parts (built once per scene and measure).
-fn target_parts(scene: &Scene) -> ArmParts {
-    ArmParts::new(
-        &scene.target,
-        &scene.target_map,
-        &PenetrationSettings::default(),
-    )
+/// The arm parts penetration is measured with, source and target (build them once per scene).
+pub fn arm_parts(scene: &Scene) -> [ArmParts; 2] {
+    let pen = PenetrationSettings::default();
+    [
+        ArmParts::new(&scene.source, &scene.source_map, &pen),
+        ArmParts::new(&scene.target, &scene.target_map, &pen),
+    ]
 }
 
 fn source_side<'a>(scene: &'a Scene, prepared: &'a Prepared) -> SourceSide<'a> {
@@ -54,14 +54,19 @@ fn source_side<'a>(scene: &'a Scene, prepared: &'a Prepared) -> SourceSide<'a> {
 }
 
 /// The measures of one target motion `clip` of a prepared scene (the editor measures each
-/// solution this way, without measuring source and copy again).
-pub fn measure_clip(scene: &Scene, prepared: &Prepared, clip: &Clip) -> Measures {
-    let target_parts = target_parts(scene);
+/// solution this way, without measuring source and copy again); `target_parts` from
+/// [`arm_parts`].
+pub fn measure_clip(
+    scene: &Scene,
+    prepared: &Prepared,
+    target_parts: &ArmParts,
+    clip: &Clip,
+) -> Measures {
     measure_target(
         &source_side(scene, prepared),
         &scene.target,
         &scene.target_map,
-        &target_parts,
+        target_parts,
         &prepared.target_sensors,
         clip,
         &scene.copy,
@@ -71,15 +76,26 @@ pub fn measure_clip(scene: &Scene, prepared: &Prepared, clip: &Clip) -> Measures
 
 /// Measure source and copy (and `solved`, when given) of a prepared scene.
 pub fn measure(scene: &Scene, prepared: &Prepared, solved: Option<&Clip>) -> Report {
+    let [source_parts, target_parts] = arm_parts(scene);
+    measure_with(scene, prepared, &source_parts, &target_parts, solved)
+}
+
+/// [`measure`] with the arm parts already built ([`arm_parts`]).
+pub fn measure_with(
+    scene: &Scene,
+    prepared: &Prepared,
+    source_parts: &ArmParts,
+    target_parts: &ArmParts,
+    solved: Option<&Clip>,
+) -> Report {
     let src = source_side(scene, prepared);
     let hand_pairs = contact_pairs(&prepared.source_sensors, &prepared.pairs);
-    let target_parts = target_parts(scene);
     let target = |clip: &Clip| {
         measure_target(
             &src,
             &scene.target,
             &scene.target_map,
-            &target_parts,
+            target_parts,
             &prepared.target_sensors,
             clip,
             &scene.copy,
@@ -96,7 +112,7 @@ pub fn measure(scene: &Scene, prepared: &Prepared, solved: Option<&Clip>) -> Rep
         },
         pairs: prepared.pairs.len(),
         contact_pairs: hand_pairs.len(),
-        source: measure_source(&src),
+        source: measure_source(&src, source_parts),
         copy: target(&scene.copy),
         solved: solved.map(target),
         solve: None,

@@ -4,6 +4,7 @@
 use super::copy::skeletal_copy;
 use crate::io::load::{self, Motion};
 use crate::io::FileError;
+use crate::rig::bone_map::BoneMapFile;
 use crate::rig::{BoneMap, Character, Clip};
 use std::path::{Path, PathBuf};
 
@@ -29,19 +30,32 @@ pub struct SceneSpec {
 /// detection of its character when given.
 #[derive(Clone, Debug, Default)]
 pub struct MapOverrides {
-    pub source: Option<BoneMap>,
-    pub motion: Option<BoneMap>,
-    pub target: Option<BoneMap>,
+    pub source: Option<MapOverride>,
+    pub motion: Option<MapOverride>,
+    pub target: Option<MapOverride>,
 }
 
-/// The bone map from `over` if given, else from `file` if given, else detected.
+/// One character's map, as the editor holds it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MapOverride {
+    /// Joint indices into that character's skeleton.
+    Map(BoneMap),
+    /// Joint names (a saved session), resolved against the skeleton once it is loaded.
+    ByName(BoneMapFile),
+}
+
+/// The bone map from `over` if given, else from `file` if given, else detected; `path` is the
+/// character's file, named in errors.
 fn bone_map(
     skeleton: &crate::rig::Skeleton,
     file: &Option<PathBuf>,
-    over: &Option<BoneMap>,
+    over: &Option<MapOverride>,
+    path: &Path,
 ) -> Result<BoneMap, FileError> {
     match (over, file) {
-        (Some(m), _) => Ok(m.clone()),
+        (Some(MapOverride::Map(m)), _) => Ok(m.clone()),
+        (Some(MapOverride::ByName(f)), _) => BoneMap::from_file(skeleton, f)
+            .map_err(|e| FileError::new(path, format!("edited bone map: {e}"))),
         (None, Some(f)) => BoneMap::load(skeleton, f),
         (None, None) => Ok(BoneMap::detect(skeleton)),
     }
@@ -73,12 +87,18 @@ impl Scene {
     pub fn load_with(spec: &SceneSpec, maps: &MapOverrides) -> Result<Scene, FileError> {
         let source_asset = load::load_character(&spec.source)?;
         let source = source_asset.character.clone();
-        let source_map = bone_map(&source.skeleton, &spec.source_map, &maps.source)?;
+        let source_map = bone_map(
+            &source.skeleton,
+            &spec.source_map,
+            &maps.source,
+            &spec.source,
+        )?;
         let source_clip = match &spec.motion {
             Some(mpath) => {
                 let Motion { performer, clip } =
                     load::load_motion(mpath, spec.animation.as_deref())?;
-                let performer_map = bone_map(&performer.skeleton, &spec.motion_map, &maps.motion)?;
+                let performer_map =
+                    bone_map(&performer.skeleton, &spec.motion_map, &maps.motion, mpath)?;
                 // The source body wears the motion: a skeletal copy from the motion's skeleton.
                 skeletal_copy(
                     &performer.skeleton,
@@ -95,7 +115,12 @@ impl Scene {
                 .map_err(|m| FileError::new(&spec.source, m))?,
         };
         let target = load::load_character(&spec.target)?.character;
-        let target_map = bone_map(&target.skeleton, &spec.target_map, &maps.target)?;
+        let target_map = bone_map(
+            &target.skeleton,
+            &spec.target_map,
+            &maps.target,
+            &spec.target,
+        )?;
         let copy = skeletal_copy(
             &source.skeleton,
             &source_map,
