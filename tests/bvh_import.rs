@@ -188,7 +188,6 @@ fn root_position_channels_add_to_offset_or_replace_it() {
     let opts = |positions| BvhOptions {
         scale: None,
         positions,
-        rest: RestPose::ZeroPose,
     };
     let (_, clip) =
         parse_bvh_with_options(TINY, Path::new("t.bvh"), "t", opts(PositionMode::Replace)).unwrap();
@@ -579,33 +578,5 @@ fn real_motions_load() {
         assert!((1.2..2.2).contains(&height), "{stem}: height {height}");
         // Feet near the floor in frame 0.
         assert!(lo.abs() < 0.15, "{stem}: lowest joint at {lo}");
-    }
-}
-
-#[test]
-fn character_creator_exports_rest_in_their_standing_first_frame() {
-    // Their zero pose points every offset up; the rest must be a standing body instead.
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data/motions");
-    if !dir.is_dir() {
-        eprintln!("skipping: ../shared/data missing");
-        return;
-    }
-    for f in ["002_10.bvh", "002_01.bvh"] {
-        let (c, _) = load_bvh(&dir.join(f)).unwrap();
-        let s = &c.skeleton;
-        let hips = s.find("CC_Base_Hip").unwrap();
-        let lowest = (0..s.len())
-            .map(|j| s.rest_position(j).y)
-            .fold(f32::INFINITY, f32::min);
-        let below = s.rest_position(hips).y - lowest;
-        assert!(
-            below > 0.7 && below < 1.2,
-            "{f}: hips {below} m above the lowest joint"
-        );
-        let head = s.find("CC_Base_Head").unwrap();
-        assert!(
-            s.rest_position(head).y > s.rest_position(hips).y + 0.4,
-            "{f}: head above hips"
-        );
     }
 }

@@ -37,7 +37,7 @@ pub fn print_measures(r: &Report) {
     if let Some(s) = &r.solved {
         rows.push(("solved", s));
     }
-    for (name, m) in rows {
+    for (name, m) in &rows {
         println!(
             "  {:<8} {:>13.2} {:>13} {:>16} {:>12.2}",
             name,
@@ -46,6 +46,54 @@ pub fn print_measures(r: &Report) {
             opt(m.pose_change_deg, 2),
             m.jitter
         );
+    }
+    print_fidelity(r, &rows);
+}
+
+/// The fidelity table: how each motion follows the performer, with the facing, the
+/// references and the notes.
+fn print_fidelity(r: &Report, rows: &[(&str, &crate::retarget::report::Measures)]) {
+    println!(
+        "  fidelity to the performer (bone directions, degrees; heading aligned once at frame 0)"
+    );
+    println!(
+        "  {:<8} {:>6} {:>6} {:>6} {:>6}  worst bones / wrung limbs",
+        "", "mean", "p95", "max", "tilt"
+    );
+    for (name, m) in rows {
+        match &m.fidelity {
+            Some(f) => {
+                let mut tail = f.worst.join(", ");
+                if !f.wrung.is_empty() {
+                    tail = format!("{tail}  WRUNG: {}", f.wrung.join(", "));
+                }
+                println!(
+                    "  {:<8} {:>6.1} {:>6.1} {:>6.1} {:>6.1}  {}",
+                    name, f.mean_deg, f.p95_deg, f.max_deg, f.tilt_deg, tail
+                );
+            }
+            None => println!("  {name:<8} (plays its own animation: it is the performer)"),
+        }
+    }
+    for (name, m) in rows {
+        if let Some(w) = m
+            .fidelity
+            .as_ref()
+            .and_then(crate::retarget::report::fidelity_warning)
+        {
+            println!("  warning: the {name} {w}");
+        }
+    }
+    println!(
+        "  facing: performer {} at frame 0, source {}, target {}, copy {} at frame 0",
+        r.facing.performer, r.facing.source, r.facing.target, r.facing.copy
+    );
+    println!(
+        "  reference: performer {}; source {}; target {}",
+        r.references.performer, r.references.source, r.references.target
+    );
+    for n in &r.notes {
+        println!("  note: {n}");
     }
 }
 

@@ -51,6 +51,18 @@ pub enum Which {
         #[arg(long)]
         only: Option<String>,
     },
+    /// Copy fidelity over the corpus: every shared and built-in motion onto every shared and
+    /// built-in body (`cli::corpus`), against the performer.
+    Fidelity {
+        /// `../shared/data` (the default is the folder beside the checkout).
+        #[arg(long)]
+        shared: Option<PathBuf>,
+        /// Measure results made elsewhere instead of Tangent's copy: `DIR/MOTION__BODY.glb`
+        /// per pair (names as the table gives them, `/` and `:` written `_`), the target
+        /// body's joints matched by name.
+        #[arg(long)]
+        results: Option<PathBuf>,
+    },
 }
 
 /// A scene whose files default to the built-in default scene.
@@ -66,15 +78,11 @@ pub struct OptionalScene {
 
 impl OptionalScene {
     fn args(&self) -> SceneArgs {
-        SceneArgs {
-            source: self.source.clone(),
-            motion: Some(self.motion.clone()),
-            animation: None,
-            target: self.target.clone(),
-            source_map: None,
-            motion_map: None,
-            target_map: None,
-        }
+        SceneArgs::of(
+            self.source.clone(),
+            Some(self.motion.clone()),
+            self.target.clone(),
+        )
     }
 }
 
@@ -317,15 +325,7 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
             continue;
         }
         eprintln!("case {name}");
-        let args = SceneArgs {
-            source,
-            motion: Some(motion),
-            animation: None,
-            target,
-            source_map: None,
-            motion_map: None,
-            target_map: None,
-        };
+        let args = SceneArgs::of(source, Some(motion), target);
         let t0 = Instant::now();
         let scene = Scene::load(&args.spec())?;
         let t_copy = t0.elapsed().as_secs_f64();
@@ -448,6 +448,14 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         Which::Perception { scene, frames } => ("Perception speed", perception(scene, *frames)?),
         Which::Speed { scene, frames } => ("Solver speed", speed(scene, *frames)?),
         Which::Quality { settings, only } => ("Quality", quality(settings, only)?),
+        Which::Fidelity { shared, results } => (
+            if results.is_some() {
+                "Copy fidelity of other results"
+            } else {
+                "Copy fidelity"
+            },
+            super::fidelity_bench::run(shared.as_deref(), results.as_deref())?,
+        ),
     };
     println!("{body}");
     if let Some(file) = &args.write {

@@ -3,6 +3,8 @@
 pub mod analyze;
 pub mod author;
 pub mod bench;
+pub mod corpus;
+pub mod fidelity_bench;
 pub mod inspect;
 pub mod render;
 pub mod retarget;
@@ -99,9 +101,32 @@ pub struct SceneArgs {
     /// Bone map file for the target.
     #[arg(long)]
     pub target_map: Option<PathBuf>,
+    /// Measure the motion's rotations from this frame (a clean T- or A-pose) instead of the
+    /// reference Tangent builds from the skeleton.
+    #[arg(long, value_name = "N", conflicts_with = "rest_as_is")]
+    pub rest_frame: Option<usize>,
+    /// Measure the motion's rotations from its rest pose exactly as the file has it (its zero
+    /// pose or bind pose).
+    #[arg(long)]
+    pub rest_as_is: bool,
 }
 
 impl SceneArgs {
+    /// Source, motion and target with automatic bone maps and reference.
+    pub fn of(source: PathBuf, motion: Option<PathBuf>, target: PathBuf) -> SceneArgs {
+        SceneArgs {
+            source,
+            motion,
+            animation: None,
+            target,
+            source_map: None,
+            motion_map: None,
+            target_map: None,
+            rest_frame: None,
+            rest_as_is: false,
+        }
+    }
+
     pub fn spec(&self) -> crate::retarget::scene::SceneSpec {
         crate::retarget::scene::SceneSpec {
             source: self.source.clone(),
@@ -111,6 +136,11 @@ impl SceneArgs {
             source_map: self.source_map.clone(),
             motion_map: self.motion_map.clone(),
             target_map: self.target_map.clone(),
+            rest: match (self.rest_frame, self.rest_as_is) {
+                (Some(n), _) => crate::rig::RestChoice::Frame(n),
+                (None, true) => crate::rig::RestChoice::AsIs,
+                (None, false) => crate::rig::RestChoice::Auto,
+            },
         }
     }
 }
@@ -155,15 +185,11 @@ fn demo() -> anyhow::Result<()> {
     use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
     let out_dir = PathBuf::from("target/demo");
     std::fs::create_dir_all(&out_dir)?;
-    let scene = SceneArgs {
-        source: DEFAULT_SOURCE.into(),
-        motion: Some(DEFAULT_MOTION.into()),
-        animation: None,
-        target: DEFAULT_TARGET.into(),
-        source_map: None,
-        motion_map: None,
-        target_map: None,
-    };
+    let scene = SceneArgs::of(
+        DEFAULT_SOURCE.into(),
+        Some(DEFAULT_MOTION.into()),
+        DEFAULT_TARGET.into(),
+    );
     println!("demo: {DEFAULT_MOTION} on {DEFAULT_SOURCE}, retargeted onto {DEFAULT_TARGET}");
     retarget::run(&retarget::RetargetArgs {
         scene: scene.clone(),

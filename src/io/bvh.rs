@@ -7,7 +7,10 @@
 //!   the guess.
 //! - Axes are kept as the file has them (BVH files are normally Y up).
 //! - The rest pose is the BVH zero pose: every rest rotation is the identity and every rest
-//!   translation is the joint's `OFFSET`. (Many files hold a T-pose in frame 0 instead.)
+//!   translation is the joint's `OFFSET`, whether or not that is a standing body (Character
+//!   Creator points every offset up; MotionBuilder-style files lay each along the joint's X).
+//!   The standing reference a copy measures from is built later, from the skeleton
+//!   (`rig::reference`), never taken from a frame.
 //! - Rotation channels compose in the order listed, intrinsically, in degrees:
 //!   `Zrotation Xrotation Yrotation` gives `Rz * Rx * Ry`.
 //! - `End Site`s become joints named `<parent>_End` without channels.
@@ -41,34 +44,6 @@ pub struct BvhOptions {
     /// Factor from file units to metres; `None` guesses centimetres or metres.
     pub scale: Option<f32>,
     pub positions: PositionMode,
-    pub rest: RestPose,
-}
-
-/// Which pose becomes the skeleton's rest (the reference the skeletal copy measures from).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum RestPose {
-    /// The zero pose (offsets, no rotation), unless it is degenerate, then the first frame.
-    /// Degenerate: the body does not hang below the root (Character Creator exports point
-    /// every offset along +Y and get the pose from rotations; their frame 0 is a standing
-    /// reference pose).
-    #[default]
-    Auto,
-    ZeroPose,
-    FirstFrame,
-}
-
-/// True when the zero pose has (almost) nothing below the first root: not a standing body.
-fn zero_pose_is_degenerate(skeleton: &Skeleton) -> bool {
-    let ys: Vec<f32> = (0..skeleton.len())
-        .map(|j| skeleton.rest_position(j).y)
-        .collect();
-    let lo = ys.iter().copied().fold(f32::INFINITY, f32::min);
-    let hi = ys.iter().copied().fold(f32::NEG_INFINITY, f32::max);
-    // The hips are the first joint with several children (the root may be a floor node).
-    let hips = (0..skeleton.len())
-        .find(|&j| skeleton.children(j).count() >= 2)
-        .unwrap_or(0);
-    ys[hips] - lo < 0.25 * (hi - lo)
 }
 
 /// Which quantity a channel drives.
@@ -271,19 +246,6 @@ pub fn parse_bvh_with_options(
 
     skeleton.validate().map_err(err)?;
     clip.validate(n).map_err(err)?;
-    let first_frame = match options.rest {
-        RestPose::FirstFrame => true,
-        RestPose::ZeroPose => false,
-        RestPose::Auto => zero_pose_is_degenerate(&skeleton),
-    };
-    let skeleton = if first_frame && frames > 0 {
-        let rest: Vec<Transform> = (0..n)
-            .map(|j| Transform::from_translation_rotation(clip.translations[j], clip.rotations[j]))
-            .collect();
-        Skeleton::new(skeleton.names, skeleton.parents, rest)
-    } else {
-        skeleton
-    };
 
     let character = Character {
         name: name.to_string(),

@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 /// A file could not be read or written. Shown to the user as `path: message`.
-#[derive(Debug, thiserror::Error)]
+#[derive(Clone, Debug, thiserror::Error)]
 #[error("{}: {message}", path.display())]
 pub struct FileError {
     pub path: PathBuf,

@@ -1,13 +1,16 @@
 //! The skeletal copy (METHOD.md §2): the baseline every retargeter has.
 //!
-//! For each mapped bone the source's global rotation change from its rest pose,
-//! `ΔW(t) = W_src(t) · W_src_rest⁻¹`, is put on the target after aligning the target's rest bone
-//! direction onto the source's: `W_tgt(t) = ΔW(t) · A · W_tgt_rest`, `A` the shortest rotation
-//! between the two rest directions (limbs only: see `skeletal_copy`). Both characters are first turned to face the same way.
+//! For each mapped bone the source's global rotation change from its reference pose,
+//! `ΔW(t) = W_src(t) · W_src_ref⁻¹`, is put on the target after aligning the target's reference
+//! bone direction onto the source's: `W_tgt(t) = ΔW(t) · A · W_tgt_ref`, `A` the shortest
+//! rotation between the two reference directions (limbs only: see [`copy_with_references`]).
+//! The references (`rig::reference`) are canonical T-poses facing +Z, so `A` is nearly the
+//! identity and the copy keeps the performer's heading in the world.
 //! Local rotations follow from the parents' globals; joints the map does not name keep their
 //! rest local rotation. The hips' path is scaled by the ratio of hip heights.
 
-use crate::rig::{BoneMap, Clip, ProfileBone, Skeleton};
+use super::spine_curve::{curve_follows, Chain};
+use crate::rig::{BoneMap, Clip, ProfileBone, Reference, RestChoice, Skeleton};
 use glam::{Affine3A, Quat, Vec3};
 use rayon::prelude::*;
 
@@ -20,67 +23,72 @@ pub enum CopyError {
     ClipMismatch { clip: usize, skeleton: usize },
     #[error("the two bone maps share only {0} profile bones; at least 6 are needed")]
     TooFewShared(usize),
+    #[error("no reference pose for the {which} character: {message}; name a frame where it stands in a T- or A-pose (--rest-frame N)")]
+    Reference {
+        which: &'static str,
+        message: String,
+    },
 }
 
-/// Rest-pose facts the copy needs about one side.
+/// One side of a copy: a skeleton, its bone map and the reference pose its rotations are
+/// measured from.
+#[derive(Clone, Copy)]
+pub struct CopySide<'a> {
+    pub skeleton: &'a Skeleton,
+    pub map: &'a BoneMap,
+    pub reference: &'a Reference,
+}
+
+/// Reference facts the copy needs about one side.
 struct Side<'a> {
-    skeleton: &'a Skeleton,
-    map: &'a BoneMap,
-    /// Global rest rotation of every joint (scale ignored).
-    rest_rot: Vec<Quat>,
-    /// Horizontal unit vector the character faces at rest.
-    facing: Vec3,
+    side: CopySide<'a>,
     hips: usize,
-    /// Hips height above the lowest joint at rest (metres).
-    hip_height: f32,
 }
 
 impl<'a> Side<'a> {
-    fn new(
-        skeleton: &'a Skeleton,
-        map: &'a BoneMap,
-        which: &'static str,
-    ) -> Result<Self, CopyError> {
-        let hips = map
+    fn new(side: CopySide<'a>, which: &'static str) -> Result<Self, CopyError> {
+        let hips = side
+            .map
             .get(ProfileBone::Hips)
             .ok_or(CopyError::NoHips { which })?;
-        let rest_rot = global_rotations(skeleton, |j| skeleton.rest_local[j].rotation);
-        let floor = (0..skeleton.len())
-            .map(|j| skeleton.rest_position(j).y)
-            .fold(f32::INFINITY, f32::min);
-        let hip_height = (skeleton.rest_position(hips).y - floor).max(1e-3);
-        Ok(Side {
-            skeleton,
-            map,
-            rest_rot,
-            facing: map.facing(skeleton),
-            hips,
-            hip_height,
-        })
+        Ok(Side { side, hips })
     }
 
-    /// Rest direction of profile bone `b` (world, unit), from its joint to its profile child.
+    /// Reference direction of profile bone `b` (world, unit).
     fn bone_direction(&self, b: ProfileBone) -> Option<Vec3> {
-        let j = self.map.get(b)?;
-        let c = self.map.get(b.child()?)?;
-        (self.skeleton.rest_position(c) - self.skeleton.rest_position(j)).try_normalize()
+        self.side
+            .reference
+            .bone_direction(self.side.skeleton, self.side.map, b)
+    }
+
+    fn chain(&self) -> Chain<'a> {
+        Chain {
+            skeleton: self.side.skeleton,
+            map: self.side.map,
+            reference: self.side.reference,
+        }
+    }
+
+    fn rest_rot(&self, j: usize) -> Quat {
+        self.side.reference.global_rotations[j]
     }
 }
 
-/// Global rotations from local ones, ignoring scale.
-fn global_rotations(skeleton: &Skeleton, local: impl Fn(usize) -> Quat) -> Vec<Quat> {
-    let mut out = vec![Quat::IDENTITY; skeleton.len()];
-    for j in 0..skeleton.len() {
-        out[j] = match skeleton.parents[j] {
-            Some(p) => out[p] * local(j),
-            None => local(j),
-        };
-    }
-    out
+/// What a target joint follows: the blend of two source joints' rotation changes (`from`
+/// with weight `1 − weight`, `to` with `weight`; one joint when they are the same), turned by
+/// the alignment `align`.
+#[derive(Clone, Copy)]
+struct Follow {
+    from: usize,
+    to: usize,
+    weight: f32,
+    align: Quat,
 }
 
 /// The target's motion as a skeletal copy of `clip` (on `source`) onto `target`.
 /// The result has the source clip's frames and frame rate.
+/// The references are the automatic ones ([`RestChoice::Auto`]): the source's from its
+/// skeleton and this clip, the target's from its rest pose.
 pub fn skeletal_copy(
     source: &Skeleton,
     source_map: &BoneMap,
@@ -94,8 +102,46 @@ pub fn skeletal_copy(
             skeleton: source.len(),
         });
     }
-    let src = Side::new(source, source_map, "source")?;
-    let tgt = Side::new(target, target_map, "target")?;
+    let reference = |s, m, c, which| {
+        Reference::build(s, m, c, RestChoice::Auto).map_err(|e| CopyError::Reference {
+            which,
+            message: e.to_string(),
+        })
+    };
+    let src_ref = reference(source, source_map, Some(clip), "source")?;
+    let tgt_ref = reference(target, target_map, None, "target")?;
+    copy_with_references(
+        CopySide {
+            skeleton: source,
+            map: source_map,
+            reference: &src_ref,
+        },
+        clip,
+        CopySide {
+            skeleton: target,
+            map: target_map,
+            reference: &tgt_ref,
+        },
+    )
+}
+
+/// The skeletal copy of `clip` (on `source`) onto `target`, each side's rotations measured
+/// from its own reference pose. The result has the clip's frames and frame rate.
+pub fn copy_with_references(
+    source: CopySide,
+    clip: &Clip,
+    target: CopySide,
+) -> Result<Clip, CopyError> {
+    let (source_map, target_map) = (source.map, target.map);
+    if clip.joint_count != source.skeleton.len() {
+        return Err(CopyError::ClipMismatch {
+            clip: clip.joint_count,
+            skeleton: source.skeleton.len(),
+        });
+    }
+    let src = Side::new(source, "source")?;
+    let tgt = Side::new(target, "target")?;
+    let (source, target) = (source.skeleton, target.skeleton);
     let shared = ProfileBone::ALL
         .iter()
         .filter(|b| source_map.get(**b).is_some() && target_map.get(**b).is_some())
@@ -103,15 +149,20 @@ pub fn skeletal_copy(
     if shared < 6 {
         return Err(CopyError::TooFewShared(shared));
     }
-    // F turns the source's world onto the target's facing.
-    let turn = Quat::from_rotation_arc(src.facing, tgt.facing);
+    // F turns the source's world onto the target's facing (the identity between canonical
+    // references, which both face +Z: the copy keeps the performer's heading).
+    let turn = Quat::from_rotation_arc(src.side.reference.facing, tgt.side.reference.facing);
 
-    // Per target joint: the source joint it follows and the alignment A. Limb bones align
-    // their rest directions (A-pose onto T-pose). The torso, neck, head and shoulders stand
-    // upright at rest on both bodies, and rigs place their joints differently (a short
-    // hips→waist bone can point anywhere), so aligning their directions would tilt the
-    // pelvis: they keep A = identity. Hands and toes take their parent's A.
-    let mut follow: Vec<Option<(usize, Quat)>> = vec![None; target.len()];
+    // Per target joint: the source joint it follows and the alignment A, the shortest turn of
+    // the target's reference bone direction onto the source's. Limbs align (A-pose onto
+    // T-pose; between canonical references A is the identity up to rounding). The torso keeps
+    // A = identity: both references stand it up from the hips, each in its own rig's curve,
+    // and aligning single spine bones would put one rig's joint placement on the other. The
+    // neck, shoulders, hands, feet and toes take their parent's A (so does a head without an
+    // axis): where a rig puts the ankle above the ball of the foot, or the neck joint on the
+    // neck, changes the bone's angle and not the body's posture, so a flat foot stays flat
+    // and a level head level rather than copy another rig's bone angle.
+    let mut follow: Vec<Option<Follow>> = vec![None; target.len()];
     let mut align = [Quat::IDENTITY; ProfileBone::COUNT];
     for b in ProfileBone::ALL {
         use ProfileBone::*;
@@ -120,26 +171,39 @@ pub fn skeletal_copy(
             .map(|p| align[p.index()])
             .unwrap_or(Quat::IDENTITY);
         let a = match b {
-            LeftUpperArm | LeftForearm | RightUpperArm | RightForearm | LeftThigh | LeftShin
-            | LeftFoot | RightThigh | RightShin | RightFoot => {
-                match (tgt.bone_direction(b), src.bone_direction(b)) {
-                    (Some(dt), Some(ds)) => Quat::from_rotation_arc(dt, turn * ds),
-                    _ => inherited,
-                }
-            }
-            LeftHand | RightHand | LeftToe | RightToe => inherited,
-            _ => Quat::IDENTITY,
+            Hips | Spine | Chest | UpperChest => Quat::IDENTITY,
+            Neck | LeftShoulder | RightShoulder | LeftHand | RightHand | LeftFoot | RightFoot
+            | LeftToe | RightToe => inherited,
+            _ => match (tgt.bone_direction(b), src.bone_direction(b)) {
+                (Some(dt), Some(ds)) => Quat::from_rotation_arc(dt, turn * ds),
+                _ => inherited,
+            },
         };
         align[b.index()] = a;
         if let (Some(tj), Some(sj)) = (target_map.get(b), source_map.get(b)) {
-            follow[tj] = Some((sj, a));
+            follow[tj] = Some(Follow {
+                from: sj,
+                to: sj,
+                weight: 0.0,
+                align: a,
+            });
         }
     }
+    // Between the hips and the head, joints follow the source's spine as a curve
+    // (`spine_curve`), with the torso's alignment: none.
+    for c in curve_follows(&src.chain(), &tgt.chain()) {
+        follow[c.target] = Some(Follow {
+            from: c.from,
+            to: c.to,
+            weight: c.weight,
+            align: Quat::IDENTITY,
+        });
+    }
 
-    let scale = tgt.hip_height / src.hip_height;
+    let scale = tgt.side.reference.hip_height / src.side.reference.hip_height;
     let frames = clip.frame_count();
-    let src_rest_hips = source.rest_position(src.hips);
-    let tgt_rest_hips = target.rest_position(tgt.hips);
+    let src_rest_hips = src.side.reference.hips_origin;
+    let tgt_rest_hips = tgt.side.reference.hips_origin;
 
     let mut out = Clip::rest(target, frames, clip.fps, &clip.name);
     let nt = target.len();
@@ -176,9 +240,14 @@ pub fn skeletal_copy(
                         .map(|p| tgt_rot[p])
                         .unwrap_or(Quat::IDENTITY);
                     let global = match follow[j] {
-                        Some((sj, a)) => {
-                            let delta = src_rot[sj] * src.rest_rot[sj].inverse();
-                            (turn * delta * turn.inverse() * a * tgt.rest_rot[j]).normalize()
+                        Some(fw) => {
+                            let delta = |sj: usize| src_rot[sj] * src.rest_rot(sj).inverse();
+                            let d = if fw.weight == 0.0 {
+                                delta(fw.from)
+                            } else {
+                                delta(fw.from).slerp(delta(fw.to), fw.weight)
+                            };
+                            (turn * d * turn.inverse() * fw.align * tgt.rest_rot(j)).normalize()
                         }
                         None => parent_rot * target.rest_local[j].rotation,
                     };

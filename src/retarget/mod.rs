@@ -1,4 +1,5 @@
-//! Retargeting: the skeletal copy (METHOD.md §2) and the scene it runs in; the solver follows.
+//! Retargeting: the skeletal copy (METHOD.md §2) and the scene it runs in, the problem the
+//! solver optimises (METHOD.md §5), the solver, and the report of measures.
 
 pub mod copy;
 pub mod dump;
@@ -10,5 +11,6 @@ pub mod report;
 pub mod run;
 pub mod scene;
 pub mod solver;
+pub mod spine_curve;
 #[cfg(test)]
 pub(crate) mod test_rng;

@@ -2,6 +2,7 @@
 //! reports and the editor's strip show them.
 
 use crate::perception::measures::contact::{arm_radius, contact_error};
+use crate::perception::measures::fidelity::{fidelity, Fidelity, Performance};
 use crate::perception::measures::penetration::ArmParts;
 use crate::perception::measures::pose::{jitter, pose_change_deg};
 use crate::perception::pairs::PairSet;
@@ -19,6 +20,9 @@ pub struct Measures {
     pub pose_change_deg: Option<f32>,
     /// Mean joint acceleration (m/s²).
     pub jitter: f32,
+    /// How faithfully this motion follows the performer, bone by bone (`None` for the source
+    /// when it plays its own animation: it is the performer).
+    pub fidelity: Option<Fidelity>,
     pub per_frame: PerFrame,
 }
 
@@ -26,6 +30,8 @@ pub struct Measures {
 pub struct PerFrame {
     pub penetration_pct: Vec<f32>,
     pub contact_error: Option<Vec<f32>>,
+    /// Mean bone direction error against the performer (degrees).
+    pub fidelity_deg: Option<Vec<f32>>,
 }
 
 /// The pairs the contact error counts: a hand sensor observing the torso, the head or the
@@ -69,9 +75,11 @@ pub fn measure_source(src: &SourceSide, parts: &ArmParts) -> Measures {
         contact_error: None,
         pose_change_deg: None,
         jitter: jitter(&src.character.skeleton, src.map, src.clip),
+        fidelity: None,
         per_frame: PerFrame {
             penetration_pct: pen.per_frame_pct,
             contact_error: None,
+            fidelity_deg: None,
         },
     }
 }
@@ -121,9 +129,45 @@ pub fn measure_target(
         contact_error: Some(total),
         pose_change_deg: Some(pose_change_deg(&target.skeleton, target_map, copy, clip)),
         jitter: jitter(&target.skeleton, target_map, clip),
+        fidelity: None,
         per_frame: PerFrame {
             penetration_pct: pen.per_frame_pct,
             contact_error: Some(per_frame_contact),
+            fidelity_deg: None,
         },
     }
+}
+
+impl Measures {
+    /// These measures with the fidelity of `result` to `performer` filled in.
+    pub fn with_fidelity(mut self, performer: &Performance, result: &Performance) -> Measures {
+        self.fidelity = fidelity(performer, result);
+        self.per_frame.fidelity_deg = self.fidelity.as_ref().map(|f| f.per_frame_deg.clone());
+        self
+    }
+}
+
+/// Over this mean direction error (degrees) a motion does not follow its performer: the
+/// CLI and the editor warn.
+pub const FIDELITY_WARN_DEG: f32 = 5.0;
+
+/// A warning, when a motion departs from its performer (mean over [`FIDELITY_WARN_DEG`]) or
+/// wrings a limb: "departs from the performer by 6.1° on average (worst: left_hand, …)".
+pub fn fidelity_warning(f: &Fidelity) -> Option<String> {
+    let mut parts = Vec::new();
+    if f.mean_deg > FIDELITY_WARN_DEG {
+        parts.push(format!(
+            "departs from the performer by {:.1}° on average (worst: {})",
+            f.mean_deg,
+            f.worst.join(", ")
+        ));
+    }
+    if !f.wrung.is_empty() {
+        parts.push(format!(
+            "wrings {} (turned over {:.0}° about the bone from the performer)",
+            f.wrung.join(", "),
+            crate::perception::measures::fidelity::WRUNG_DEG
+        ));
+    }
+    (!parts.is_empty()).then(|| parts.join("; "))
 }

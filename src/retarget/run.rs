@@ -3,7 +3,7 @@
 
 use super::problem::{apply_solution, build_problem, Prepared, RetargetSettings};
 use super::report::{contact_pairs, measure_source, measure_target, Measures, SourceSide};
-use super::scene::Scene;
+use super::scene::{Facing, References, Scene};
 use super::solver::{solve, Progress, SolveResult};
 use crate::perception::measures::contact::arm_radius;
 use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
@@ -25,6 +25,12 @@ pub struct Report {
     pub solved: Option<Measures>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub solve: Option<SolveResult>,
+    /// Which way the performer, the bodies and the copy face.
+    pub facing: Facing,
+    /// The reference pose each skeleton's rotations are measured from.
+    pub references: References,
+    /// What a user should know about this scene (odd skeletons, references).
+    pub notes: Vec<String>,
 }
 
 #[derive(Clone, Debug, Serialize)]
@@ -72,6 +78,7 @@ pub fn measure_clip(
         &scene.copy,
         &contact_pairs(&prepared.source_sensors, &prepared.pairs),
     )
+    .with_fidelity(&scene.performance(), &scene.target_performance(clip))
 }
 
 /// Measure source and copy (and `solved`, when given) of a prepared scene.
@@ -90,6 +97,7 @@ pub fn measure_with(
 ) -> Report {
     let src = source_side(scene, prepared);
     let hand_pairs = contact_pairs(&prepared.source_sensors, &prepared.pairs);
+    let performer = scene.performance();
     let target = |clip: &Clip| {
         measure_target(
             &src,
@@ -101,7 +109,12 @@ pub fn measure_with(
             &scene.copy,
             &hand_pairs,
         )
+        .with_fidelity(&performer, &scene.target_performance(clip))
     };
+    let mut source = measure_source(&src, source_parts);
+    if scene.performer.is_some() {
+        source = source.with_fidelity(&performer, &scene.source_performance());
+    }
     Report {
         frames: scene.copy.frame_count(),
         fps: scene.copy.fps,
@@ -112,10 +125,13 @@ pub fn measure_with(
         },
         pairs: prepared.pairs.len(),
         contact_pairs: hand_pairs.len(),
-        source: measure_source(&src, source_parts),
+        source,
         copy: target(&scene.copy),
         solved: solved.map(target),
         solve: None,
+        facing: scene.facing(),
+        references: scene.references(),
+        notes: scene.notes.clone(),
     }
 }
 

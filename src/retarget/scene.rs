@@ -1,11 +1,15 @@
 //! A retargeting scene: source body wearing a motion, target body, and the skeletal copy.
 //! The CLI, the tests and the editor build it the same way.
 
-use super::copy::skeletal_copy;
+use super::copy::{copy_with_references, CopySide};
+use crate::io::gltf_import::GltfAsset;
 use crate::io::load::{self, Motion};
 use crate::io::FileError;
+use crate::perception::measures::Performance;
+use crate::rig::body_frame::{describe_direction, BodyFrame};
 use crate::rig::bone_map::BoneMapFile;
-use crate::rig::{BoneMap, Character, Clip};
+use crate::rig::{fk, BoneMap, Character, Clip, Reference, RestChoice};
+use serde::Serialize;
 use std::path::{Path, PathBuf};
 
 /// What to load.
@@ -24,6 +28,8 @@ pub struct SceneSpec {
     pub source_map: Option<PathBuf>,
     pub motion_map: Option<PathBuf>,
     pub target_map: Option<PathBuf>,
+    /// The reference pose of the motion's skeleton (`--rest-frame N` names a frame).
+    pub rest: RestChoice,
 }
 
 /// Bone maps edited in memory (the editor's bone map panel); each replaces the file or the
@@ -61,6 +67,36 @@ fn bone_map(
     }
 }
 
+/// The skeleton a motion was performed on, when it is not the source body itself (a BVH, or
+/// another glTF's animation), with the reference its rotations are measured from.
+#[derive(Clone, Debug)]
+pub struct Performer {
+    pub character: Character,
+    pub map: BoneMap,
+    pub clip: Clip,
+    pub reference: Reference,
+}
+
+/// Which way each body faces, in words ("+Z"), for reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct Facing {
+    /// The performer at the first frame (the copy keeps this heading).
+    pub performer: String,
+    /// The source and target bodies in their rest poses.
+    pub source: String,
+    pub target: String,
+    /// The copy on the target at the first frame.
+    pub copy: String,
+}
+
+/// What reference pose each skeleton's rotations are measured from, in words.
+#[derive(Clone, Debug, Serialize)]
+pub struct References {
+    pub performer: String,
+    pub source: String,
+    pub target: String,
+}
+
 /// A loaded scene with the source's motion and the copy onto the target.
 #[derive(Clone, Debug)]
 pub struct Scene {
@@ -72,10 +108,45 @@ pub struct Scene {
     pub target_map: BoneMap,
     /// The skeletal copy of `source_clip` onto the target.
     pub copy: Clip,
+    /// The motion's own skeleton, when the source wears a motion from another file.
+    pub performer: Option<Performer>,
+    pub source_reference: Reference,
+    pub target_reference: Reference,
+    /// Things a user should know about this scene (odd skeletons, references, facing).
+    pub notes: Vec<String>,
 }
 
 fn copy_err(path: &Path, e: impl std::fmt::Display) -> FileError {
     FileError::new(path, e.to_string())
+}
+
+/// The reference of one skeleton, or an error naming its file.
+fn reference(
+    character: &Character,
+    map: &BoneMap,
+    clip: Option<&Clip>,
+    choice: RestChoice,
+    path: &Path,
+) -> Result<Reference, FileError> {
+    Reference::build(&character.skeleton, map, clip, choice).map_err(|e| {
+        FileError::new(
+            path,
+            format!(
+                "cannot find the standing reference pose: {e} (name a frame where the body stands in a T- or A-pose with --rest-frame N)"
+            ),
+        )
+    })
+}
+
+/// Where a pose faces, in words.
+fn facing_of(global: &[glam::Affine3A], map: &BoneMap) -> String {
+    match BodyFrame::of_pose(global, map)
+        .ok()
+        .and_then(|f| f.heading())
+    {
+        Some(h) => describe_direction(h),
+        None => "unknown".into(),
+    }
 }
 
 impl Scene {
@@ -85,7 +156,24 @@ impl Scene {
 
     /// [`Scene::load`] with bone maps edited in memory.
     pub fn load_with(spec: &SceneSpec, maps: &MapOverrides) -> Result<Scene, FileError> {
-        let source_asset = load::load_character(&spec.source)?;
+        let source = load::load_character(&spec.source)?;
+        let motion = match &spec.motion {
+            Some(m) => Some(load::load_motion(m, spec.animation.as_deref())?),
+            None => None,
+        };
+        let target = load::load_character(&spec.target)?.character;
+        Scene::from_loaded(spec, maps, &source, motion.as_ref(), &target)
+    }
+
+    /// A scene from files already loaded (`spec` names them in errors and gives the bone map
+    /// files and the reference choice): a batch of copies loads each body and motion once.
+    pub fn from_loaded(
+        spec: &SceneSpec,
+        maps: &MapOverrides,
+        source_asset: &GltfAsset,
+        motion: Option<&Motion>,
+        target: &Character,
+    ) -> Result<Scene, FileError> {
         let source = source_asset.character.clone();
         let source_map = bone_map(
             &source.skeleton,
@@ -93,42 +181,90 @@ impl Scene {
             &maps.source,
             &spec.source,
         )?;
-        let source_clip = match &spec.motion {
-            Some(mpath) => {
-                let Motion { performer, clip } =
-                    load::load_motion(mpath, spec.animation.as_deref())?;
+        let mut notes = Vec::new();
+        let (performer, source_clip, source_reference) = match (motion, &spec.motion) {
+            (Some(Motion { performer, clip }), Some(mpath)) => {
                 let performer_map =
                     bone_map(&performer.skeleton, &spec.motion_map, &maps.motion, mpath)?;
+                let performer_ref =
+                    reference(performer, &performer_map, Some(clip), spec.rest, mpath)?;
+                let source_ref =
+                    reference(&source, &source_map, None, RestChoice::Auto, &spec.source)?;
                 // The source body wears the motion: a skeletal copy from the motion's skeleton.
-                skeletal_copy(
-                    &performer.skeleton,
-                    &performer_map,
-                    &clip,
-                    &source.skeleton,
-                    &source_map,
+                let worn = copy_with_references(
+                    CopySide {
+                        skeleton: &performer.skeleton,
+                        map: &performer_map,
+                        reference: &performer_ref,
+                    },
+                    clip,
+                    CopySide {
+                        skeleton: &source.skeleton,
+                        map: &source_map,
+                        reference: &source_ref,
+                    },
                 )
                 .map_err(|e| {
                     copy_err(mpath, format!("cannot put this motion on the source: {e}"))
-                })?
+                })?;
+                let performer = Performer {
+                    character: performer.clone(),
+                    map: performer_map,
+                    clip: clip.clone(),
+                    reference: performer_ref,
+                };
+                (Some(performer), worn, source_ref)
             }
-            None => load::pick_animation(&source_asset, spec.animation.as_deref())
-                .map_err(|m| FileError::new(&spec.source, m))?,
+            _ => {
+                let clip = load::pick_animation(source_asset, spec.animation.as_deref())
+                    .map_err(|m| FileError::new(&spec.source, m))?;
+                let r = reference(&source, &source_map, Some(&clip), spec.rest, &spec.source)?;
+                (None, clip, r)
+            }
         };
-        let target = load::load_character(&spec.target)?.character;
+        let target = target.clone();
         let target_map = bone_map(
             &target.skeleton,
             &spec.target_map,
             &maps.target,
             &spec.target,
         )?;
-        let copy = skeletal_copy(
-            &source.skeleton,
-            &source_map,
+        let target_reference =
+            reference(&target, &target_map, None, RestChoice::Auto, &spec.target)?;
+        let copy = copy_with_references(
+            CopySide {
+                skeleton: &source.skeleton,
+                map: &source_map,
+                reference: &source_reference,
+            },
             &source_clip,
-            &target.skeleton,
-            &target_map,
+            CopySide {
+                skeleton: &target.skeleton,
+                map: &target_map,
+                reference: &target_reference,
+            },
         )
         .map_err(|e| copy_err(&spec.target, e))?;
+        let motion_name = |p: &Path| {
+            p.file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        };
+        let labelled = [
+            (
+                performer.as_ref().map(|p| &p.reference),
+                spec.motion.as_deref(),
+            ),
+            (Some(&source_reference), Some(spec.source.as_path())),
+            (Some(&target_reference), Some(spec.target.as_path())),
+        ];
+        for (r, path) in labelled {
+            if let (Some(r), Some(path)) = (r, path) {
+                for n in &r.notes {
+                    notes.push(format!("{}: {n}", motion_name(path)));
+                }
+            }
+        }
         Ok(Scene {
             source,
             source_map,
@@ -136,6 +272,80 @@ impl Scene {
             target,
             target_map,
             copy,
+            performer,
+            source_reference,
+            target_reference,
+            notes,
         })
+    }
+
+    /// The motion as performed: the performer's skeleton and clip, or the source's own
+    /// animation when the source wears no motion from another file.
+    pub fn performance(&self) -> Performance<'_> {
+        match &self.performer {
+            Some(p) => Performance {
+                skeleton: &p.character.skeleton,
+                map: &p.map,
+                clip: &p.clip,
+                reference: &p.reference,
+            },
+            None => Performance {
+                skeleton: &self.source.skeleton,
+                map: &self.source_map,
+                clip: &self.source_clip,
+                reference: &self.source_reference,
+            },
+        }
+    }
+
+    /// The source body wearing the motion, as a performance.
+    pub fn source_performance(&self) -> Performance<'_> {
+        Performance {
+            skeleton: &self.source.skeleton,
+            map: &self.source_map,
+            clip: &self.source_clip,
+            reference: &self.source_reference,
+        }
+    }
+
+    /// A target clip (the copy or a solution), as a performance.
+    pub fn target_performance<'a>(&'a self, clip: &'a Clip) -> Performance<'a> {
+        Performance {
+            skeleton: &self.target.skeleton,
+            map: &self.target_map,
+            clip,
+            reference: &self.target_reference,
+        }
+    }
+
+    /// Which way the performer, the bodies and the copy face.
+    pub fn facing(&self) -> Facing {
+        let p = self.performance();
+        let first = |s: &crate::rig::Skeleton, c: &Clip| {
+            if c.frame_count() == 0 {
+                s.global_rest.clone()
+            } else {
+                fk::global_pose(s, c, 0)
+            }
+        };
+        let rest = |r: &Reference| match r.rest_facing {
+            Some(h) => describe_direction(h),
+            None => "unknown (the rest pose is not a standing body)".into(),
+        };
+        Facing {
+            performer: facing_of(&first(p.skeleton, p.clip), p.map),
+            source: rest(&self.source_reference),
+            target: rest(&self.target_reference),
+            copy: facing_of(&first(&self.target.skeleton, &self.copy), &self.target_map),
+        }
+    }
+
+    /// What each reference is, in words.
+    pub fn references(&self) -> References {
+        References {
+            performer: self.performance().reference.describe(),
+            source: self.source_reference.describe(),
+            target: self.target_reference.describe(),
+        }
     }
 }

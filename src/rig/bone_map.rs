@@ -501,8 +501,9 @@ impl BoneMap {
                 up = p.parent();
             }
         }
-        // Sides.
-        let fwd = self.facing(skeleton);
+        // Sides, against the toes' facing: the body frame's facing comes from the labels
+        // themselves (left minus right), so it cannot tell they are swapped.
+        let fwd = self.toe_facing(skeleton);
         let left = Vec3::Y.cross(fwd);
         let (min_y, max_y) = (0..n)
             .map(|j| skeleton.rest_position(j).y)
@@ -551,9 +552,21 @@ impl BoneMap {
         out
     }
 
-    /// The facing direction in the rest pose: the mapped feet's foot→toe direction made
-    /// horizontal, else +Z (the glTF convention).
+    /// The facing direction in the rest pose (horizontal, unit): from the hips, the
+    /// shoulders and the toes together (`rig::body_frame`); where those give none, the feet's
+    /// foot→toe direction made horizontal, else +Z (the glTF convention).
     pub fn facing(&self, skeleton: &Skeleton) -> Vec3 {
+        if let Some(h) = super::body_frame::BodyFrame::of_rest(skeleton, self)
+            .ok()
+            .and_then(|f| f.heading())
+        {
+            return h;
+        }
+        self.toe_facing(skeleton)
+    }
+
+    /// The mapped feet's foot→toe direction at rest made horizontal, else +Z.
+    fn toe_facing(&self, skeleton: &Skeleton) -> Vec3 {
         let mut fwd = Vec3::ZERO;
         for (f, t) in [(LeftFoot, LeftToe), (RightFoot, RightToe)] {
             if let (Some(f), Some(t)) = (self.get(f), self.get(t)) {

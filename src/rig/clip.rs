@@ -70,6 +70,30 @@ impl Clip {
         }
     }
 
+    /// This clip (on `from`) moved onto `onto`, joints matched by name: a joint `onto` has and
+    /// `from` lacks holds its rest transform. For results made by other tools, whose files
+    /// hold the same skeleton in another order.
+    pub fn by_joint_name(&self, from: &super::Skeleton, onto: &super::Skeleton) -> Clip {
+        let frames = self.frame_count();
+        let mut out = Clip::rest(onto, frames, self.fps, &self.name);
+        let source: Vec<Option<usize>> = onto.names.iter().map(|n| from.find(n)).collect();
+        for f in 0..frames {
+            let (r, t) = (self.rotations_at(f), self.translations_at(f));
+            for (j, s) in source.iter().enumerate() {
+                if let Some(s) = *s {
+                    out.rotations_at_mut(f)[j] = r[s];
+                    out.translations_at_mut(f)[j] = t[s];
+                }
+            }
+        }
+        for (j, s) in source.iter().enumerate() {
+            if let Some(s) = *s {
+                out.animated_translation[j] = self.animated_translation[s];
+            }
+        }
+        out
+    }
+
     /// Check the clip fits a skeleton of `joint_count` joints and holds only finite numbers.
     pub fn validate(&self, joint_count: usize) -> Result<(), String> {
         if self.joint_count != joint_count {

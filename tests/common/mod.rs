@@ -107,6 +107,11 @@ pub fn rotation_angle(a: Quat, b: Quat) -> f32 {
 /// Run the Khronos validator on `file` and assert 0 errors; `None` (skip) when node or the
 /// validator is missing and CI is not set (CI installs both, so there it fails instead).
 pub fn run_validator(file: &Path) -> Option<String> {
+    run_validator_many(&[file.to_path_buf()])
+}
+
+/// [`run_validator`] on several files in one run of node; asserts 0 errors in each.
+pub fn run_validator_many(files: &[PathBuf]) -> Option<String> {
     let root = PathBuf::from(env!("CARGO_MANIFEST_DIR"));
     let installed = root.join("tools/node_modules/gltf-validator").is_dir();
     let node = Command::new("node").arg("--version").output().is_ok();
@@ -124,7 +129,7 @@ pub fn run_validator(file: &Path) -> Option<String> {
     }
     let out = Command::new("node")
         .arg(root.join("tools/validate_gltf.mjs"))
-        .arg(file)
+        .args(files)
         .output()
         .expect("run node");
     let text = format!(
@@ -133,6 +138,10 @@ pub fn run_validator(file: &Path) -> Option<String> {
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(out.status.success(), "validator failed:\n{text}");
-    assert!(text.contains(": 0 errors"), "validator output:\n{text}");
+    assert_eq!(
+        text.matches(": 0 errors").count(),
+        files.len(),
+        "validator output:\n{text}"
+    );
     Some(text)
 }

@@ -1,0 +1,189 @@
+//! `tangent bench fidelity`: the copy corpus (`cli::corpus`) as a table of fidelity to the
+//! performer, every motion by every body, with the cases that miss the bounds and why.
+//! With `--results DIR` it measures another tool's results for the same pairs instead.
+
+use super::corpus::{self, CorpusCase};
+use crate::perception::measures::fidelity::{fidelity, Fidelity};
+use std::fmt::Write;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// The bounds a human performer's copy must keep (degrees): mean and 95th percentile of the
+/// bone direction error, over every bone and frame.
+pub const MEAN_BOUND: f32 = 3.0;
+pub const P95_BOUND: f32 = 8.0;
+
+/// Where `../shared/data` is when not given: beside the checkout.
+pub fn default_shared() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data")
+}
+
+/// The result file of a pair in a `--results` folder.
+pub fn result_file(dir: &Path, motion: &str, body: &str) -> PathBuf {
+    let clean = |s: &str| s.replace(['/', ':'], "_");
+    dir.join(format!("{}__{}.glb", clean(motion), clean(body)))
+}
+
+/// Why a case misses, if it does: a bound it breaks or a wrung limb (human performers), or
+/// an error (any performer).
+pub fn miss(human: bool, f: &Fidelity) -> Option<String> {
+    let mut why = Vec::new();
+    if human && f.mean_deg > MEAN_BOUND {
+        why.push(format!("mean {:.1}° > {MEAN_BOUND}°", f.mean_deg));
+    }
+    if human && f.p95_deg > P95_BOUND {
+        why.push(format!("p95 {:.1}° > {P95_BOUND}°", f.p95_deg));
+    }
+    if human && !f.wrung.is_empty() {
+        why.push(format!("wrung: {}", f.wrung.join(", ")));
+    }
+    if !why.is_empty() && !f.worst.is_empty() {
+        why.push(format!("worst bones {}", f.worst.join(", ")));
+    }
+    (!why.is_empty()).then(|| why.join("; "))
+}
+
+/// The fidelity of one case's result: Tangent's copy, or the result file for it.
+fn measure(
+    case: &CorpusCase,
+    results: Option<&Path>,
+) -> Result<(Option<Fidelity>, Option<Fidelity>), String> {
+    let scene = case.scene.as_ref().map_err(|e| e.to_string())?;
+    match results {
+        None => case.fidelity().ok_or_else(|| "no scene".to_string()),
+        Some(dir) => {
+            let file = result_file(dir, &case.motion.name, &corpus::body_name(&case.body));
+            let asset = crate::io::gltf_import::load_gltf(&file).map_err(|e| e.to_string())?;
+            let clip = asset
+                .clips
+                .first()
+                .ok_or_else(|| format!("{}: no animation", file.display()))?
+                .by_joint_name(&asset.character.skeleton, &scene.target.skeleton);
+            let p = scene.performance();
+            Ok((None, fidelity(&p, &scene.target_performance(&clip))))
+        }
+    }
+}
+
+/// The Markdown table and the list of misses.
+pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<String> {
+    let shared = shared.map(Path::to_path_buf).unwrap_or_else(default_shared);
+    anyhow::ensure!(
+        shared.is_dir(),
+        "{}: no shared data here (give --shared ../shared/data)",
+        shared.display()
+    );
+    let bodies = corpus::bodies(&shared)?;
+    let names: Vec<String> = bodies.iter().map(|b| corpus::body_name(b)).collect();
+    let start = Instant::now();
+    // Rows in corpus order: (motion, human, worn, per body).
+    let mut rows: Vec<(
+        String,
+        bool,
+        Option<Fidelity>,
+        Vec<Result<Option<Fidelity>, String>>,
+    )> = Vec::new();
+    corpus::run(&shared, |case| {
+        let got = measure(&case, results);
+        if rows.last().is_none_or(|r| r.0 != case.motion.name) {
+            rows.push((
+                case.motion.name.clone(),
+                case.motion.human,
+                None,
+                Vec::new(),
+            ));
+        }
+        let row = rows.last_mut().expect("pushed above");
+        match got {
+            Ok((worn, copy)) => {
+                if row.2.is_none() {
+                    row.2 = worn;
+                }
+                row.3.push(Ok(copy));
+            }
+            Err(e) => row.3.push(Err(e)),
+        }
+    })?;
+    let seconds = start.elapsed().as_secs_f64();
+    let cell = |f: &Fidelity| {
+        let mark = if f.wrung.is_empty() { "" } else { " W" };
+        format!("{:.1} / {:.1}{mark}", f.mean_deg, f.p95_deg)
+    };
+    let mut table = String::new();
+    let worn_head = if results.is_some() { "" } else { " worn |" };
+    writeln!(table, "| motion |{worn_head} {} |", names.join(" | "))?;
+    writeln!(
+        table,
+        "|---|{}{}",
+        if results.is_some() { "" } else { "---:|" },
+        "---:|".repeat(names.len())
+    )?;
+    let mut misses = Vec::new();
+    let (mut cases, mut all_mean, mut worst) = (0usize, 0.0f64, (0.0f32, String::new()));
+    for (motion, human, worn, cells) in &rows {
+        let mut line = format!("| {motion} |");
+        if results.is_none() {
+            line += &format!(
+                " {} |",
+                worn.as_ref().map(cell).unwrap_or_else(|| "–".into())
+            );
+            if let Some(w) = worn {
+                if let Some(why) = miss(*human, w) {
+                    misses.push(format!("{motion} worn by {}: {why}", corpus::BVH_WEARER));
+                }
+            }
+        }
+        for (c, name) in cells.iter().zip(&names) {
+            match c {
+                Ok(Some(f)) => {
+                    line += &format!(" {} |", cell(f));
+                    cases += 1;
+                    all_mean += f.mean_deg as f64;
+                    if f.p95_deg > worst.0 {
+                        worst = (f.p95_deg, format!("{motion} on {name}"));
+                    }
+                    if let Some(why) = miss(*human, f) {
+                        misses.push(format!("{motion} on {name}: {why}"));
+                    }
+                }
+                Ok(None) => {
+                    line += " – |";
+                    misses.push(format!("{motion} on {name}: no bone to compare"));
+                }
+                Err(e) => {
+                    line += " error |";
+                    misses.push(format!("{motion} on {name}: {e}"));
+                }
+            }
+        }
+        writeln!(table, "{line}")?;
+    }
+    let mut out = String::new();
+    writeln!(
+        out,
+        "Mean / 95th percentile of the bone direction error against the performer, degrees, \
+         over every compared bone and frame (METHOD.md §6 beside, `perception::measures::fidelity`); \
+         W marks a wrung limb (twist off by more than 90°). Rows: motions (BVH worn by \
+         `{}` first, glTF motions played by their own body); columns: target bodies; \
+         \"worn\" is the motion on its wearer. Bounds for human performers: mean ≤ {MEAN_BOUND}°, \
+         p95 ≤ {P95_BOUND}°, no wrung limb.\n",
+        corpus::BVH_WEARER
+    )?;
+    writeln!(out, "{table}")?;
+    writeln!(
+        out,
+        "{cases} copies in {seconds:.1} s; mean of the means {:.2}°; largest p95 {:.1}° ({}).\n",
+        all_mean / cases.max(1) as f64,
+        worst.0,
+        worst.1
+    )?;
+    if misses.is_empty() {
+        writeln!(out, "Misses: none.")?;
+    } else {
+        writeln!(out, "Misses ({}):\n", misses.len())?;
+        for m in &misses {
+            writeln!(out, "- {m}")?;
+        }
+    }
+    Ok(out)
+}
