@@ -207,3 +207,55 @@ fn nan_in_positions_is_an_error() {
     let e = err_of(json.as_bytes(), "nan.gltf");
     assert!(e.contains("nan.gltf") && e.contains("NaN"), "{e}");
 }
+
+/// A one-triangle body skinned to joint `root`, under a node `Armature` with the given TRS
+/// (JSON members, e.g. `"scale":[1,2,1]`).
+fn body_under_armature(armature: &str) -> String {
+    let mut bin: Vec<u8> = Vec::new();
+    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        bin.extend(v.to_le_bytes());
+    }
+    bin.extend([0u8; 12]);
+    for _ in 0..3 {
+        for w in [1.0f32, 0.0, 0.0, 0.0] {
+            bin.extend(w.to_le_bytes());
+        }
+    }
+    use base64::Engine;
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bin);
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},
+        "buffers":[{{"uri":"data:application/octet-stream;base64,{b64}","byteLength":{}}}],
+        "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":12}},{{"buffer":0,"byteOffset":48,"byteLength":48}}],
+        "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}},
+                     {{"bufferView":1,"componentType":5121,"count":3,"type":"VEC4"}},
+                     {{"bufferView":2,"componentType":5126,"count":3,"type":"VEC4"}}],
+        "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"JOINTS_0":1,"WEIGHTS_0":2}}}}]}}],
+        "nodes":[{{"name":"root"}},{{"mesh":0,"skin":0}},{{"name":"Armature","children":[0]{armature}}}],
+        "skins":[{{"joints":[0]}}],
+        "scenes":[{{"nodes":[2,1]}}]}}"#,
+        bin.len()
+    )
+}
+
+#[test]
+fn an_uneven_or_mirroring_transform_above_the_skeleton_is_refused_by_name() {
+    for trs in [r#","scale":[1,2,1]"#, r#","scale":[-1,1,1]"#] {
+        let e = err_of(body_under_armature(trs).as_bytes(), "stretched.gltf");
+        assert!(
+            e.contains("stretched.gltf") && e.contains("'Armature'") && e.contains("unevenly"),
+            "{trs}: {e}"
+        );
+    }
+    // A rotation and a uniform scale above the skeleton (Blender's Armature) are baked.
+    let even =
+        body_under_armature(r#","scale":[0.01,0.01,0.01],"rotation":[0.7071068,0,0,0.7071068]"#);
+    let asset = parse_gltf(even.as_bytes(), &std::env::temp_dir().join("even.gltf")).unwrap();
+    let s = &asset.character.skeleton;
+    assert!(
+        (s.rest_local[0].scale - glam::Vec3::splat(0.01))
+            .abs()
+            .max_element()
+            < 1e-6
+    );
+}

@@ -363,6 +363,18 @@ impl Importer<'_> {
                 (None, Some(pn)) => world[pn],
                 _ => Affine3A::IDENTITY,
             };
+            if let Some(scale) = uneven_scale(&baked) {
+                let culprit = std::iter::once(nd)
+                    .chain(ancestors(nd, &parent))
+                    .skip(1)
+                    .find(|a| uneven_scale(&locals[*a]).is_some())
+                    .and_then(|a| nodes[a].name().map(|n| format!("'{n}'")))
+                    .unwrap_or_else(|| "a node".into());
+                return Err(self.err(format!(
+                    "{culprit} above the skeleton scales unevenly or mirrors ({:.3}, {:.3}, {:.3}): Tangent bakes translation, rotation and uniform scale above the skeleton, not a stretch or a mirror; apply the scale in the exporter",
+                    scale.x, scale.y, scale.z
+                )));
+            }
             // Between a joint and its skeleton parent there can only be skeleton nodes.
             above.push(baked);
             rest_local.push(Transform::from_affine(&(baked * locals[nd])));
@@ -830,6 +842,24 @@ fn compute_world(
     };
     world[i] = w;
     done[i] = true;
+}
+
+/// The scale along each axis of `m` when it is not one rotation times one uniform scale
+/// (unequal axes, axes that are not perpendicular: a shear, or a mirror, given as negative
+/// lengths); `None` for an even one.
+fn uneven_scale(m: &Affine3A) -> Option<Vec3> {
+    let c = [m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis].map(Vec3::from);
+    let len = Vec3::new(c[0].length(), c[1].length(), c[2].length());
+    let mean = (len.x + len.y + len.z) / 3.0;
+    if mean < 1e-12 {
+        return Some(len);
+    }
+    let even = (len - Vec3::splat(mean)).abs().max_element() <= 1e-3 * mean;
+    let square = [(0, 1), (1, 2), (0, 2)]
+        .iter()
+        .all(|(a, b)| c[*a].dot(c[*b]).abs() <= 1e-3 * mean * mean);
+    let mirror = m.matrix3.determinant() < 0.0;
+    (!(even && square) || mirror).then_some(if mirror { -len } else { len })
 }
 
 fn ancestors(i: usize, parent: &[Option<usize>]) -> impl Iterator<Item = usize> + '_ {
