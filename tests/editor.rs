@@ -484,3 +484,41 @@ fn a_bone_map_is_fixed_applied_saved_and_kept_by_a_session() {
     assert_eq!(app.cameras[0].yaw, 1.25);
     assert!(!app.link_cameras);
 }
+
+#[test]
+fn the_rest_reference_is_chosen_from_the_motion_menu_and_kept_by_a_session() {
+    use tangent::rig::reference::ReferenceKind;
+    use tangent::rig::RestChoice;
+    let Some(mut h) = opened() else { return };
+    // The measures table shows the copy's fidelity to the performer.
+    h.get_by_label("Fidelity mean");
+    h.get_by_label("Whole-body tilt");
+    let kind = |a: &TangentApp| {
+        a.doc
+            .as_ref()
+            .map(|d| d.loaded.scene.performance().reference.kind)
+    };
+    assert_eq!(kind(h.state()), Some(ReferenceKind::StandingRest));
+    h.get_by_label("Motion").click();
+    h.run_steps(2);
+    h.get_by_label("This frame (0) is a T- or A-pose").click();
+    h.run_steps(2);
+    step_until(
+        &mut h,
+        "the reload with frame 0 as the reference",
+        300,
+        |a| a.loading.is_none() && !a.busy() && kind(a) == Some(ReferenceKind::Frame(0)),
+    );
+    assert_eq!(h.state().spec.rest, RestChoice::Frame(0));
+    let dir = tempfile::tempdir().unwrap();
+    let session = dir.path().join("rest.tangent.ron");
+    h.state_mut().save_session(&session);
+    h.state_mut().spec.rest = RestChoice::Auto;
+    let ctx = h.ctx.clone();
+    h.state_mut().load_session(&session, &ctx);
+    step_until(&mut h, "the session", 300, |a| {
+        a.loading.is_none() && !a.busy()
+    });
+    assert_eq!(h.state().spec.rest, RestChoice::Frame(0));
+    assert_eq!(kind(h.state()), Some(ReferenceKind::Frame(0)));
+}

@@ -6,6 +6,7 @@ use super::jobs::Job;
 use super::state::TangentApp;
 use crate::io::builtin::{Kind, BUILTINS};
 use crate::retarget::scene::SceneSpec;
+use crate::rig::RestChoice;
 use std::path::{Path, PathBuf};
 
 /// Where the editor keeps its own files (recent files): `$TANGENT_CONFIG_DIR`, else
@@ -346,6 +347,41 @@ pub fn menu_bar(app: &mut TangentApp, ui: &mut egui::Ui) {
             ui.separator();
             if ui.button("Quit").clicked() {
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
+            }
+        });
+        ui.menu_button("Motion", |ui| {
+            // The reference the motion's rotations are measured from (`rig::reference`).
+            ui.label("Rest reference");
+            let frame = app.playback.frame;
+            let choices = [
+                (
+                    RestChoice::Auto,
+                    "Built from the skeleton".to_string(),
+                    "a T-pose from the skeleton and the clip's joint axes (the default)",
+                ),
+                (
+                    RestChoice::AsIs,
+                    "The rest pose as the file has it".to_string(),
+                    "the BVH zero pose or the glTF bind pose, exactly",
+                ),
+                (
+                    RestChoice::Frame(frame),
+                    format!("This frame ({frame}) is a T- or A-pose"),
+                    "for a take that starts in a clean T-pose",
+                ),
+            ];
+            for (choice, label, hover) in choices {
+                let current = match (app.spec.rest, choice) {
+                    (RestChoice::Frame(_), RestChoice::Frame(_)) => true,
+                    (a, b) => a == b,
+                };
+                if ui.radio(current, label).on_hover_text(hover).clicked()
+                    && app.spec.rest != choice
+                {
+                    app.spec.rest = choice;
+                    app.start_load(&ctx);
+                    ui.close();
+                }
             }
         });
         ui.menu_button("Edit", |ui| {

@@ -122,11 +122,20 @@ fn measures_table(app: &mut TangentApp, ui: &mut egui::Ui) {
             ui.label("Solved");
             ui.end_row();
             type Get = fn(&Measures) -> Option<f32>;
-            let rows: [(&str, &str, Get); 4] = [
+            let rows: [(&str, &str, Get); 7] = [
                 ("Penetration", "%", |m| Some(m.penetration_pct)),
                 ("Contact error", "", |m| m.contact_error),
                 ("Pose change", "°", |m| m.pose_change_deg),
                 ("Jitter", "m/s²", |m| Some(m.jitter)),
+                ("Fidelity mean", "°", |m| {
+                    m.fidelity.as_ref().map(|f| f.mean_deg)
+                }),
+                ("Fidelity p95", "°", |m| {
+                    m.fidelity.as_ref().map(|f| f.p95_deg)
+                }),
+                ("Whole-body tilt", "°", |m| {
+                    m.fidelity.as_ref().map(|f| f.tilt_deg)
+                }),
             ];
             for (name, unit, get) in rows {
                 ui.label(name);
@@ -147,6 +156,30 @@ fn measures_table(app: &mut TangentApp, ui: &mut egui::Ui) {
                 ui.end_row();
             }
         });
+    // Fidelity: bone directions against the performer (source: the motion worn by the source
+    // body; copy and solved: on the target). A warning names the worst bones.
+    for (name, m) in [
+        ("source", Some(&report.source)),
+        ("copy", Some(&report.copy)),
+        ("solved", solved),
+    ] {
+        if let Some(w) = m
+            .and_then(|m| m.fidelity.as_ref())
+            .and_then(crate::retarget::report::fidelity_warning)
+        {
+            ui.colored_label(ui.visuals().warn_fg_color, format!("⚠ the {name} {w}"));
+        }
+    }
+    ui.weak(format!(
+        "reference: {} · faces {} at frame 0",
+        report.references.performer, report.facing.performer
+    ))
+    .on_hover_text(format!(
+        "source: {}\ntarget: {}\n{}",
+        report.references.source,
+        report.references.target,
+        report.notes.join("\n")
+    ));
     ui.weak(format!(
         "{} pairs ({} hand contacts) · {} sensors, {} valid on source, {} on target",
         report.pairs,
