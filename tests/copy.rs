@@ -109,3 +109,112 @@ fn hip_path_is_scaled_by_hip_height() {
         "moved {moved}, k {k}"
     );
 }
+
+/// A BVH of joints `(name, parent, offset in cm)`, three frames of the zero pose.
+fn bvh_text(joints: &[(&str, Option<usize>, [f32; 3])]) -> String {
+    fn emit(j: &[(&str, Option<usize>, [f32; 3])], i: usize, out: &mut String) {
+        let (name, parent, o) = j[i];
+        out.push_str(&format!(
+            "{} {name}\n{{\nOFFSET {} {} {}\nCHANNELS {}\n",
+            if parent.is_none() { "ROOT" } else { "JOINT" },
+            o[0],
+            o[1],
+            o[2],
+            if parent.is_none() {
+                "6 Xposition Yposition Zposition Zrotation Xrotation Yrotation"
+            } else {
+                "3 Zrotation Xrotation Yrotation"
+            }
+        ));
+        let kids: Vec<usize> = (0..j.len()).filter(|k| j[*k].1 == Some(i)).collect();
+        if kids.is_empty() {
+            out.push_str("End Site\n{\nOFFSET 0 5 0\n}\n");
+        }
+        for k in kids {
+            emit(j, k, out);
+        }
+        out.push_str("}\n");
+    }
+    let mut out = String::from("HIERARCHY\n");
+    emit(joints, 0, &mut out);
+    let values = 3 * joints.len() + 3;
+    out.push_str("MOTION\nFrames: 3\nFrame Time: 0.0333333\n");
+    for _ in 0..3 {
+        out.push_str(&vec!["0"; values].join(" "));
+        out.push('\n');
+    }
+    out
+}
+
+fn scene_with_motion(text: &str, name: &str) -> Result<tangent::retarget::scene::Scene, String> {
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join(name);
+    std::fs::write(&file, text).unwrap();
+    tangent::retarget::scene::Scene::load(&tangent::retarget::scene::SceneSpec {
+        source: "builtin:slim".into(),
+        motion: Some(file),
+        target: "builtin:heavy".into(),
+        ..Default::default()
+    })
+    .map_err(|e| e.to_string())
+}
+
+#[test]
+fn a_skeleton_that_is_no_humanoid_gets_an_error_saying_what_was_expected() {
+    let chain: Vec<(&str, Option<usize>, [f32; 3])> = (0..8)
+        .map(|i| {
+            let names = ["a", "b", "c", "d", "e", "f", "g", "h"];
+            (
+                names[i],
+                i.checked_sub(1),
+                [0.0, if i == 0 { 100.0 } else { 10.0 }, 0.0],
+            )
+        })
+        .collect();
+    let e = scene_with_motion(&bvh_text(&chain), "snake.bvh").unwrap_err();
+    assert!(e.contains("snake.bvh"), "{e}");
+    assert!(e.contains("expected a humanoid skeleton"), "{e}");
+    assert!(e.contains("bone map"), "{e}");
+}
+
+#[test]
+fn a_motion_without_legs_copies_and_says_the_legs_keep_their_rest_pose() {
+    let upper: &[(&str, Option<usize>, [f32; 3])] = &[
+        ("Hips", None, [0.0, 100.0, 0.0]),
+        ("Spine", Some(0), [0.0, 10.0, 0.0]),
+        ("Chest", Some(1), [0.0, 15.0, 0.0]),
+        ("Neck", Some(2), [0.0, 20.0, 0.0]),
+        ("Head", Some(3), [0.0, 10.0, 0.0]),
+        ("LeftShoulder", Some(2), [5.0, 18.0, 0.0]),
+        ("LeftArm", Some(5), [12.0, 0.0, 0.0]),
+        ("LeftForeArm", Some(6), [28.0, 0.0, 0.0]),
+        ("LeftHand", Some(7), [25.0, 0.0, 0.0]),
+        ("RightShoulder", Some(2), [-5.0, 18.0, 0.0]),
+        ("RightArm", Some(9), [-12.0, 0.0, 0.0]),
+        ("RightForeArm", Some(10), [-28.0, 0.0, 0.0]),
+        ("RightHand", Some(11), [-25.0, 0.0, 0.0]),
+    ];
+    let scene = scene_with_motion(&bvh_text(upper), "upper_body.bvh").unwrap();
+    assert!(
+        scene
+            .notes
+            .iter()
+            .any(|n| n.contains("upper_body.bvh") && n.contains("no legs")),
+        "{:?}",
+        scene.notes
+    );
+    // The legs of the body that wears it keep their rest pose under the hips.
+    let s = &scene.source.skeleton;
+    for b in [
+        ProfileBone::LeftThigh,
+        ProfileBone::LeftShin,
+        ProfileBone::RightFoot,
+    ] {
+        let j = scene.source_map.get(b).unwrap();
+        let local = scene.source_clip.rotations_at(1)[j];
+        assert!(
+            local.angle_between(s.rest_local[j].rotation) < 1e-4,
+            "{b:?} moved from its rest"
+        );
+    }
+}

@@ -8,6 +8,7 @@ use crate::io::FileError;
 use crate::perception::measures::Performance;
 use crate::rig::body_frame::{describe_direction, BodyFrame};
 use crate::rig::bone_map::BoneMapFile;
+use crate::rig::reference::ReferenceError;
 use crate::rig::{fk, BoneMap, Character, Clip, Reference, RestChoice};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
@@ -129,13 +130,43 @@ fn reference(
     path: &Path,
 ) -> Result<Reference, FileError> {
     Reference::build(&character.skeleton, map, clip, choice).map_err(|e| {
+        let advice = match e {
+            ReferenceError::Frame(_) => {
+                "expected a humanoid skeleton: hips, a spine up to the neck, and left and right legs or arms; if it is one, give a bone map (--source-map, --motion-map or --target-map; `tangent inspect FILE --write-map MAP.ron` writes the detected one to edit)"
+            }
+            _ => "name a frame the clip has",
+        };
         FileError::new(
             path,
-            format!(
-                "cannot find the standing reference pose: {e} (name a frame where the body stands in a T- or A-pose with --rest-frame N)"
-            ),
+            format!("cannot find the standing reference pose: {e}; {advice}"),
         )
     })
+}
+
+/// Notes for parts of the body the target has and the motion does not move: they keep the
+/// target's rest pose.
+fn coverage_notes(from: &BoneMap, to: &BoneMap, what: &str) -> Vec<String> {
+    use crate::rig::ProfileBone::*;
+    let groups: [(&str, &[crate::rig::ProfileBone]); 4] = [
+        ("legs", &[LeftThigh, LeftShin, RightThigh, RightShin]),
+        (
+            "arms",
+            &[LeftUpperArm, LeftForearm, RightUpperArm, RightForearm],
+        ),
+        ("feet", &[LeftFoot, RightFoot]),
+        ("head", &[Head]),
+    ];
+    groups
+        .iter()
+        .filter(|(_, bones)| {
+            bones
+                .iter()
+                .any(|b| to.get(*b).is_some() && from.get(*b).is_none())
+        })
+        .map(|(name, _)| {
+            format!("{what} has no {name} mapped: the {name} of the body it drives keep their rest pose")
+        })
+        .collect()
 }
 
 /// Where a pose faces, in words.
@@ -265,6 +296,18 @@ impl Scene {
                 }
             }
         }
+        if let (Some(p), Some(m)) = (&performer, &spec.motion) {
+            notes.extend(coverage_notes(
+                &p.map,
+                &source_map,
+                &format!("the motion {}", motion_name(m)),
+            ));
+        }
+        notes.extend(coverage_notes(
+            &source_map,
+            &target_map,
+            &format!("the source {}", motion_name(&spec.source)),
+        ));
         Ok(Scene {
             source,
             source_map,

@@ -626,7 +626,7 @@ impl Reference {
         }
         if !hinge_missed.is_empty() {
             notes.push(format!(
-                "{} bend too little in the clip to read their hinge axes: their twist is the clip's mean",
+                "{} bend too little in the clip to read their hinge axes: their twist is the clip's mean (if the copy looks wrung, name a frame where the performer stands in a T-pose: --rest-frame N, or Motion ▸ Rest reference in the editor)",
                 hinge_missed.join(", ")
             ));
         }
