@@ -3,20 +3,22 @@
 //! from one frame of a clip.
 //!
 //! **Canonical T-pose.** Every reference faces +Z with its left at +X and Y up. The hips take
-//! their frame from the torso (hips to neck is up) and the thighs (left minus right); a torso
-//! joint the shoulders hang from takes its frame from them. Limbs point along the canonical
-//! T-pose: arms out along ±X, legs down.
+//! their frame from the whole torso (hips to neck is up) and the thighs (left minus right);
+//! limbs point along the canonical T-pose, arms out along ±X, legs down, feet forward. The
+//! spine keeps its own curve, stood up with the hips.
 //!
-//! **Twist.** A direction leaves the turn about the bone's own axis open:
+//! **What the skeleton cannot say.** A direction leaves the turn about the bone's own axis
+//! open, and a zero pose need not be a pose at all:
 //! - when the rest pose is a standing body (a skinned body's bind pose, a T-pose BVH), the
-//!   twist is the rest pose's, and shoulders, head and feet keep their rest orientation in
-//!   the world (turned to face +Z) too ([`ReferenceKind::StandingRest`]);
+//!   twists are the rest pose's, and shoulders, neck, head and feet keep their rest orientation
+//!   in the world (turned to face +Z) ([`ReferenceKind::StandingRest`]);
 //! - otherwise (MotionBuilder-style BVH whose zero pose lies along X; Character Creator BVH
-//!   with every offset up) the zero pose's twists mean nothing, and they are read from the
-//!   clip's joint axes ([`ReferenceKind::Built`]): the thigh's from the side its knee bends to,
-//!   the upper arm's from the side its elbow bends to (hinges: the same in every clip of a
-//!   skeleton), and every other bone's from its mean twist over the clip. Bones with no axis
-//!   (an end site of zero length) take their mean rotation over the clip.
+//!   with every offset up) the clip says it, from statistics of the whole take
+//!   ([`ReferenceKind::Built`]): the thigh's twist from the side its knee bends to and the
+//!   upper arm's from its elbow (hinges: the same in every clip of a rig); a joint orient baked
+//!   into the channels (the mean over the upright frames far from the zero: MotionBuilder's 90°
+//!   spine twist, its 180° thighs, a clavicle along the spine) from that mean; a foot's pitch
+//!   from its flattest planted frames. Anywhere else the file's zero is the rig's neutral.
 //!
 //! Where a skeleton is too odd for this, the user names a frame ([`RestChoice::Frame`]) or
 //! keeps the rest pose as the file has it ([`RestChoice::AsIs`]).
