@@ -29,7 +29,7 @@ fn clean_clip(s: &Skeleton, map: &BoneMap, frames: usize) -> Clip {
         r[j(RightShin)] = Quat::from_rotation_x(0.5 * bend);
         r[j(LeftForearm)] = Quat::from_rotation_y(-1.2 * bend);
         r[j(RightForearm)] = Quat::from_rotation_y(0.9 * bend);
-        r[j(LeftUpperArm)] = Quat::from_rotation_z(-1.0 * bend);
+        r[j(LeftUpperArm)] = Quat::from_rotation_z(-bend);
         r[j(RightUpperArm)] = Quat::from_rotation_z(0.8 * bend) * Quat::from_rotation_y(0.3 * bend);
         r[j(LeftThigh)] = Quat::from_rotation_x(-0.4 * bend);
         // The feet stay level, so their toes never dip below the floor.

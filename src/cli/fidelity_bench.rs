@@ -43,6 +43,15 @@ pub fn miss(human: bool, f: &Fidelity) -> Option<String> {
     (!why.is_empty()).then(|| why.join("; "))
 }
 
+/// One motion's row: its name, whether a person performed it, the fidelity of the motion worn
+/// by its wearer, and per body the fidelity of the result (or why there is none).
+type Row = (
+    String,
+    bool,
+    Option<Fidelity>,
+    Vec<Result<Option<Fidelity>, String>>,
+);
+
 /// The fidelity of one case's result: Tangent's copy, or the result file for it.
 fn measure(
     case: &CorpusCase,
@@ -77,12 +86,7 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
     let names: Vec<String> = bodies.iter().map(|b| corpus::body_name(b)).collect();
     let start = Instant::now();
     // Rows in corpus order: (motion, human, worn, per body).
-    let mut rows: Vec<(
-        String,
-        bool,
-        Option<Fidelity>,
-        Vec<Result<Option<Fidelity>, String>>,
-    )> = Vec::new();
+    let mut rows: Vec<Row> = Vec::new();
     corpus::run(&shared, |case| {
         let got = measure(&case, results);
         if rows.last().is_none_or(|r| r.0 != case.motion.name) {
