@@ -1,13 +1,8 @@
-//! Tangent: contact-aware skinned motion retargeting.
-//!
-//! The core (`rig`, `io`, `retarget`) computes headless; the CLI, the tests and the editor all
-//! drive it. See `docs/architecture.md`.
+//! Tangent: contact-aware skinned motion retargeting. This package is the `tangent` command:
+//! the CLI (`cli`: inspect, analyze, retarget, render, bench, demo) and the authoring of the
+//! built-in motions (`authoring`). The work is done by the workspace's other crates:
+//! `tangent-core` (headless: rig, io, perception, retarget), `tangent-render` (CPU and wgpu
+//! pictures) and `tangent-editor` (the eframe app). See `docs/architecture.md`.
 
-pub mod app;
 pub mod authoring;
 pub mod cli;
-pub mod io;
-pub mod perception;
-pub mod render;
-pub mod retarget;
-pub mod rig;

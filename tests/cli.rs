@@ -1,7 +1,7 @@
 //! The `tangent` binary: clear one-line errors and a non-zero exit on bad input, never a
 //! panic; inspect and retarget on real files.
 
-mod common;
+use tangent_testkit as common;
 
 use std::path::Path;
 use std::process::{Command, Output};

@@ -4,13 +4,13 @@
 //! performer's copy keeps the fidelity bounds (mean ≤ 3°, p95 ≤ 8°, no wrung limb) and its
 //! heading. Needs `../shared/data` (skips with a message without it).
 
-mod common;
+use tangent_testkit as common;
 
 use std::fmt::Write;
 use std::path::PathBuf;
 use tangent::cli::corpus::{self, CorpusCase};
 use tangent::cli::fidelity_bench::{miss, result_file};
-use tangent::io::glb_export::export_glb;
+use tangent_core::io::glb_export::export_glb;
 
 #[test]
 fn every_shared_motion_copies_faithfully_onto_every_body_as_a_valid_glb() {

@@ -4,8 +4,8 @@
 use glam::{Affine3A, Vec3};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
-use tangent::io::gltf_import;
-use tangent::rig::{fk, skinning, BoneMap, Character, Clip, ProfileBone};
+use tangent_core::io::gltf_import;
+use tangent_core::rig::{fk, skinning, BoneMap, Character, Clip, ProfileBone};
 
 fn motions() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/motions")

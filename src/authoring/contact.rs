@@ -1,7 +1,7 @@
 //! Body parts as vertex sets, and the signed gap between two parts on the skinned mesh.
 
-use crate::rig::{BoneMap, Character, ProfileBone};
 use glam::Vec3;
+use tangent_core::rig::{BoneMap, Character, ProfileBone};
 
 /// Names of the parts a contact can join (as written in `contacts.json`).
 pub const PART_NAMES: [&str; 8] = [

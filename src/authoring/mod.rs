@@ -12,8 +12,8 @@ pub mod contact;
 pub mod ik;
 pub mod keys;
 
-use crate::rig::{fk, skinning, BoneMap, Character, Clip, ProfileBone};
 use glam::{Affine3A, EulerRot, Quat, Vec3};
+use tangent_core::rig::{fk, skinning, BoneMap, Character, Clip, ProfileBone};
 
 /// Frames per second of every built-in motion.
 pub const FPS: f32 = 30.0;
@@ -712,9 +712,9 @@ pub fn write_motions(
     body_path: &std::path::Path,
     out: &std::path::Path,
     only: &[String],
-) -> Result<Vec<Report>, crate::io::FileError> {
-    use crate::io::FileError;
-    let character = crate::io::gltf_import::load_gltf(body_path)?.character;
+) -> Result<Vec<Report>, tangent_core::io::FileError> {
+    use tangent_core::io::FileError;
+    let character = tangent_core::io::gltf_import::load_gltf(body_path)?.character;
     let body = Body::new(character);
     std::fs::create_dir_all(out)
         .map_err(|e| FileError::new(out, format!("cannot create folder: {e}")))?;
@@ -725,7 +725,12 @@ pub fn write_motions(
         }
         let a = build(&body, name).expect("built-in");
         let path = out.join(format!("{name}.glb"));
-        crate::io::glb_export::export_glb(&body.character, &[a.clip.clone()], &path, &[body_path])?;
+        tangent_core::io::glb_export::export_glb(
+            &body.character,
+            &[a.clip.clone()],
+            &path,
+            &[body_path],
+        )?;
         let bytes = std::fs::metadata(&path).map(|m| m.len()).unwrap_or(0);
         reports.push(Report {
             name: name.to_string(),
@@ -740,6 +745,6 @@ pub fn write_motions(
     let mut json = serde_json::to_string_pretty(&table)
         .map_err(|e| FileError::new(out, format!("cannot encode contacts: {e}")))?;
     json.push('\n');
-    crate::io::write_atomic(&out.join("contacts.json"), json.as_bytes())?;
+    tangent_core::io::write_atomic(&out.join("contacts.json"), json.as_bytes())?;
     Ok(reports)
 }

@@ -1,10 +1,10 @@
 //! `tangent analyze`: sensors, pairs and the measures of source and copy, per clip and per frame.
 
 use super::SceneArgs;
-use crate::retarget::problem::{build_problem, RetargetSettings};
-use crate::retarget::run::{measure, Report};
-use crate::retarget::scene::Scene;
 use std::path::PathBuf;
+use tangent_core::retarget::problem::{build_problem, RetargetSettings};
+use tangent_core::retarget::run::{measure, Report};
+use tangent_core::retarget::scene::Scene;
 
 #[derive(clap::Args, Debug)]
 pub struct AnalyzeArgs {
@@ -52,7 +52,7 @@ pub fn print_measures(r: &Report) {
 
 /// The fidelity table: how each motion follows the performer, with the facing, the
 /// references and the notes.
-fn print_fidelity(r: &Report, rows: &[(&str, &crate::retarget::report::Measures)]) {
+fn print_fidelity(r: &Report, rows: &[(&str, &tangent_core::retarget::report::Measures)]) {
     println!(
         "  fidelity to the performer (bone directions, degrees; heading aligned once at frame 0)"
     );
@@ -79,7 +79,7 @@ fn print_fidelity(r: &Report, rows: &[(&str, &crate::retarget::report::Measures)
         if let Some(w) = m
             .fidelity
             .as_ref()
-            .and_then(crate::retarget::report::fidelity_warning)
+            .and_then(tangent_core::retarget::report::fidelity_warning)
         {
             println!("  warning: the {name} {w}");
         }
@@ -112,7 +112,7 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     println!("{} frames at {} fps", report.frames, report.fps);
     print_measures(&report);
     if let Some(path) = &args.report {
-        crate::io::write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
+        tangent_core::io::write_atomic(path, serde_json::to_string_pretty(&report)?.as_bytes())?;
         println!("report: {}", path.display());
     }
     Ok(())

@@ -2,11 +2,11 @@
 //! optionally render their key frames on the slim body and copied onto the heavy body.
 
 use crate::authoring;
-use crate::render::raster;
-use crate::render::row::{render_row, stack, RowOptions, View};
-use crate::retarget::copy::skeletal_copy;
-use crate::rig::BoneMap;
 use std::path::PathBuf;
+use tangent_core::retarget::copy::skeletal_copy;
+use tangent_core::rig::BoneMap;
+use tangent_render::raster;
+use tangent_render::row::{render_row, stack, RowOptions, View};
 
 #[derive(clap::Args, Debug)]
 pub struct AuthorArgs {
@@ -63,10 +63,10 @@ pub fn run(args: &AuthorArgs) -> anyhow::Result<()> {
         }
     }
     if let Some(dir) = &args.images {
-        let heavy = crate::io::gltf_import::load_gltf(&args.heavy)?.character;
+        let heavy = tangent_core::io::gltf_import::load_gltf(&args.heavy)?.character;
         let heavy_map = BoneMap::detect(&heavy.skeleton);
         for r in &reports {
-            let asset = crate::io::gltf_import::load_gltf(&r.path)?;
+            let asset = tangent_core::io::gltf_import::load_gltf(&r.path)?;
             let src = asset.character;
             let clip = asset
                 .clips
@@ -77,8 +77,8 @@ pub fn run(args: &AuthorArgs) -> anyhow::Result<()> {
             let copy = skeletal_copy(&src.skeleton, &src_map, &clip, &heavy.skeleton, &heavy_map)?;
             let (frames, view, band) = key_frames(&r.name);
             let items = [
-                (&src, &clip, crate::render::palette::SOURCE),
-                (&heavy, &copy, crate::render::palette::COPY),
+                (&src, &clip, tangent_render::palette::SOURCE),
+                (&heavy, &copy, tangent_render::palette::COPY),
             ];
             let rows: Vec<_> = frames
                 .iter()

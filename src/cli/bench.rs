@@ -3,16 +3,16 @@
 //! (`docs/benchmarks.md`).
 
 use super::SceneArgs;
-use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
-use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
-use crate::perception::measures::{contact_error, jitter, pose_change_deg};
-use crate::perception::{dmi_field, select_pairs, SensorSet};
-use crate::retarget::problem::{build_problem, RetargetSettings};
-use crate::retarget::report::contact_pairs;
-use crate::retarget::scene::Scene;
-use crate::rig::Clip;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use tangent_core::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
+use tangent_core::perception::measures::penetration::{ArmParts, PenetrationSettings};
+use tangent_core::perception::measures::{contact_error, jitter, pose_change_deg};
+use tangent_core::perception::{dmi_field, select_pairs, SensorSet};
+use tangent_core::retarget::problem::{build_problem, RetargetSettings};
+use tangent_core::retarget::report::contact_pairs;
+use tangent_core::retarget::scene::Scene;
+use tangent_core::rig::Clip;
 
 #[derive(clap::Args, Debug)]
 pub struct BenchArgs {
@@ -144,8 +144,8 @@ fn perception(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<Strin
     let (t_pen, pen) = time_ms(3, || parts.clip(&scene.target, &scene.copy));
     let tgt_posed = tgt_sensors.posed_clip(&scene.target, &scene.copy);
     let hand = contact_pairs(&src_sensors, &pairs);
-    let r_src = crate::perception::measures::arm_radius(&scene.source, &scene.source_map);
-    let r_tgt = crate::perception::measures::arm_radius(&scene.target, &scene.target_map);
+    let r_src = tangent_core::perception::measures::arm_radius(&scene.source, &scene.source_map);
+    let r_tgt = tangent_core::perception::measures::arm_radius(&scene.target, &scene.target_map);
     let (t_contact, _) = time_ms(5, || {
         contact_error(
             &posed.positions,
@@ -173,7 +173,13 @@ fn perception(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<Strin
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let x0 = vec![0.0; prepared.problem.variable_count()];
     let (t_solve, result) = time_ms(1, || {
-        crate::retarget::solver::solve(&prepared.problem, &x0, &settings.solve, &cancel, |_| {})
+        tangent_core::retarget::solver::solve(
+            &prepared.problem,
+            &x0,
+            &settings.solve,
+            &cancel,
+            |_| {},
+        )
     });
     let threads = rayon::current_num_threads();
     Ok(format!(
@@ -212,14 +218,14 @@ fn speed_case(
     scene.copy = cycled(&scene.copy, frames);
     let prepared = build_problem(&scene, settings).map_err(anyhow::Error::msg)?;
     let p = &prepared.problem;
-    let mut ws = crate::retarget::objective::Workspace::new(p);
+    let mut ws = tangent_core::retarget::objective::Workspace::new(p);
     let x = vec![0.0; p.variable_count()];
     let mut g = vec![0.0; x.len()];
     let (t_eval, _) = time_ms(10, || p.evaluate(&x, &mut g, &mut ws).0);
     let solve = if solve {
         let cancel = std::sync::atomic::AtomicBool::new(false);
         let (t, r) = time_ms(1, || {
-            crate::retarget::solver::solve(p, &x, &settings.solve, &cancel, |_| {})
+            tangent_core::retarget::solver::solve(p, &x, &settings.solve, &cancel, |_| {})
         });
         Some((t / 1e3, r.iterations))
     } else {
@@ -331,11 +337,11 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
         let t_copy = t0.elapsed().as_secs_f64();
         let cancel = std::sync::atomic::AtomicBool::new(false);
         let (clip, prepared, result) =
-            crate::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
+            tangent_core::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
                 .map_err(anyhow::Error::msg)?;
-        let report = crate::retarget::run::measure(&scene, &prepared, Some(&clip));
+        let report = tangent_core::retarget::run::measure(&scene, &prepared, Some(&clip));
         let solved = report.solved.as_ref().unwrap();
-        let rows: [(&str, &crate::retarget::report::Measures, f64); 3] = [
+        let rows: [(&str, &tangent_core::retarget::report::Measures, f64); 3] = [
             ("Source", &report.source, 0.0),
             ("Copy", &report.copy, t_copy),
             ("Tangent", solved, result.seconds),
@@ -435,7 +441,7 @@ pub fn write_section(file: &Path, title: &str, command: &str, body: &str) -> any
         }
         None => format!("{}\n\n{section}", old.trim_end()),
     };
-    crate::io::write_atomic(file, new.as_bytes())?;
+    tangent_core::io::write_atomic(file, new.as_bytes())?;
     Ok(())
 }
 

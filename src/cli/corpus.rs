@@ -3,13 +3,13 @@
 //! `../shared/data/characters` and the built-in ones. `tangent bench fidelity` prints its
 //! table; `tests/corpus.rs` checks it and exports every copy for the glTF validator.
 
-use crate::io::builtin::{self, Kind};
-use crate::io::gltf_import::GltfAsset;
-use crate::io::load::{self, Motion};
-use crate::io::FileError;
-use crate::perception::measures::fidelity::Fidelity;
-use crate::retarget::scene::{MapOverrides, Scene, SceneSpec};
 use std::path::{Path, PathBuf};
+use tangent_core::io::builtin::{self, Kind};
+use tangent_core::io::gltf_import::GltfAsset;
+use tangent_core::io::load::{self, Motion};
+use tangent_core::io::FileError;
+use tangent_core::perception::measures::fidelity::Fidelity;
+use tangent_core::retarget::scene::{MapOverrides, Scene, SceneSpec};
 
 /// One motion of the corpus and the body that wears it first.
 #[derive(Clone, Debug)]
@@ -76,7 +76,7 @@ pub fn motions(shared: &Path) -> Result<Vec<CorpusMotion>, FileError> {
     }
     let robot = shared.join("characters/RobotExpressive.glb");
     if robot.is_file() {
-        let asset = crate::io::gltf_import::load_gltf(&robot)?;
+        let asset = tangent_core::io::gltf_import::load_gltf(&robot)?;
         for clip in &asset.clips {
             out.push(CorpusMotion {
                 name: format!("robot:{}", clip.name),
@@ -132,11 +132,10 @@ impl CorpusCase {
     pub fn fidelity(&self) -> Option<(Option<Fidelity>, Option<Fidelity>)> {
         let s = self.scene.as_ref().ok()?;
         let p = s.performance();
-        let worn = s
-            .performer
-            .as_ref()
-            .and_then(|_| crate::perception::measures::fidelity(&p, &s.source_performance()));
-        let copy = crate::perception::measures::fidelity(&p, &s.target_performance(&s.copy));
+        let worn = s.performer.as_ref().and_then(|_| {
+            tangent_core::perception::measures::fidelity(&p, &s.source_performance())
+        });
+        let copy = tangent_core::perception::measures::fidelity(&p, &s.target_performance(&s.copy));
         Some((worn, copy))
     }
 }

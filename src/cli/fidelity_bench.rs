@@ -3,10 +3,10 @@
 //! With `--results DIR` it measures another tool's results for the same pairs instead.
 
 use super::corpus::{self, CorpusCase};
-use crate::perception::measures::fidelity::{fidelity, Fidelity};
 use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
+use tangent_core::perception::measures::fidelity::{fidelity, Fidelity};
 
 /// The bounds a human performer's copy must keep (degrees): mean and 95th percentile of the
 /// bone direction error, over every bone and frame.
@@ -62,7 +62,8 @@ fn measure(
         None => case.fidelity().ok_or_else(|| "no scene".to_string()),
         Some(dir) => {
             let file = result_file(dir, &case.motion.name, &corpus::body_name(&case.body));
-            let asset = crate::io::gltf_import::load_gltf(&file).map_err(|e| e.to_string())?;
+            let asset =
+                tangent_core::io::gltf_import::load_gltf(&file).map_err(|e| e.to_string())?;
             let clip = asset
                 .clips
                 .first()

@@ -1,9 +1,9 @@
 //! `tangent inspect FILE [--json]`: what a character or motion file holds, and its bone map.
 
-use crate::io::{gltf_import, load};
-use crate::rig::{BoneMap, Character, Clip};
 use serde::Serialize;
 use std::path::PathBuf;
+use tangent_core::io::{gltf_import, load};
+use tangent_core::rig::{BoneMap, Character, Clip};
 
 #[derive(clap::Args, Debug)]
 pub struct InspectArgs {
@@ -109,7 +109,7 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
             .collect(),
         bone_map: BoneMapInfo {
             convention: map.convention.clone(),
-            bones: crate::rig::ProfileBone::ALL
+            bones: tangent_core::rig::ProfileBone::ALL
                 .iter()
                 .map(|b| {
                     (
@@ -131,7 +131,7 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
 
 /// `tangent inspect builtin`: every built-in name with its kind and file.
 fn list_builtins(json: bool) -> anyhow::Result<()> {
-    use crate::io::builtin::{assets_dir, BUILTINS, PREFIX};
+    use tangent_core::io::builtin::{assets_dir, BUILTINS, PREFIX};
     let dir = assets_dir();
     if json {
         let rows: Vec<serde_json::Value> = BUILTINS
@@ -164,9 +164,9 @@ fn list_builtins(json: bool) -> anyhow::Result<()> {
     }
     println!(
         "default scene: --source {} --motion {} --target {}",
-        crate::io::builtin::DEFAULT_SOURCE,
-        crate::io::builtin::DEFAULT_MOTION,
-        crate::io::builtin::DEFAULT_TARGET
+        tangent_core::io::builtin::DEFAULT_SOURCE,
+        tangent_core::io::builtin::DEFAULT_MOTION,
+        tangent_core::io::builtin::DEFAULT_TARGET
     );
     Ok(())
 }
@@ -177,7 +177,7 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
     }
     let (info, character, map) = inspect(&args.file)?;
     if let Some(out) = &args.write_map {
-        map.save(&character.skeleton, out)?;
+        tangent_core::io::bone_map_file::save_bone_map(&map, &character.skeleton, out)?;
         eprintln!("bone map written to {}", out.display());
     }
     if args.json {

@@ -127,8 +127,8 @@ impl SceneArgs {
         }
     }
 
-    pub fn spec(&self) -> crate::retarget::scene::SceneSpec {
-        crate::retarget::scene::SceneSpec {
+    pub fn spec(&self) -> tangent_core::retarget::scene::SceneSpec {
+        tangent_core::retarget::scene::SceneSpec {
             source: self.source.clone(),
             motion: self.motion.clone(),
             animation: self.animation.clone(),
@@ -137,9 +137,9 @@ impl SceneArgs {
             motion_map: self.motion_map.clone(),
             target_map: self.target_map.clone(),
             rest: match (self.rest_frame, self.rest_as_is) {
-                (Some(n), _) => crate::rig::RestChoice::Frame(n),
-                (None, true) => crate::rig::RestChoice::AsIs,
-                (None, false) => crate::rig::RestChoice::Auto,
+                (Some(n), _) => tangent_core::rig::RestChoice::Frame(n),
+                (None, true) => tangent_core::rig::RestChoice::AsIs,
+                (None, false) => tangent_core::rig::RestChoice::Auto,
             },
         }
     }
@@ -164,9 +164,9 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Sensors(a)) => sensors::run(&a),
         Some(Command::Author(a)) => author::run(&a),
         Some(Command::Demo) => demo(),
-        None => crate::app::run(crate::app::Launch {
+        None => tangent_editor::run(tangent_editor::Launch {
             files: cli.files,
-            script: crate::app::script::Script {
+            script: tangent_editor::script::Script {
                 solve: cli.editor.solve,
                 screenshot: cli.editor.screenshot,
                 quit_after_s: cli.editor.quit_after,
@@ -175,14 +175,15 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
                 play: cli.editor.play,
                 frame: cli.editor.frame,
             },
-        }),
+        })
+        .map_err(anyhow::Error::from),
     }
 }
 
 /// Retarget the built-in default scene (the slim body's clap onto the heavy body) headless
 /// and say where the result went.
 fn demo() -> anyhow::Result<()> {
-    use crate::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
+    use tangent_core::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
     let out_dir = PathBuf::from("target/demo");
     std::fs::create_dir_all(&out_dir)?;
     let scene = SceneArgs::of(
@@ -206,7 +207,7 @@ fn demo() -> anyhow::Result<()> {
         out: out_dir.join("clap_on_heavy.png"),
         width: 900,
         height: 520,
-        view: render::View::Front,
+        view: render::ViewArg::Front,
         skeleton: false,
         penetration: true,
         solve: true,

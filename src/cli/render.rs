@@ -2,12 +2,12 @@
 //! (a row per frame), with the wgpu renderer (headless) or the CPU rasteriser.
 
 use super::SceneArgs;
-use crate::render::gpu::{row::RowRenderer, GpuContext};
-use crate::render::raster;
-pub use crate::render::row::{render_row, stack, RowOptions, View};
-use crate::retarget::scene::Scene;
 use image::RgbImage;
 use std::path::PathBuf;
+use tangent_core::retarget::scene::Scene;
+use tangent_render::gpu::{row::RowRenderer, GpuContext};
+use tangent_render::raster;
+pub use tangent_render::row::{render_row, stack, RowOptions, View};
 
 #[derive(clap::Args, Debug)]
 pub struct RenderArgs {
@@ -28,7 +28,7 @@ pub struct RenderArgs {
     #[arg(long, default_value_t = 520)]
     pub height: u32,
     #[arg(long, value_enum, default_value = "three-quarter")]
-    pub view: View,
+    pub view: ViewArg,
     /// Draw the skeletons over the meshes.
     #[arg(long)]
     pub skeleton: bool,
@@ -47,6 +47,24 @@ pub struct RenderArgs {
     pub renderer: Renderer,
 }
 
+/// Where the camera looks from (the renderer's [`View`], as the command line spells it).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum ViewArg {
+    Front,
+    ThreeQuarter,
+    Side,
+}
+
+impl From<ViewArg> for View {
+    fn from(v: ViewArg) -> View {
+        match v {
+            ViewArg::Front => View::Front,
+            ViewArg::ThreeQuarter => View::ThreeQuarter,
+            ViewArg::Side => View::Side,
+        }
+    }
+}
+
 /// Which renderer draws the rows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Renderer {
@@ -54,7 +72,7 @@ pub enum Renderer {
     Cpu,
 }
 
-use crate::render::palette::{
+use tangent_render::palette::{
     COPY as TARGET_COLOR, SOLVED as SOLVED_COLOR, SOURCE as SOURCE_COLOR,
 };
 
@@ -75,12 +93,13 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     let solved = if args.solve {
         pb.set_message("solving");
         let settings = match &args.settings {
-            Some(p) => crate::retarget::problem::RetargetSettings::load(p)?,
+            Some(p) => tangent_core::retarget::problem::RetargetSettings::load(p)?,
             None => Default::default(),
         };
         let cancel = std::sync::atomic::AtomicBool::new(false);
-        let (clip, _, _) = crate::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
-            .map_err(anyhow::Error::msg)?;
+        let (clip, _, _) =
+            tangent_core::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
+                .map_err(anyhow::Error::msg)?;
         Some(clip)
     } else {
         None
@@ -94,7 +113,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
         items.push((&scene.target, clip, SOLVED_COLOR));
     }
     let opts = RowOptions {
-        view: Some(args.view),
+        view: Some(args.view.into()),
         skeleton: args.skeleton,
         penetration: args.penetration,
         band: None,

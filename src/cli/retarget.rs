@@ -2,15 +2,15 @@
 //! and exported as GLB, with a JSON report of the measures.
 
 use super::SceneArgs;
-use crate::io::{builtin, glb_export};
-use crate::retarget::problem::{build_problem, RetargetSettings};
-use crate::retarget::run::{measure, solve_prepared, Report};
-use crate::retarget::scene::Scene;
-use crate::retarget::solver::Progress;
 use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
+use tangent_core::io::{builtin, glb_export};
+use tangent_core::retarget::problem::{build_problem, RetargetSettings};
+use tangent_core::retarget::run::{measure, solve_prepared, Report};
+use tangent_core::retarget::scene::Scene;
+use tangent_core::retarget::solver::Progress;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Mode {
@@ -87,8 +87,8 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
     if let Some(d) = &args.dump_problem {
         pb.set_message("writing the problem");
-        let json = crate::retarget::dump::problem_json(&prepared.problem, &settings)?;
-        crate::io::write_atomic(d, json.as_bytes())?;
+        let json = tangent_core::retarget::dump::problem_json(&prepared.problem, &settings)?;
+        tangent_core::io::write_atomic(d, json.as_bytes())?;
     }
     let (clip, measures, iterations) = match args.mode {
         Mode::Copy => {
@@ -121,7 +121,7 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
         &inputs,
     )?;
     pb.finish_and_clear();
-    let joints_mapped = crate::rig::ProfileBone::ALL
+    let joints_mapped = tangent_core::rig::ProfileBone::ALL
         .iter()
         .filter(|b| scene.source_map.get(**b).is_some() && scene.target_map.get(**b).is_some())
         .count();
@@ -161,7 +161,7 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     );
     super::analyze::print_measures(&report.measures);
     if let Some(r) = &args.report {
-        crate::io::write_atomic(r, serde_json::to_string_pretty(&report)?.as_bytes())?;
+        tangent_core::io::write_atomic(r, serde_json::to_string_pretty(&report)?.as_bytes())?;
     }
     Ok(())
 }

@@ -1,10 +1,10 @@
 //! `tangent sensors FILE [--png OUT]`: the sensors of one character, valid share per bone.
 
-use crate::io::load;
-use crate::perception::settings::SensorSettings;
-use crate::perception::SensorSet;
-use crate::rig::BoneMap;
 use std::path::PathBuf;
+use tangent_core::io::load;
+use tangent_core::perception::settings::SensorSettings;
+use tangent_core::perception::SensorSet;
+use tangent_core::rig::BoneMap;
 
 #[derive(clap::Args, Debug)]
 pub struct SensorsArgs {
@@ -43,8 +43,8 @@ pub fn run(args: &SensorsArgs) -> anyhow::Result<()> {
         println!("  {:<16} {:>5.1} %", bone.name(), 100.0 * share);
     }
     if let Some(out) = &args.png {
-        let img = crate::render::sensors_view::sensors_image(&c, &set, 480, 640);
-        crate::render::raster::save_png(&img, out)?;
+        let img = tangent_render::sensors_view::sensors_image(&c, &set, 480, 640);
+        tangent_render::raster::save_png(&img, out)?;
         println!("picture: {}", out.display());
     }
     Ok(())

@@ -1,0 +1,394 @@
+//! A retargeting scene: source body wearing a motion, target body, and the skeletal copy.
+//! The CLI, the tests and the editor build it the same way.
+
+use super::copy::{copy_with_references, CopySide};
+use crate::io::gltf_import::GltfAsset;
+use crate::io::load::{self, Motion};
+use crate::io::FileError;
+use crate::perception::measures::Performance;
+use crate::rig::body_frame::{describe_direction, BodyFrame};
+use crate::rig::bone_map::BoneMapFile;
+use crate::rig::reference::ReferenceError;
+use crate::rig::{fk, BoneMap, Character, Clip, Reference, RestChoice};
+use serde::Serialize;
+use std::path::{Path, PathBuf};
+
+/// What to load.
+#[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
+#[serde(default)]
+pub struct SceneSpec {
+    /// The skinned body whose motion is retargeted.
+    pub source: PathBuf,
+    /// A motion the source first wears (BVH or glTF); without it the source's own animation.
+    pub motion: Option<PathBuf>,
+    /// Which glTF animation to use (default: the first).
+    pub animation: Option<String>,
+    /// The body that receives the motion.
+    pub target: PathBuf,
+    /// Bone map files (RON or JSON) that replace automatic detection.
+    pub source_map: Option<PathBuf>,
+    pub motion_map: Option<PathBuf>,
+    pub target_map: Option<PathBuf>,
+    /// The reference pose of the motion's skeleton (`--rest-frame N` names a frame).
+    pub rest: RestChoice,
+}
+
+/// Bone maps edited in memory (the editor's bone map panel); each replaces the file or the
+/// detection of its character when given.
+#[derive(Clone, Debug, Default)]
+pub struct MapOverrides {
+    pub source: Option<MapOverride>,
+    pub motion: Option<MapOverride>,
+    pub target: Option<MapOverride>,
+}
+
+/// One character's map, as the editor holds it.
+#[derive(Clone, Debug, PartialEq)]
+pub enum MapOverride {
+    /// Joint indices into that character's skeleton.
+    Map(BoneMap),
+    /// Joint names (a saved session), resolved against the skeleton once it is loaded.
+    ByName(BoneMapFile),
+}
+
+/// The bone map from `over` if given, else from `file` if given, else detected; `path` is the
+/// character's file, named in errors.
+fn bone_map(
+    skeleton: &crate::rig::Skeleton,
+    file: &Option<PathBuf>,
+    over: &Option<MapOverride>,
+    path: &Path,
+) -> Result<BoneMap, FileError> {
+    match (over, file) {
+        (Some(MapOverride::Map(m)), _) => Ok(m.clone()),
+        (Some(MapOverride::ByName(f)), _) => BoneMap::from_file(skeleton, f)
+            .map_err(|e| FileError::new(path, format!("edited bone map: {e}"))),
+        (None, Some(f)) => crate::io::bone_map_file::load_bone_map(skeleton, f),
+        (None, None) => Ok(BoneMap::detect(skeleton)),
+    }
+}
+
+/// The skeleton a motion was performed on, when it is not the source body itself (a BVH, or
+/// another glTF's animation), with the reference its rotations are measured from.
+#[derive(Clone, Debug)]
+pub struct Performer {
+    pub character: Character,
+    pub map: BoneMap,
+    pub clip: Clip,
+    pub reference: Reference,
+}
+
+/// Which way each body faces, in words ("+Z"), for reports.
+#[derive(Clone, Debug, Serialize)]
+pub struct Facing {
+    /// The performer at the first frame (the copy keeps this heading).
+    pub performer: String,
+    /// The source and target bodies in their rest poses.
+    pub source: String,
+    pub target: String,
+    /// The copy on the target at the first frame.
+    pub copy: String,
+}
+
+/// What reference pose each skeleton's rotations are measured from, in words.
+#[derive(Clone, Debug, Serialize)]
+pub struct References {
+    pub performer: String,
+    pub source: String,
+    pub target: String,
+}
+
+/// A loaded scene with the source's motion and the copy onto the target.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub source: Character,
+    pub source_map: BoneMap,
+    /// The source body's motion (after wearing the BVH, if one was given).
+    pub source_clip: Clip,
+    pub target: Character,
+    pub target_map: BoneMap,
+    /// The skeletal copy of `source_clip` onto the target.
+    pub copy: Clip,
+    /// The motion's own skeleton, when the source wears a motion from another file.
+    pub performer: Option<Performer>,
+    pub source_reference: Reference,
+    pub target_reference: Reference,
+    /// Things a user should know about this scene (odd skeletons, references, facing).
+    pub notes: Vec<String>,
+}
+
+fn copy_err(path: &Path, e: impl std::fmt::Display) -> FileError {
+    FileError::new(path, e.to_string())
+}
+
+/// The reference of one skeleton, or an error naming its file.
+fn reference(
+    character: &Character,
+    map: &BoneMap,
+    clip: Option<&Clip>,
+    choice: RestChoice,
+    path: &Path,
+) -> Result<Reference, FileError> {
+    Reference::build(&character.skeleton, map, clip, choice).map_err(|e| {
+        let advice = match e {
+            ReferenceError::Frame(_) => {
+                "expected a humanoid skeleton: hips, a spine up to the neck, and left and right legs or arms; if it is one, give a bone map (--source-map, --motion-map or --target-map; `tangent inspect FILE --write-map MAP.ron` writes the detected one to edit)"
+            }
+            _ => "name a frame the clip has",
+        };
+        FileError::new(
+            path,
+            format!("cannot find the standing reference pose: {e}; {advice}"),
+        )
+    })
+}
+
+/// Notes for parts of the body the target has and the motion does not move: they keep the
+/// target's rest pose.
+fn coverage_notes(from: &BoneMap, to: &BoneMap, what: &str) -> Vec<String> {
+    use crate::rig::ProfileBone::*;
+    let groups: [(&str, &[crate::rig::ProfileBone]); 4] = [
+        ("legs", &[LeftThigh, LeftShin, RightThigh, RightShin]),
+        (
+            "arms",
+            &[LeftUpperArm, LeftForearm, RightUpperArm, RightForearm],
+        ),
+        ("feet", &[LeftFoot, RightFoot]),
+        ("head", &[Head]),
+    ];
+    groups
+        .iter()
+        .filter(|(_, bones)| {
+            bones
+                .iter()
+                .any(|b| to.get(*b).is_some() && from.get(*b).is_none())
+        })
+        .map(|(name, _)| {
+            format!("{what} has no {name} mapped: the {name} of the body it drives keep their rest pose")
+        })
+        .collect()
+}
+
+/// Where a pose faces, in words.
+fn facing_of(global: &[glam::Affine3A], map: &BoneMap) -> String {
+    match BodyFrame::of_pose(global, map)
+        .ok()
+        .and_then(|f| f.heading())
+    {
+        Some(h) => describe_direction(h),
+        None => "unknown".into(),
+    }
+}
+
+impl Scene {
+    pub fn load(spec: &SceneSpec) -> Result<Scene, FileError> {
+        Scene::load_with(spec, &MapOverrides::default())
+    }
+
+    /// [`Scene::load`] with bone maps edited in memory.
+    pub fn load_with(spec: &SceneSpec, maps: &MapOverrides) -> Result<Scene, FileError> {
+        let source = load::load_character(&spec.source)?;
+        let motion = match &spec.motion {
+            Some(m) => Some(load::load_motion(m, spec.animation.as_deref())?),
+            None => None,
+        };
+        let target = load::load_character(&spec.target)?.character;
+        Scene::from_loaded(spec, maps, &source, motion.as_ref(), &target)
+    }
+
+    /// A scene from files already loaded (`spec` names them in errors and gives the bone map
+    /// files and the reference choice): a batch of copies loads each body and motion once.
+    pub fn from_loaded(
+        spec: &SceneSpec,
+        maps: &MapOverrides,
+        source_asset: &GltfAsset,
+        motion: Option<&Motion>,
+        target: &Character,
+    ) -> Result<Scene, FileError> {
+        let source = source_asset.character.clone();
+        let source_map = bone_map(
+            &source.skeleton,
+            &spec.source_map,
+            &maps.source,
+            &spec.source,
+        )?;
+        let mut notes = Vec::new();
+        let (performer, source_clip, source_reference) = match (motion, &spec.motion) {
+            (Some(Motion { performer, clip }), Some(mpath)) => {
+                let performer_map =
+                    bone_map(&performer.skeleton, &spec.motion_map, &maps.motion, mpath)?;
+                let performer_ref =
+                    reference(performer, &performer_map, Some(clip), spec.rest, mpath)?;
+                let source_ref =
+                    reference(&source, &source_map, None, RestChoice::Auto, &spec.source)?;
+                // The source body wears the motion: a skeletal copy from the motion's skeleton.
+                let worn = copy_with_references(
+                    CopySide {
+                        skeleton: &performer.skeleton,
+                        map: &performer_map,
+                        reference: &performer_ref,
+                    },
+                    clip,
+                    CopySide {
+                        skeleton: &source.skeleton,
+                        map: &source_map,
+                        reference: &source_ref,
+                    },
+                )
+                .map_err(|e| {
+                    copy_err(mpath, format!("cannot put this motion on the source: {e}"))
+                })?;
+                let performer = Performer {
+                    character: performer.clone(),
+                    map: performer_map,
+                    clip: clip.clone(),
+                    reference: performer_ref,
+                };
+                (Some(performer), worn, source_ref)
+            }
+            _ => {
+                let clip = load::pick_animation(source_asset, spec.animation.as_deref())
+                    .map_err(|m| FileError::new(&spec.source, m))?;
+                let r = reference(&source, &source_map, Some(&clip), spec.rest, &spec.source)?;
+                (None, clip, r)
+            }
+        };
+        let target = target.clone();
+        let target_map = bone_map(
+            &target.skeleton,
+            &spec.target_map,
+            &maps.target,
+            &spec.target,
+        )?;
+        let target_reference =
+            reference(&target, &target_map, None, RestChoice::Auto, &spec.target)?;
+        let copy = copy_with_references(
+            CopySide {
+                skeleton: &source.skeleton,
+                map: &source_map,
+                reference: &source_reference,
+            },
+            &source_clip,
+            CopySide {
+                skeleton: &target.skeleton,
+                map: &target_map,
+                reference: &target_reference,
+            },
+        )
+        .map_err(|e| copy_err(&spec.target, e))?;
+        let motion_name = |p: &Path| {
+            p.file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        };
+        let labelled = [
+            (
+                performer.as_ref().map(|p| &p.reference),
+                spec.motion.as_deref(),
+            ),
+            (Some(&source_reference), Some(spec.source.as_path())),
+            (Some(&target_reference), Some(spec.target.as_path())),
+        ];
+        for (r, path) in labelled {
+            if let (Some(r), Some(path)) = (r, path) {
+                for n in &r.notes {
+                    notes.push(format!("{}: {n}", motion_name(path)));
+                }
+            }
+        }
+        if let (Some(p), Some(m)) = (&performer, &spec.motion) {
+            notes.extend(coverage_notes(
+                &p.map,
+                &source_map,
+                &format!("the motion {}", motion_name(m)),
+            ));
+        }
+        notes.extend(coverage_notes(
+            &source_map,
+            &target_map,
+            &format!("the source {}", motion_name(&spec.source)),
+        ));
+        Ok(Scene {
+            source,
+            source_map,
+            source_clip,
+            target,
+            target_map,
+            copy,
+            performer,
+            source_reference,
+            target_reference,
+            notes,
+        })
+    }
+
+    /// The motion as performed: the performer's skeleton and clip, or the source's own
+    /// animation when the source wears no motion from another file.
+    pub fn performance(&self) -> Performance<'_> {
+        match &self.performer {
+            Some(p) => Performance {
+                skeleton: &p.character.skeleton,
+                map: &p.map,
+                clip: &p.clip,
+                reference: &p.reference,
+            },
+            None => Performance {
+                skeleton: &self.source.skeleton,
+                map: &self.source_map,
+                clip: &self.source_clip,
+                reference: &self.source_reference,
+            },
+        }
+    }
+
+    /// The source body wearing the motion, as a performance.
+    pub fn source_performance(&self) -> Performance<'_> {
+        Performance {
+            skeleton: &self.source.skeleton,
+            map: &self.source_map,
+            clip: &self.source_clip,
+            reference: &self.source_reference,
+        }
+    }
+
+    /// A target clip (the copy or a solution), as a performance.
+    pub fn target_performance<'a>(&'a self, clip: &'a Clip) -> Performance<'a> {
+        Performance {
+            skeleton: &self.target.skeleton,
+            map: &self.target_map,
+            clip,
+            reference: &self.target_reference,
+        }
+    }
+
+    /// Which way the performer, the bodies and the copy face.
+    pub fn facing(&self) -> Facing {
+        let p = self.performance();
+        let first = |s: &crate::rig::Skeleton, c: &Clip| {
+            if c.frame_count() == 0 {
+                s.global_rest.clone()
+            } else {
+                fk::global_pose(s, c, 0)
+            }
+        };
+        let rest = |r: &Reference| match r.rest_facing {
+            Some(h) => describe_direction(h),
+            None => "unknown (the rest pose is not a standing body)".into(),
+        };
+        Facing {
+            performer: facing_of(&first(p.skeleton, p.clip), p.map),
+            source: rest(&self.source_reference),
+            target: rest(&self.target_reference),
+            copy: facing_of(&first(&self.target.skeleton, &self.copy), &self.target_map),
+        }
+    }
+
+    /// What each reference is, in words.
+    pub fn references(&self) -> References {
+        References {
+            performer: self.performance().reference.describe(),
+            source: self.source_reference.describe(),
+            target: self.target_reference.describe(),
+        }
+    }
+}

@@ -1,0 +1,475 @@
+//! The bone map: which joint of a character plays each profile bone (METHOD.md §1).
+//!
+//! Detection works in two stages (`names`, `topology`):
+//! 1. **Names.** Every joint name is split into lower-case tokens (on `: _ . - |` and spaces,
+//!    camelCase and letter/digit boundaries), a side is read from `l/left/r/right` tokens, and the
+//!    remaining tokens are joined into a key (`upper_arm.L` → `upperarm`, `LeftUpLeg` → `upleg`)
+//!    that a small synonym table turns into a body part. Twist/roll/end/IK/pole/finger/share
+//!    joints are never candidates. Limb chains are chosen top-down, each joint the highest
+//!    candidate below the previously chosen joint of its chain (the chain check). The upper
+//!    chest is the joint the two arms branch from, the hips the joint where legs and spine
+//!    meet, and the spine joints between them are spread over spine/chest/upper chest.
+//! 2. **Topology**, when names do not give the long limb bones (CesiumMan's COLLADA names,
+//!    unnamed `joint_12`): the hips is the joint with two chains going down and one going up,
+//!    the arms the two sideways chains off the spine, left and right by the rest pose
+//!    (the toes give the facing direction; the character's left is `up × forward`).
+
+use super::profile::Side;
+use super::{ProfileBone, Skeleton};
+mod names;
+mod topology;
+
+use glam::Vec3;
+use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
+
+/// For each profile bone, the joint (index into the skeleton) that plays it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct BoneMap {
+    /// Indexed by `ProfileBone::index()`.
+    pub joints: [Option<usize>; ProfileBone::COUNT],
+    /// The naming convention detection recognised ("mixamo", "cmu", "game_engine",
+    /// "makehuman", "reallusion_cc", "blender", "topology", "file").
+    pub convention: String,
+}
+
+/// A bone map as stored on disk: profile bone names (`"left_hand"`) to joint names.
+/// JSON for `.json` files, RON otherwise.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct BoneMapFile {
+    #[serde(default)]
+    pub convention: String,
+    pub bones: BTreeMap<String, String>,
+}
+
+use ProfileBone::*;
+
+const ARM_LEFT: [ProfileBone; 4] = [LeftShoulder, LeftUpperArm, LeftForearm, LeftHand];
+const ARM_RIGHT: [ProfileBone; 4] = [RightShoulder, RightUpperArm, RightForearm, RightHand];
+const LEG_LEFT: [ProfileBone; 4] = [LeftThigh, LeftShin, LeftFoot, LeftToe];
+const LEG_RIGHT: [ProfileBone; 4] = [RightThigh, RightShin, RightFoot, RightToe];
+/// The long limb bones: name detection is trusted when it finds all of them.
+const LIMB_CORE: [ProfileBone; 8] = [
+    LeftUpperArm,
+    LeftForearm,
+    RightUpperArm,
+    RightForearm,
+    LeftThigh,
+    LeftShin,
+    RightThigh,
+    RightShin,
+];
+/// Bones whose absence `check` reports.
+const CORE: [ProfileBone; 15] = [
+    Hips,
+    Head,
+    LeftUpperArm,
+    LeftForearm,
+    LeftHand,
+    RightUpperArm,
+    RightForearm,
+    RightHand,
+    LeftThigh,
+    LeftShin,
+    LeftFoot,
+    RightThigh,
+    RightShin,
+    RightFoot,
+    Neck,
+];
+
+impl BoneMap {
+    pub fn empty() -> Self {
+        BoneMap {
+            joints: [None; ProfileBone::COUNT],
+            convention: "none".into(),
+        }
+    }
+
+    pub fn get(&self, bone: ProfileBone) -> Option<usize> {
+        self.joints[bone.index()]
+    }
+
+    pub fn set(&mut self, bone: ProfileBone, joint: Option<usize>) {
+        self.joints[bone.index()] = joint;
+    }
+
+    /// Profile bones no joint plays.
+    pub fn unmapped(&self) -> Vec<ProfileBone> {
+        ProfileBone::ALL
+            .iter()
+            .copied()
+            .filter(|b| self.get(*b).is_none())
+            .collect()
+    }
+
+    pub fn mapped_count(&self) -> usize {
+        self.joints.iter().filter(|j| j.is_some()).count()
+    }
+
+    /// The profile bone a joint plays, if any.
+    pub fn bone_of_joint(&self, joint: usize) -> Option<ProfileBone> {
+        ProfileBone::ALL
+            .iter()
+            .copied()
+            .find(|b| self.get(*b) == Some(joint))
+    }
+
+    /// For every joint, the profile bone of its nearest mapped ancestor-or-self
+    /// ("every other joint follows the nearest mapped ancestor").
+    pub fn bone_per_joint(&self, skeleton: &Skeleton) -> Vec<Option<ProfileBone>> {
+        let mut out: Vec<Option<ProfileBone>> = vec![None; skeleton.len()];
+        for j in 0..skeleton.len() {
+            out[j] = self
+                .bone_of_joint(j)
+                .or_else(|| skeleton.parents[j].and_then(|p| out[p]));
+        }
+        out
+    }
+
+    /// Detect the map from joint names, falling back to topology.
+    pub fn detect(skeleton: &Skeleton) -> BoneMap {
+        let by_names = BoneMap::detect_by_names(skeleton);
+        if LIMB_CORE.iter().all(|b| by_names.get(*b).is_some()) {
+            return by_names;
+        }
+        let by_topology = BoneMap::detect_by_topology(skeleton);
+        if by_topology.mapped_count() > by_names.mapped_count() {
+            by_topology
+        } else {
+            by_names
+        }
+    }
+
+    /// Warnings about a map: broken chains, a joint playing two bones, left and right
+    /// swapped against the rest pose (facing from the toes, else +Z), core bones unmapped.
+    pub fn check(&self, skeleton: &Skeleton) -> Vec<String> {
+        let mut out = Vec::new();
+        let n = skeleton.len();
+        let name = |j: usize| skeleton.names[j].as_str();
+        for b in ProfileBone::ALL {
+            if let Some(j) = self.get(b) {
+                if j >= n {
+                    out.push(format!(
+                        "{} is mapped to joint {j}, but the skeleton has {n} joints",
+                        b.name()
+                    ));
+                }
+            }
+        }
+        if !out.is_empty() {
+            return out;
+        }
+        // Duplicates.
+        for (i, a) in ProfileBone::ALL.iter().enumerate() {
+            for b in &ProfileBone::ALL[i + 1..] {
+                if let (Some(x), Some(y)) = (self.get(*a), self.get(*b)) {
+                    if x == y {
+                        out.push(format!(
+                            "joint '{}' plays both {} and {}",
+                            name(x),
+                            a.name(),
+                            b.name()
+                        ));
+                    }
+                }
+            }
+        }
+        // Chains.
+        for b in ProfileBone::ALL {
+            let Some(j) = self.get(b) else { continue };
+            let mut up = b.parent();
+            while let Some(p) = up {
+                if let Some(pj) = self.get(p) {
+                    if pj == j || !skeleton.is_ancestor_or_self(pj, j) {
+                        out.push(format!(
+                            "chain broken: {} ('{}') is not below {} ('{}')",
+                            b.name(),
+                            name(j),
+                            p.name(),
+                            name(pj)
+                        ));
+                    }
+                    break;
+                }
+                up = p.parent();
+            }
+        }
+        // Sides, against the toes' facing: the body frame's facing comes from the labels
+        // themselves (left minus right), so it cannot tell they are swapped.
+        let fwd = self.toe_facing(skeleton);
+        let left = Vec3::Y.cross(fwd);
+        let (min_y, max_y) = (0..n)
+            .map(|j| skeleton.rest_position(j).y)
+            .fold((f32::MAX, f32::MIN), |(a, b), y| (a.min(y), b.max(y)));
+        let tol = 0.01 * (max_y - min_y).max(0.0);
+        let centre = self
+            .get(Hips)
+            .map(|h| skeleton.rest_position(h))
+            .unwrap_or(Vec3::ZERO);
+        let facing = describe_dir(fwd);
+        for b in ProfileBone::ALL {
+            if b.side() != Side::Left {
+                continue;
+            }
+            let m = b.mirror();
+            let side_of = |j: usize| (skeleton.rest_position(j) - centre).dot(left);
+            match (self.get(b), self.get(m)) {
+                (Some(l), Some(r)) if side_of(l) + tol < side_of(r) => {
+                    out.push(format!(
+                        "{} ('{}') is to the character's right of {} ('{}') \
+                             (facing {facing}): left and right may be swapped",
+                        b.name(),
+                        name(l),
+                        m.name(),
+                        name(r)
+                    ));
+                }
+                (Some(l), None) if side_of(l) < -tol => out.push(format!(
+                    "{} ('{}') is on the character's right side (facing {facing})",
+                    b.name(),
+                    name(l)
+                )),
+                (None, Some(r)) if side_of(r) > tol => out.push(format!(
+                    "{} ('{}') is on the character's left side (facing {facing})",
+                    m.name(),
+                    name(r)
+                )),
+                _ => {}
+            }
+        }
+        for b in CORE {
+            if self.get(b).is_none() {
+                out.push(format!("{} is unmapped", b.name()));
+            }
+        }
+        out
+    }
+
+    /// The facing direction in the rest pose (horizontal, unit): from the hips, the
+    /// shoulders and the toes together (`rig::body_frame`); where those give none, the feet's
+    /// foot→toe direction made horizontal, else +Z (the glTF convention).
+    pub fn facing(&self, skeleton: &Skeleton) -> Vec3 {
+        if let Some(h) = super::body_frame::BodyFrame::of_rest(skeleton, self)
+            .ok()
+            .and_then(|f| f.heading())
+        {
+            return h;
+        }
+        self.toe_facing(skeleton)
+    }
+
+    /// The mapped feet's foot→toe direction at rest made horizontal, else +Z.
+    fn toe_facing(&self, skeleton: &Skeleton) -> Vec3 {
+        let mut fwd = Vec3::ZERO;
+        for (f, t) in [(LeftFoot, LeftToe), (RightFoot, RightToe)] {
+            if let (Some(f), Some(t)) = (self.get(f), self.get(t)) {
+                if f < skeleton.len() && t < skeleton.len() {
+                    fwd += horizontal(skeleton.rest_position(t) - skeleton.rest_position(f));
+                }
+            }
+        }
+        if fwd.length() > 1e-4 {
+            fwd.normalize()
+        } else {
+            Vec3::Z
+        }
+    }
+
+    /// Every profile bone with the name of the joint that plays it, in profile order.
+    pub fn describe(&self, skeleton: &Skeleton) -> Vec<(ProfileBone, Option<String>)> {
+        ProfileBone::ALL
+            .iter()
+            .map(|&b| (b, self.get(b).and_then(|j| skeleton.names.get(j).cloned())))
+            .collect()
+    }
+
+    /// The map with joint names instead of indices.
+    pub fn to_file(&self, skeleton: &Skeleton) -> BoneMapFile {
+        BoneMapFile {
+            convention: self.convention.clone(),
+            bones: self
+                .describe(skeleton)
+                .into_iter()
+                .filter_map(|(b, j)| j.map(|j| (b.name().to_string(), j)))
+                .collect(),
+        }
+    }
+
+    /// Resolve a stored map against a skeleton. Errors name the offending entry.
+    pub fn from_file(skeleton: &Skeleton, file: &BoneMapFile) -> Result<BoneMap, String> {
+        let mut map = BoneMap::empty();
+        map.convention = if file.convention.is_empty() {
+            "file".into()
+        } else {
+            file.convention.clone()
+        };
+        for (bone, joint) in &file.bones {
+            let b = ProfileBone::from_name(bone).ok_or_else(|| {
+                let names: Vec<&str> = ProfileBone::ALL.iter().map(|b| b.name()).collect();
+                format!(
+                    "unknown profile bone '{bone}' (known: {})",
+                    names.join(", ")
+                )
+            })?;
+            let j = skeleton
+                .find(joint)
+                .ok_or_else(|| format!("{bone}: joint '{joint}' is not in the skeleton"))?;
+            if let Some(other) = map.bone_of_joint(j) {
+                return Err(format!(
+                    "joint '{joint}' is mapped to both {} and {bone}",
+                    other.name()
+                ));
+            }
+            map.set(b, Some(j));
+        }
+        Ok(map)
+    }
+}
+
+fn horizontal(v: Vec3) -> Vec3 {
+    Vec3::new(v.x, 0.0, v.z)
+}
+
+fn describe_dir(v: Vec3) -> String {
+    let axes = [(v.x, "X"), (v.z, "Z")];
+    let (c, a) = axes
+        .iter()
+        .copied()
+        .max_by(|a, b| a.0.abs().total_cmp(&b.0.abs()))
+        .unwrap();
+    format!("{}{a}", if c >= 0.0 { "+" } else { "-" })
+}
+
+/// Spread the joints between the hips (exclusive) and the upper chest (inclusive, last) over
+/// spine, chest and upper chest.
+fn assign_spine(map: &mut BoneMap, path: &[usize]) {
+    let m = path.len();
+    let (s, c, u) = match m {
+        0 => (None, None, None),
+        1 => (None, None, Some(path[0])),
+        2 => (Some(path[0]), None, Some(path[1])),
+        _ => (Some(path[0]), Some(path[m / 2]), Some(path[m - 1])),
+    };
+    map.set(Spine, s);
+    map.set(Chest, c);
+    map.set(UpperChest, u);
+}
+
+/// Parent/children with depths, for the searches above.
+struct Tree<'a> {
+    skeleton: &'a Skeleton,
+    children: Vec<Vec<usize>>,
+    depth: Vec<usize>,
+}
+
+impl<'a> Tree<'a> {
+    fn new(skeleton: &'a Skeleton) -> Self {
+        let n = skeleton.len();
+        let mut children = vec![Vec::new(); n];
+        let mut depth = vec![0; n];
+        for j in 0..n {
+            if let Some(p) = skeleton.parents[j] {
+                if p < n {
+                    children[p].push(j);
+                    depth[j] = depth[p] + 1;
+                }
+            }
+        }
+        Tree {
+            skeleton,
+            children,
+            depth,
+        }
+    }
+
+    /// The highest (least deep, then lowest index) candidate strictly below `below`
+    /// (anywhere when `below` is `None`).
+    fn highest(&self, candidates: &[usize], below: Option<usize>) -> Option<usize> {
+        candidates
+            .iter()
+            .copied()
+            .filter(|&c| match below {
+                Some(b) => b != c && self.skeleton.is_ancestor_or_self(b, c),
+                None => true,
+            })
+            .min_by_key(|&c| (self.depth[c], c))
+    }
+
+    fn lca(&self, mut a: usize, mut b: usize) -> Option<usize> {
+        while self.depth[a] > self.depth[b] {
+            a = self.skeleton.parents[a]?;
+        }
+        while self.depth[b] > self.depth[a] {
+            b = self.skeleton.parents[b]?;
+        }
+        while a != b {
+            a = self.skeleton.parents[a]?;
+            b = self.skeleton.parents[b]?;
+        }
+        Some(a)
+    }
+
+    /// The joints from `top` (exclusive) down to `bottom` (inclusive), top first.
+    fn path_below(&self, top: usize, bottom: usize) -> Vec<usize> {
+        let mut out = Vec::new();
+        let mut cur = bottom;
+        while cur != top {
+            out.push(cur);
+            match self.skeleton.parents[cur] {
+                Some(p) => cur = p,
+                None => break,
+            }
+        }
+        out.reverse();
+        out
+    }
+
+    /// From `start`, follow the child scoring highest to a leaf.
+    fn chain(&self, start: usize, score: impl Fn(usize) -> f32) -> Vec<usize> {
+        let mut out = vec![start];
+        let mut cur = start;
+        while let Some(c) = self.children[cur]
+            .iter()
+            .copied()
+            .max_by(|a, b| score(*a).total_cmp(&score(*b)))
+        {
+            out.push(c);
+            cur = c;
+        }
+        out
+    }
+
+    /// An arm from `start` to the hand: the first joint from the third on where the chain
+    /// branches (fingers), else the end of the chain reaching farthest.
+    fn arm_chain(&self, start: usize, pos: &[Vec3]) -> Vec<usize> {
+        let reach = |c: usize| -> f32 {
+            let mut best = 0.0f32;
+            let mut stack = vec![c];
+            while let Some(k) = stack.pop() {
+                best = best.max(pos[k].distance(pos[start]));
+                stack.extend(self.children[k].iter().copied());
+            }
+            best
+        };
+        let mut out = vec![start];
+        let mut cur = start;
+        loop {
+            if out.len() >= 3 && self.children[cur].len() >= 2 {
+                break;
+            }
+            match self.children[cur]
+                .iter()
+                .copied()
+                .max_by(|a, b| reach(*a).total_cmp(&reach(*b)))
+            {
+                Some(c) => {
+                    out.push(c);
+                    cur = c;
+                }
+                None => break,
+            }
+        }
+        out
+    }
+}

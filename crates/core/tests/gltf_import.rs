@@ -1,0 +1,261 @@
+//! glTF import on the real characters in ../shared/data and on broken files.
+
+use tangent_testkit as common;
+
+use tangent_core::io::gltf_import::{load_gltf, parse_gltf};
+use tangent_core::rig::fk;
+
+#[test]
+fn every_shared_character_loads_with_sane_numbers() {
+    let Some(dir) = common::shared_data() else {
+        return;
+    };
+    // file, vertices, triangles, joints at least, height range (m), animations
+    let expect = [
+        (
+            "MH_adult_male_cmu_rig.glb",
+            13_380,
+            26_756,
+            31,
+            (1.65, 1.80),
+            0,
+        ),
+        (
+            "MH_short_heavy_female_game_engine_rig.glb",
+            13_380,
+            26_756,
+            53,
+            (1.35, 1.47),
+            0,
+        ),
+        (
+            "MH_child_mixamo_rig.glb",
+            13_380,
+            26_756,
+            52,
+            (1.25, 1.37),
+            0,
+        ),
+        ("CesiumMan.glb", 3_273, 0, 19, (1.2, 2.0), 1),
+        ("RobotExpressive.glb", 0, 0, 43, (0.5, 10.0), 14),
+    ];
+    for (file, verts, tris, joints, (hlo, hhi), anims) in expect {
+        let path = dir.join("characters").join(file);
+        let a = load_gltf(&path).unwrap_or_else(|e| panic!("{e}"));
+        let c = &a.character;
+        eprintln!(
+            "{file}: {} joints, {} meshes, {} verts, {} tris, height {:.3}, {} clips {:?}, warnings {:?}",
+            c.skeleton.len(),
+            c.meshes.len(),
+            c.vertex_count(),
+            c.triangle_count(),
+            c.height(),
+            a.clips.len(),
+            a.clips.iter().map(|k| (k.name.clone(), k.frame_count(), k.fps)).collect::<Vec<_>>(),
+            a.warnings
+        );
+        if verts > 0 {
+            assert_eq!(c.vertex_count(), verts, "{file}");
+        }
+        if tris > 0 {
+            assert_eq!(c.triangle_count(), tris, "{file}");
+        }
+        assert!(
+            c.skeleton.len() >= joints,
+            "{file}: {} joints",
+            c.skeleton.len()
+        );
+        assert!(
+            c.height() > hlo && c.height() < hhi,
+            "{file}: height {}",
+            c.height()
+        );
+        assert_eq!(a.clips.len(), anims, "{file}");
+        c.skeleton.validate().unwrap();
+        for m in &c.meshes {
+            for w in &m.weights {
+                let s: f32 = w.iter().sum();
+                assert!((s - 1.0).abs() < 1e-4, "{file}: weights sum {s}");
+            }
+        }
+        // Y up: a standing body is taller than it is deep.
+        let (lo, hi) = c.rest_bounds();
+        let ext = hi - lo;
+        assert!(ext.y > ext.z, "{file}: extent {ext} is not Y-up");
+        for clip in &a.clips {
+            clip.validate(c.skeleton.len()).unwrap();
+            let g = fk::global_pose(&c.skeleton, clip, clip.frame_count() / 2);
+            assert!(g.iter().all(|m| m.is_finite()));
+        }
+    }
+}
+
+#[test]
+fn rest_skinning_reproduces_the_bind_mesh() {
+    // Skinning with the rest pose must give back the stored (bind) positions.
+    let Some(path) = common::character("MH_child_mixamo_rig.glb") else {
+        return;
+    };
+    let a = load_gltf(&path).unwrap();
+    let s = &a.character.skeleton;
+    let mut skin = vec![glam::Affine3A::IDENTITY; s.len()];
+    fk::skin_matrices_into(s, &s.global_rest, &mut skin);
+    let m = &a.character.meshes[0];
+    let mut out = vec![glam::Vec3::ZERO; m.positions.len()];
+    tangent_core::rig::skinning::skin_positions_into(m, &skin, &mut out);
+    let worst = out
+        .iter()
+        .zip(&m.positions)
+        .map(|(a, b)| a.distance(*b))
+        .fold(0.0f32, f32::max);
+    assert!(worst < 1e-5, "worst {worst}");
+}
+
+fn err_of(bytes: &[u8], name: &str) -> String {
+    let path = std::env::temp_dir().join(name);
+    match parse_gltf(bytes, &path) {
+        Ok(_) => panic!("{name} loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn wrong_glb_magic_is_an_error_naming_the_file() {
+    let e = err_of(b"gLTF\x02\0\0\0\x10\0\0\0abcd", "bad_magic.glb");
+    assert!(e.contains("bad_magic.glb") && e.contains("magic"), "{e}");
+}
+
+#[test]
+fn truncated_glb_is_an_error() {
+    let Some(path) = common::character("CesiumMan.glb") else {
+        return;
+    };
+    let bytes = std::fs::read(path).unwrap();
+    for cut in [8, 30, bytes.len() / 2, bytes.len() - 10] {
+        let e = err_of(&bytes[..cut], "truncated.glb");
+        assert!(e.contains("truncated.glb"), "{e}");
+        assert!(
+            e.contains("truncated") || e.contains("invalid"),
+            "{cut}: {e}"
+        );
+    }
+}
+
+#[test]
+fn corrupt_json_is_an_error() {
+    let e = err_of(
+        b"{ \"asset\": { \"version\": \"2.0\" }, \"nodes\": [ {",
+        "corrupt.gltf",
+    );
+    assert!(
+        e.contains("corrupt.gltf") && e.contains("invalid glTF"),
+        "{e}"
+    );
+}
+
+#[test]
+fn gltf_without_skin_is_an_error() {
+    let json = br#"{"asset":{"version":"2.0"},"nodes":[{"name":"a"}],"scenes":[{"nodes":[0]}]}"#;
+    let e = err_of(json, "noskin.gltf");
+    assert!(e.contains("noskin.gltf") && e.contains("no skin"), "{e}");
+}
+
+#[test]
+fn buffer_uri_outside_the_folder_is_refused() {
+    for uri in ["../secret.bin", "/etc/passwd", "sub/../../x.bin"] {
+        let json = format!(
+            r#"{{"asset":{{"version":"2.0"}},"buffers":[{{"uri":"{uri}","byteLength":4}}],"nodes":[{{"name":"a"}}],"skins":[{{"joints":[0]}}]}}"#
+        );
+        let e = err_of(json.as_bytes(), "escape.gltf");
+        assert!(
+            e.contains("escape.gltf") && e.contains("outside"),
+            "{uri}: {e}"
+        );
+    }
+}
+
+#[test]
+fn nan_in_positions_is_an_error() {
+    // A one-triangle skinned mesh whose first position is NaN.
+    let mut bin: Vec<u8> = Vec::new();
+    let pos = [f32::NAN, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0];
+    for v in pos {
+        bin.extend(v.to_le_bytes());
+    }
+    let joints = [0u8; 12];
+    bin.extend(joints);
+    for _ in 0..3 {
+        for w in [1.0f32, 0.0, 0.0, 0.0] {
+            bin.extend(w.to_le_bytes());
+        }
+    }
+    use base64::Engine;
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bin);
+    let json = format!(
+        r#"{{"asset":{{"version":"2.0"}},
+        "buffers":[{{"uri":"data:application/octet-stream;base64,{b64}","byteLength":{}}}],
+        "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":12}},{{"buffer":0,"byteOffset":48,"byteLength":48}}],
+        "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}},
+                     {{"bufferView":1,"componentType":5121,"count":3,"type":"VEC4"}},
+                     {{"bufferView":2,"componentType":5126,"count":3,"type":"VEC4"}}],
+        "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"JOINTS_0":1,"WEIGHTS_0":2}}}}]}}],
+        "nodes":[{{"name":"root"}},{{"mesh":0,"skin":0}}],
+        "skins":[{{"joints":[0]}}],
+        "scenes":[{{"nodes":[0,1]}}]}}"#,
+        bin.len()
+    );
+    let e = err_of(json.as_bytes(), "nan.gltf");
+    assert!(e.contains("nan.gltf") && e.contains("NaN"), "{e}");
+}
+
+/// A one-triangle body skinned to joint `root`, under a node `Armature` with the given TRS
+/// (JSON members, e.g. `"scale":[1,2,1]`).
+fn body_under_armature(armature: &str) -> String {
+    let mut bin: Vec<u8> = Vec::new();
+    for v in [0.0f32, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0] {
+        bin.extend(v.to_le_bytes());
+    }
+    bin.extend([0u8; 12]);
+    for _ in 0..3 {
+        for w in [1.0f32, 0.0, 0.0, 0.0] {
+            bin.extend(w.to_le_bytes());
+        }
+    }
+    use base64::Engine;
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bin);
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},
+        "buffers":[{{"uri":"data:application/octet-stream;base64,{b64}","byteLength":{}}}],
+        "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":12}},{{"buffer":0,"byteOffset":48,"byteLength":48}}],
+        "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}},
+                     {{"bufferView":1,"componentType":5121,"count":3,"type":"VEC4"}},
+                     {{"bufferView":2,"componentType":5126,"count":3,"type":"VEC4"}}],
+        "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"JOINTS_0":1,"WEIGHTS_0":2}}}}]}}],
+        "nodes":[{{"name":"root"}},{{"mesh":0,"skin":0}},{{"name":"Armature","children":[0]{armature}}}],
+        "skins":[{{"joints":[0]}}],
+        "scenes":[{{"nodes":[2,1]}}]}}"#,
+        bin.len()
+    )
+}
+
+#[test]
+fn an_uneven_or_mirroring_transform_above_the_skeleton_is_refused_by_name() {
+    for trs in [r#","scale":[1,2,1]"#, r#","scale":[-1,1,1]"#] {
+        let e = err_of(body_under_armature(trs).as_bytes(), "stretched.gltf");
+        assert!(
+            e.contains("stretched.gltf") && e.contains("'Armature'") && e.contains("unevenly"),
+            "{trs}: {e}"
+        );
+    }
+    // A rotation and a uniform scale above the skeleton (Blender's Armature) are baked.
+    let even =
+        body_under_armature(r#","scale":[0.01,0.01,0.01],"rotation":[0.7071068,0,0,0.7071068]"#);
+    let asset = parse_gltf(even.as_bytes(), &std::env::temp_dir().join("even.gltf")).unwrap();
+    let s = &asset.character.skeleton;
+    assert!(
+        (s.rest_local[0].scale - glam::Vec3::splat(0.01))
+            .abs()
+            .max_element()
+            < 1e-6
+    );
+}

@@ -1,0 +1,190 @@
+//! The solver on the built-in scene (no ../shared needed): it lowers the objective and the
+//! measures it is for, is deterministic, never blocks its caller and stops when asked.
+
+use std::path::PathBuf;
+use std::sync::Arc;
+use std::time::{Duration, Instant};
+use tangent_core::retarget::problem::{apply_solution, build_problem, RetargetSettings};
+use tangent_core::retarget::run::measure;
+use tangent_core::retarget::scene::{Scene, SceneSpec};
+use tangent_core::retarget::solver::{solve, Progress, SolverJob};
+
+/// The solves here take both cores; one at a time keeps the cancel-latency test fair.
+static ONE_AT_A_TIME: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+fn serial() -> std::sync::MutexGuard<'static, ()> {
+    ONE_AT_A_TIME.lock().unwrap_or_else(|e| e.into_inner())
+}
+
+fn scene(motion: &str, target: &str) -> Scene {
+    Scene::load(&SceneSpec {
+        source: PathBuf::from("builtin:slim"),
+        motion: Some(PathBuf::from(motion)),
+        target: PathBuf::from(target),
+        ..Default::default()
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
+fn short(mut s: Scene, frames: usize) -> Scene {
+    // Keep the frames around the contact hold so the test is quick.
+    let n = s.copy.frame_count();
+    let start = (n / 2).saturating_sub(frames / 2);
+    let cut = |c: &tangent_core::rig::Clip| {
+        let mut c = c.clone();
+        let j = c.joint_count;
+        c.rotations = c.rotations[start * j..(start + frames) * j].to_vec();
+        c.translations = c.translations[start * j..(start + frames) * j].to_vec();
+        c
+    };
+    s.copy = cut(&s.copy);
+    s.source_clip = cut(&s.source_clip);
+    s
+}
+
+#[test]
+fn solving_hands_on_hips_for_the_heavy_body_removes_penetration_and_keeps_contact() {
+    let _serial = serial();
+    let s = short(scene("builtin:hips", "builtin:heavy"), 20);
+    let settings = RetargetSettings::default();
+    let prepared = build_problem(&s, &settings).unwrap();
+    let x0 = vec![0.0; prepared.problem.variable_count()];
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let mut totals = Vec::new();
+    let result = solve(&prepared.problem, &x0, &settings.solve, &cancel, |p| {
+        if let Progress::Iteration { total, .. } = p {
+            totals.push(total);
+        }
+    });
+    assert!(
+        result.total < 0.5 * result.initial,
+        "objective {} → {}",
+        result.initial,
+        result.total
+    );
+    assert!(
+        totals.windows(2).all(|w| w[1] <= w[0] + 1e-12),
+        "objective rose: {totals:?}"
+    );
+    let clip = apply_solution(&prepared.problem, &s.copy, &result.x);
+    let r = measure(&s, &prepared, Some(&clip));
+    let (copy, solved) = (&r.copy, r.solved.as_ref().unwrap());
+    assert!(
+        copy.penetration_pct > 5.0,
+        "the copy sinks the hands into the heavy hips: {}",
+        copy.penetration_pct
+    );
+    assert!(
+        solved.penetration_pct < 0.3 * copy.penetration_pct,
+        "penetration {} → {}",
+        copy.penetration_pct,
+        solved.penetration_pct
+    );
+    // The copy's hands are inside the hips, which the contact error does not punish (it
+    // counts pairs drifting apart). Kept contact: a mean squared drift below 0.1 (about a
+    // third of an arm radius, 8 mm here), where the copy is at 0.05.
+    let (cc, cs) = (copy.contact_error.unwrap(), solved.contact_error.unwrap());
+    assert!(cs < 0.1, "contact kept: copy {cc}, solved {cs}");
+    assert!(solved.pose_change_deg.unwrap() < 10.0);
+}
+
+#[test]
+fn the_same_input_gives_the_same_solution() {
+    let _serial = serial();
+    let s = short(scene("builtin:clap", "builtin:child"), 12);
+    let mut settings = RetargetSettings::default();
+    settings.solve.iterations = 15;
+    let prepared = build_problem(&s, &settings).unwrap();
+    let x0 = vec![0.0; prepared.problem.variable_count()];
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let a = solve(&prepared.problem, &x0, &settings.solve, &cancel, |_| {});
+    let b = solve(&prepared.problem, &x0, &settings.solve, &cancel, |_| {});
+    assert_eq!(a.x, b.x);
+    assert_eq!(a.iterations, b.iterations);
+}
+
+#[test]
+fn a_job_reports_progress_without_blocking_and_cancels_within_50_ms() {
+    let _serial = serial();
+    let s = scene("builtin:cross", "builtin:heavy");
+    let mut settings = RetargetSettings::default();
+    settings.solve.iterations = 10_000;
+    settings.solve.tolerance = 0.0;
+    settings.solve.snapshot_every = 2;
+    let prepared = build_problem(&s, &settings).unwrap();
+    let x0 = vec![0.0; prepared.problem.variable_count()];
+    let start = Instant::now();
+    let job = SolverJob::start(Arc::new(prepared.problem), x0, settings.solve);
+    assert!(start.elapsed() < Duration::from_millis(50), "start blocked");
+    // Wait for a few iterations and a snapshot.
+    let (mut iterations, mut snapshot) = (0, false);
+    while iterations < 3 || !snapshot {
+        match job.try_recv() {
+            Some(Progress::Iteration { iteration, .. }) => iterations = iteration,
+            Some(Progress::Snapshot { .. }) => snapshot = true,
+            Some(Progress::Done(_)) => panic!("finished early"),
+            None => std::thread::sleep(Duration::from_millis(1)),
+        }
+        assert!(start.elapsed() < Duration::from_secs(60), "no progress");
+    }
+    let asked = Instant::now();
+    job.cancel();
+    let result = job.wait(|_| {}).expect("a result");
+    let waited = asked.elapsed();
+    assert_eq!(result.stop, tangent_core::retarget::lbfgs::Stop::Cancelled);
+    // One objective evaluation of this 151-frame problem bounds the delay.
+    assert!(waited < Duration::from_millis(50), "cancel took {waited:?}");
+}
+
+#[test]
+fn settings_round_trip_as_a_preset_and_bad_presets_name_the_file() {
+    let _serial = serial();
+    let dir = tempfile::tempdir().unwrap();
+    let mut s = RetargetSettings::default();
+    s.weights.penetration = 321.0;
+    s.perception.pairs.targets_per_part = 7;
+    s.solve.iterations = 12;
+    for name in ["preset.ron", "preset.json"] {
+        let p = dir.path().join(name);
+        s.save(&p).unwrap();
+        assert_eq!(RetargetSettings::load(&p).unwrap(), s, "{name}");
+    }
+    // A partial preset keeps the defaults for what it leaves out.
+    let p = dir.path().join("partial.ron");
+    std::fs::write(&p, "(weights: (dmi: 2.0))").unwrap();
+    let l = RetargetSettings::load(&p).unwrap();
+    assert_eq!(l.weights.dmi, 2.0);
+    assert_eq!(
+        l.weights.penetration,
+        RetargetSettings::default().weights.penetration
+    );
+    let bad = dir.path().join("bad.ron");
+    std::fs::write(&bad, "(weights: (dmi: \"lots\"))").unwrap();
+    let e = RetargetSettings::load(&bad).unwrap_err().to_string();
+    assert!(e.contains("bad.ron") && e.contains("bad settings"), "{e}");
+}
+
+#[test]
+fn the_dumped_problem_holds_what_it_documents() {
+    let _serial = serial();
+    let s = short(scene("builtin:clap", "builtin:heavy"), 5);
+    let settings = RetargetSettings::default();
+    let prepared = build_problem(&s, &settings).unwrap();
+    let json = tangent_core::retarget::dump::problem_json(&prepared.problem, &settings).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&json).unwrap();
+    let p = &prepared.problem;
+    assert_eq!(v["format"], "tangent-problem");
+    assert_eq!(v["frames"], 5);
+    assert_eq!(v["parents"].as_array().unwrap().len(), p.rig.joint_count());
+    assert_eq!(
+        v["copy_rotations"].as_array().unwrap().len(),
+        5 * p.rig.joint_count()
+    );
+    assert_eq!(v["pairs"].as_array().unwrap().len(), p.pairs.len());
+    assert_eq!(
+        v["source_field"].as_array().unwrap().len(),
+        5 * p.pairs.len()
+    );
+    assert_eq!(v["sensors"].as_array().unwrap().len(), p.sensors.len());
+    assert_eq!(v["settings"]["weights"]["dmi"], settings.weights.dmi);
+}
