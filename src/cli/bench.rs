@@ -175,6 +175,7 @@ fn perception(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<Strin
     let (t_solve, result) = time_ms(1, || {
         tangent_core::retarget::solver::solve(
             &prepared.problem,
+            &settings.weights,
             &x0,
             &settings.solve,
             &cancel,
@@ -205,14 +206,23 @@ fn perception(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<Strin
     ))
 }
 
-/// Objective + gradient time (median ms of `runs`) and a full solve (s) for `scene` cut to
-/// `frames` frames with `settings`.
+/// One case of the speed benchmark: valid sensors, pairs, the problem's size (bytes),
+/// objective + gradient time (median ms) and, when asked, a full solve (s, iterations).
+struct SpeedCase {
+    sensors: usize,
+    pairs: usize,
+    problem_bytes: usize,
+    evaluation_ms: f64,
+    solve: Option<(f64, usize)>,
+}
+
+/// [`SpeedCase`] for `scene` cut to `frames` frames with `settings`.
 fn speed_case(
     scene: &Scene,
     frames: usize,
     settings: &RetargetSettings,
     solve: bool,
-) -> anyhow::Result<(usize, usize, f64, Option<(f64, usize)>)> {
+) -> anyhow::Result<SpeedCase> {
     let mut scene = scene.clone();
     scene.source_clip = cycled(&scene.source_clip, frames);
     scene.copy = cycled(&scene.copy, frames);
@@ -221,22 +231,24 @@ fn speed_case(
     let mut ws = tangent_core::retarget::objective::Workspace::new(p);
     let x = vec![0.0; p.variable_count()];
     let mut g = vec![0.0; x.len()];
-    let (t_eval, _) = time_ms(10, || p.evaluate(&x, &mut g, &mut ws).0);
+    let w = &settings.weights;
+    let (t_eval, _) = time_ms(10, || p.evaluate(w, &x, &mut g, &mut ws).0);
     let solve = if solve {
         let cancel = std::sync::atomic::AtomicBool::new(false);
         let (t, r) = time_ms(1, || {
-            tangent_core::retarget::solver::solve(p, &x, &settings.solve, &cancel, |_| {})
+            tangent_core::retarget::solver::solve(p, w, &x, &settings.solve, &cancel, |_| {})
         });
         Some((t / 1e3, r.iterations))
     } else {
         None
     };
-    Ok((
-        prepared.source_sensors.valid_count(),
-        p.pairs.len(),
-        t_eval,
+    Ok(SpeedCase {
+        sensors: prepared.source_sensors.valid_count(),
+        pairs: p.pairs.len(),
+        problem_bytes: p.heap_bytes(),
+        evaluation_ms: t_eval,
         solve,
-    ))
+    })
 }
 
 fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
@@ -249,8 +261,10 @@ fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
     let mut out = format!(
         "Scene: `{}` wearing `{}`, onto `{}` ({joints} joints); clip cycled to the frame counts below; \
          {} threads. Evaluation = objective + analytic gradient over all frames (median of 10); \
-         solve = L-BFGS from the copy with the default settings ({} iterations at most).\n\n\
-         | case | sensors valid | pairs | frames | evaluation ms | solve s | iterations |\n|---|---:|---:|---:|---:|---:|---:|\n",
+         solve = L-BFGS from the copy with the default settings ({} iterations at most); problem = the \
+         arrays the solver reads (`Problem::heap_bytes`), shared by every run: a run with new weights \
+         copies none of it.\n\n\
+         | case | sensors valid | pairs | frames | problem MB | evaluation ms | solve s | iterations |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
         scene_args.source.display(),
         scene_args.motion.display(),
         scene_args.target.display(),
@@ -261,20 +275,29 @@ fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
         ("paper density (4×4 per bone, L = 20)", &paper),
         ("4× density (8×8 per bone, L = 20)", &dense),
     ] {
-        let (s, pairs, t, solve) = speed_case(&scene, frames, settings, true)?;
-        let (ts, it) = solve.unwrap();
-        out += &format!("| {name} | {s} | {pairs} | {frames} | {t:.1} | {ts:.2} | {it} |\n");
+        let c = speed_case(&scene, frames, settings, true)?;
+        let (ts, it) = c.solve.unwrap_or((0.0, 0));
+        out += &format!(
+            "| {name} | {} | {} | {frames} | {:.1} | {:.1} | {ts:.2} | {it} |\n",
+            c.sensors,
+            c.pairs,
+            c.problem_bytes as f64 / 1e6,
+            c.evaluation_ms
+        );
     }
     out += "\nGrowth with frames (paper density) and with pairs (L per target part, 300 frames):\n\n\
             | frames | evaluation ms |   | L | pairs | evaluation ms |\n|---:|---:|---|---:|---:|---:|\n";
     let frame_counts = [75, 150, 300, 600];
     let ls = [5u32, 10, 20, 40];
     for (f, l) in frame_counts.iter().zip(ls) {
-        let (_, _, tf, _) = speed_case(&scene, *f, &paper, false)?;
+        let tf = speed_case(&scene, *f, &paper, false)?.evaluation_ms;
         let mut s = paper.clone();
         s.perception.pairs.targets_per_part = l;
-        let (_, pairs, tl, _) = speed_case(&scene, frames, &s, false)?;
-        out += &format!("| {f} | {tf:.1} |   | {l} | {pairs} | {tl:.1} |\n");
+        let c = speed_case(&scene, frames, &s, false)?;
+        out += &format!(
+            "| {f} | {tf:.1} |   | {l} | {} | {:.1} |\n",
+            c.pairs, c.evaluation_ms
+        );
     }
     Ok(out)
 }

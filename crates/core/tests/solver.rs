@@ -2,7 +2,6 @@
 //! measures it is for, is deterministic, never blocks its caller and stops when asked.
 
 use std::path::PathBuf;
-use std::sync::Arc;
 use std::time::{Duration, Instant};
 use tangent_core::retarget::problem::{apply_solution, build_problem, RetargetSettings};
 use tangent_core::retarget::run::measure;
@@ -51,11 +50,18 @@ fn solving_hands_on_hips_for_the_heavy_body_removes_penetration_and_keeps_contac
     let x0 = vec![0.0; prepared.problem.variable_count()];
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let mut totals = Vec::new();
-    let result = solve(&prepared.problem, &x0, &settings.solve, &cancel, |p| {
-        if let Progress::Iteration { total, .. } = p {
-            totals.push(total);
-        }
-    });
+    let result = solve(
+        &prepared.problem,
+        &settings.weights,
+        &x0,
+        &settings.solve,
+        &cancel,
+        |p| {
+            if let Progress::Iteration { total, .. } = p {
+                totals.push(total);
+            }
+        },
+    );
     assert!(
         result.total < 0.5 * result.initial,
         "objective {} → {}",
@@ -97,8 +103,22 @@ fn the_same_input_gives_the_same_solution() {
     let prepared = build_problem(&s, &settings).unwrap();
     let x0 = vec![0.0; prepared.problem.variable_count()];
     let cancel = std::sync::atomic::AtomicBool::new(false);
-    let a = solve(&prepared.problem, &x0, &settings.solve, &cancel, |_| {});
-    let b = solve(&prepared.problem, &x0, &settings.solve, &cancel, |_| {});
+    let a = solve(
+        &prepared.problem,
+        &settings.weights,
+        &x0,
+        &settings.solve,
+        &cancel,
+        |_| {},
+    );
+    let b = solve(
+        &prepared.problem,
+        &settings.weights,
+        &x0,
+        &settings.solve,
+        &cancel,
+        |_| {},
+    );
     assert_eq!(a.x, b.x);
     assert_eq!(a.iterations, b.iterations);
 }
@@ -114,7 +134,12 @@ fn a_job_reports_progress_without_blocking_and_cancels_within_50_ms() {
     let prepared = build_problem(&s, &settings).unwrap();
     let x0 = vec![0.0; prepared.problem.variable_count()];
     let start = Instant::now();
-    let job = SolverJob::start(Arc::new(prepared.problem), x0, settings.solve);
+    let job = SolverJob::start(
+        prepared.problem.clone(),
+        settings.weights,
+        x0,
+        settings.solve,
+    );
     assert!(start.elapsed() < Duration::from_millis(50), "start blocked");
     // Wait for a few iterations and a snapshot.
     let (mut iterations, mut snapshot) = (0, false);

@@ -5,7 +5,7 @@
 use super::state::TangentApp;
 use egui_plot::{Legend, Line, Plot};
 use tangent_core::perception::{BodyPart, PartGroup};
-use tangent_core::retarget::objective::{Weights, TERM_NAMES};
+use tangent_core::retarget::objective::{Term, Weights};
 use tangent_core::retarget::problem::RetargetSettings;
 use tangent_core::retarget::report::Measures;
 
@@ -214,7 +214,8 @@ fn loss_curve(app: &mut TangentApp, ui: &mut egui::Ui) {
                 .map(|p| [p.iteration as f64, log(p.total)])
                 .collect();
             plot.line(Line::new("total", total).width(2.0));
-            for (t, name) in TERM_NAMES.iter().enumerate() {
+            for t in Term::ALL {
+                let name = t.name();
                 if doc.history.iter().all(|p| p.terms[t] <= 0.0) {
                     continue;
                 }
@@ -223,7 +224,7 @@ fn loss_curve(app: &mut TangentApp, ui: &mut egui::Ui) {
                     .iter()
                     .map(|p| [p.iteration as f64, log(p.terms[t])])
                     .collect();
-                plot.line(Line::new(*name, pts));
+                plot.line(Line::new(name, pts));
             }
         });
 }

@@ -341,16 +341,10 @@ impl TangentApp {
             _ => vec![0.0; n],
         };
         let offset = doc.solution.as_ref().map_or(0, |s| s.iterations);
-        let weights = self.settings.weights;
-        let shared = prepared.clone();
-        // The problem is large (the source's field over every frame): clone it with the new
-        // weights on the solver's thread.
-        let job = SolverJob::start_with(
-            move || {
-                let mut problem = shared.problem.clone();
-                problem.weights = weights;
-                Arc::new(problem)
-            },
+        // The problem is shared with the run (an `Arc`), the weights are the run's own.
+        let job = SolverJob::start(
+            prepared.problem.clone(),
+            self.settings.weights,
             x0,
             self.settings.solve,
         );

@@ -1,11 +1,12 @@
 //! `--dump-problem`: the whole optimisation problem as JSON, so a solve can be reproduced and
 //! compared elsewhere. The format is described in `docs/problem-format.md`.
 
-use super::objective::Problem;
+use super::objective::{pair_flags, Problem};
 use super::problem::RetargetSettings;
 use serde::Serialize;
 
-/// The JSON document (format version 1).
+/// The JSON document (format version 2: the source's field as unit directions and lengths,
+/// as the problem holds it).
 #[derive(Serialize)]
 struct Dump<'a> {
     format: &'static str,
@@ -28,8 +29,10 @@ struct Dump<'a> {
     copy_translations: Vec<[f64; 3]>,
     sensors: Vec<DumpSensor>,
     pairs: Vec<[u32; 2]>,
-    /// The source's DMI field, `frame * pairs + pair`, in the observer's frame.
-    source_field: Vec<[f64; 3]>,
+    /// The source's DMI field, `frame * pairs + pair`, in the observer's frame: the unit
+    /// direction (zero for a zero vector) and the length over `source_radius`.
+    source_units: Vec<[f32; 3]>,
+    source_lengths: Vec<f32>,
     source_contact: Vec<bool>,
     source_behind: Vec<u8>,
     source_radius: f64,
@@ -64,7 +67,7 @@ pub fn problem_json(
     let p = problem;
     let dump = Dump {
         format: "tangent-problem",
-        version: 1,
+        version: 2,
         frames: p.frames,
         joints: p.rig.joint_count(),
         parents: &p.rig.parents,
@@ -98,9 +101,21 @@ pub fn problem_json(
             })
             .collect(),
         pairs: p.pairs.iter().map(|q| [q.i, q.j]).collect(),
-        source_field: p.source_d.iter().map(|d| d.to_array()).collect(),
-        source_contact: p.source_contact.clone(),
-        source_behind: p.source_behind.clone(),
+        source_units: p.source.iter().map(|s| s.unit).collect(),
+        source_lengths: p.source.iter().map(|s| s.length).collect(),
+        source_contact: p
+            .flags
+            .iter()
+            .map(|f| f & pair_flags::CONTACT != 0)
+            .collect(),
+        source_behind: p
+            .flags
+            .iter()
+            .map(|f| {
+                (f & pair_flags::J_BEHIND_I != 0) as u8
+                    | ((f & pair_flags::I_BEHIND_J != 0) as u8) << 1
+            })
+            .collect(),
         source_radius: p.source_radius,
         target_radius: p.target_radius,
         near_distance: p.near_distance,

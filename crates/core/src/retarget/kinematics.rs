@@ -34,6 +34,16 @@ impl Rig {
         self.parents.len()
     }
 
+    /// Bytes the rig holds on the heap.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(&self.parents[..])
+            + size_of_val(&self.scale[..])
+            + size_of_val(&self.inverse_bind[..])
+            + size_of_val(&self.var_joints[..])
+            + size_of_val(&self.var_of[..])
+    }
+
     /// Numbers per frame: 3 per variable joint, then 3 for `Δ`.
     pub fn vars_per_frame(&self) -> usize {
         3 * self.var_joints.len() + 3

@@ -1,9 +1,10 @@
 //! The solver's objective (METHOD.md §5) and its analytic gradient, in f64.
 //!
 //! Per frame: DMI consistency, end effectors, closeness to the copy, contact distance,
-//! penetration and foot planting; across frames: smoothness. Each term has a weight and a
-//! switch ([`Weights`]). Frames are evaluated in parallel into per-frame workspaces that are
-//! allocated once, so an evaluation allocates nothing.
+//! penetration and foot planting; across frames: smoothness. Each term ([`Term`]) has a weight
+//! and a switch ([`Weights`]), given to every evaluation: the [`Problem`] holds only what the
+//! scene fixes, so a new set of weights needs no copy of it. Frames are evaluated in parallel
+//! into per-frame workspaces that are allocated once, so an evaluation allocates nothing.
 
 use super::kinematics::{backward, forward, Rig, Wrenches};
 use glam::{DAffine3, DMat3, DQuat, DVec3};
@@ -11,16 +12,91 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
 
-/// The objective's terms, in the order of [`TermValues`].
-pub const TERM_NAMES: [&str; 7] = [
-    "dmi",
-    "end_effector",
-    "closeness",
-    "contact",
-    "penetration",
-    "smoothness",
-    "foot",
-];
+/// A term of the objective.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Term {
+    Dmi,
+    EndEffector,
+    Closeness,
+    Contact,
+    Penetration,
+    Smoothness,
+    Foot,
+}
+
+impl Term {
+    pub const ALL: [Term; 7] = [
+        Term::Dmi,
+        Term::EndEffector,
+        Term::Closeness,
+        Term::Contact,
+        Term::Penetration,
+        Term::Smoothness,
+        Term::Foot,
+    ];
+
+    /// The name reports and the editor give it (`end_effector`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Term::Dmi => "dmi",
+            Term::EndEffector => "end_effector",
+            Term::Closeness => "closeness",
+            Term::Contact => "contact",
+            Term::Penetration => "penetration",
+            Term::Smoothness => "smoothness",
+            Term::Foot => "foot",
+        }
+    }
+}
+
+/// Each term's value (weighted, summed over frames).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct TermValues([f64; 7]);
+
+impl TermValues {
+    pub fn total(&self) -> f64 {
+        self.0.iter().sum()
+    }
+
+    /// Every term with its value, in [`Term::ALL`] order.
+    pub fn iter(&self) -> impl Iterator<Item = (Term, f64)> + '_ {
+        Term::ALL.iter().map(move |t| (*t, self[*t]))
+    }
+}
+
+impl std::ops::Index<Term> for TermValues {
+    type Output = f64;
+    fn index(&self, t: Term) -> &f64 {
+        &self.0[t as usize]
+    }
+}
+
+impl std::ops::IndexMut<Term> for TermValues {
+    fn index_mut(&mut self, t: Term) -> &mut f64 {
+        &mut self.0[t as usize]
+    }
+}
+
+impl std::ops::AddAssign for TermValues {
+    fn add_assign(&mut self, o: TermValues) {
+        for (a, b) in self.0.iter_mut().zip(o.0) {
+            *a += b;
+        }
+    }
+}
+
+/// In reports: `{"dmi": 0.01, "end_effector": …}`.
+impl Serialize for TermValues {
+    fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        use serde::ser::SerializeMap;
+        let mut m = s.serialize_map(Some(7))?;
+        for (t, v) in self.iter() {
+            m.serialize_entry(t.name(), &v)?;
+        }
+        m.end()
+    }
+}
 
 /// Weight of every term; 0 switches a term off. Paper weights where it gives them
 /// (reconstruction 1, DMI 5, end effectors 1).
@@ -65,9 +141,6 @@ impl Default for Weights {
 /// pairs many).
 const PROBE_WEIGHT: f64 = 0.02;
 
-/// One term's value per entry of [`TERM_NAMES`] (weighted, summed over frames).
-pub type TermValues = [f64; 7];
-
 /// A skinned point: barycentric blend of three linear-blend-skinned triangle corners.
 #[derive(Clone, Copy, Debug)]
 pub struct SolverSensor {
@@ -80,6 +153,45 @@ pub struct SolverSensor {
     pub rest_frame: DMat3,
     /// The joint whose rotation carries the frame (largest total weight).
     pub dominant: usize,
+}
+
+/// What the source says of one pair at one frame, compactly (the problem holds one per pair
+/// and frame: 9,400 pairs × 300 frames at the paper's density): the unit direction of its DMI
+/// vector (zero for a zero vector) and its length over the source's arm radius, in f32; the
+/// objective computes in f64.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SourcePair {
+    pub unit: [f32; 3],
+    pub length: f32,
+}
+
+impl SourcePair {
+    /// From the source's DMI vector `d` (metres) and arm radius (m).
+    pub fn new(d: DVec3, radius: f64) -> SourcePair {
+        let u = d.normalize_or_zero();
+        SourcePair {
+            unit: [u.x as f32, u.y as f32, u.z as f32],
+            length: (d.length() / radius) as f32,
+        }
+    }
+
+    pub fn unit(&self) -> DVec3 {
+        DVec3::new(
+            self.unit[0] as f64,
+            self.unit[1] as f64,
+            self.unit[2] as f64,
+        )
+    }
+}
+
+/// Per pair and frame, what the source says besides its vector: bit 0, the pair touches (the
+/// contact term applies); bit 1, `j` lies behind `i`'s skin; bit 2, `i` behind `j`'s. Such a
+/// view is the pose itself (the far side of a thin hand), not penetration, so the penetration
+/// term skips it.
+pub mod pair_flags {
+    pub const CONTACT: u8 = 1;
+    pub const J_BEHIND_I: u8 = 2;
+    pub const I_BEHIND_J: u8 = 4;
 }
 
 /// A sensor pair `(i, j)`: `d = t_iᵀ (p_j − p_i)`.
@@ -105,18 +217,10 @@ pub struct Problem {
     /// sensors.
     pub probes: Vec<usize>,
     pub probe_observers: Vec<usize>,
-    /// The source's DMI field, `frame * pairs + pair`.
-    pub source_d: Vec<DVec3>,
-    /// Derived from `source_d` by [`Problem::derive`]: its unit vectors (zero for a zero
-    /// vector) and its lengths over the source's arm radius.
-    pub source_unit: Vec<DVec3>,
-    pub source_length: Vec<f64>,
-    /// Per pair and frame: the pair touches in the source (contact term applies).
-    pub source_contact: Vec<bool>,
-    /// Per pair and frame: in the source, `j` lies behind `i`'s skin (bit 0) and `i` behind
-    /// `j`'s (bit 1). Such a view is the pose itself (the far side of a thin hand), not
-    /// penetration, so the penetration term skips it.
-    pub source_behind: Vec<u8>,
+    /// The source's DMI field, compactly, `frame * pairs + pair`.
+    pub source: Vec<SourcePair>,
+    /// [`pair_flags`] per pair and frame, `frame * pairs + pair`.
+    pub flags: Vec<u8>,
     /// Arm radius (m) of source and target: distances are compared as `|d| / R`.
     pub source_radius: f64,
     pub target_radius: f64,
@@ -130,7 +234,6 @@ pub struct Problem {
     pub foot_anchor: Vec<Option<DVec3>>,
     /// Body size (m) that makes root shifts comparable to rotations.
     pub body_size: f64,
-    pub weights: Weights,
 }
 
 /// Per-frame scratch, allocated once per problem.
@@ -165,7 +268,7 @@ impl Workspace {
             grad_p: vec![DVec3::ZERO; s],
             grad_t: vec![DMat3::ZERO; s],
             wrenches: Wrenches::new(n),
-            terms: [0.0; 7],
+            terms: TermValues::default(),
         };
         Workspace {
             work: vec![fw; problem.frames],
@@ -174,34 +277,45 @@ impl Workspace {
 }
 
 impl Problem {
-    /// Fill the fields derived from `source_d` (call after changing it or `source_radius`).
-    pub fn derive(&mut self) {
-        self.source_unit = self
-            .source_d
-            .iter()
-            .map(|d| d.normalize_or_zero())
-            .collect();
-        self.source_length = self
-            .source_d
-            .iter()
-            .map(|d| d.length() / self.source_radius)
-            .collect();
-    }
-
     pub fn variable_count(&self) -> usize {
         self.frames * self.rig.vars_per_frame()
     }
 
-    /// Objective value and gradient at `x` (all frames' variables); returns the total and each
-    /// term's value.
-    pub fn evaluate(&self, x: &[f64], grad: &mut [f64], ws: &mut Workspace) -> (f64, TermValues) {
-        self.evaluate_until(x, grad, ws, &AtomicBool::new(false))
+    /// Bytes the problem holds on the heap (its arrays), for the benchmarks.
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        size_of_val(&self.copy_rot[..])
+            + size_of_val(&self.copy_trans[..])
+            + size_of_val(&self.sensors[..])
+            + size_of_val(&self.pairs[..])
+            + size_of_val(&self.probes[..])
+            + size_of_val(&self.probe_observers[..])
+            + size_of_val(&self.source[..])
+            + size_of_val(&self.flags[..])
+            + size_of_val(&self.effectors[..])
+            + size_of_val(&self.effector_rot[..])
+            + size_of_val(&self.feet[..])
+            + size_of_val(&self.foot_anchor[..])
+            + self.rig.heap_bytes()
+    }
+
+    /// Objective value and gradient at `x` (all frames' variables) with `weights`; returns the
+    /// total and each term's value.
+    pub fn evaluate(
+        &self,
+        weights: &Weights,
+        x: &[f64],
+        grad: &mut [f64],
+        ws: &mut Workspace,
+    ) -> (f64, TermValues) {
+        self.evaluate_until(weights, x, grad, ws, &AtomicBool::new(false))
     }
 
     /// [`Problem::evaluate`] that skips the frames not yet done once `cancel` is set (the
     /// result is then meaningless; the solver discards it), so a cancel is quick.
     pub fn evaluate_until(
         &self,
+        weights: &Weights,
         x: &[f64],
         grad: &mut [f64],
         ws: &mut Workspace,
@@ -215,25 +329,23 @@ impl Problem {
             .enumerate()
             .for_each(|(f, (w, g))| {
                 if cancel.load(Ordering::Relaxed) {
-                    w.terms = [0.0; 7];
+                    w.terms = TermValues::default();
                     return;
                 }
-                self.frame(f, &x[f * vpf..(f + 1) * vpf], g, w)
+                self.frame(weights, f, &x[f * vpf..(f + 1) * vpf], g, w)
             });
-        let mut terms = [0.0; 7];
+        let mut terms = TermValues::default();
         for w in &ws.work {
-            for k in 0..7 {
-                terms[k] += w.terms[k];
-            }
+            terms += w.terms;
         }
-        terms[5] = self.smoothness(x, grad);
-        (terms.iter().sum(), terms)
+        terms[Term::Smoothness] = self.smoothness(weights.smoothness, x, grad);
+        (terms.total(), terms)
     }
 
     /// Objective value only (for finite differences and line searches that need no gradient).
-    pub fn value(&self, x: &[f64], ws: &mut Workspace) -> f64 {
+    pub fn value(&self, weights: &Weights, x: &[f64], ws: &mut Workspace) -> f64 {
         let mut g = vec![0.0; x.len()];
-        self.evaluate(x, &mut g, ws).0
+        self.evaluate(weights, x, &mut g, ws).0
     }
 
     /// Posed sensor positions and frames of frame `f` into the workspace.
@@ -259,10 +371,9 @@ impl Problem {
         }
     }
 
-    fn frame(&self, f: usize, x: &[f64], grad: &mut [f64], w: &mut FrameWork) {
+    fn frame(&self, wt: &Weights, f: usize, x: &[f64], grad: &mut [f64], w: &mut FrameWork) {
         let n = self.rig.joint_count();
-        let wt = &self.weights;
-        w.terms = [0.0; 7];
+        w.terms = TermValues::default();
         forward(
             &self.rig,
             &self.copy_rot[f * n..(f + 1) * n],
@@ -304,19 +415,21 @@ impl Problem {
                 let dl = d.length();
                 // DMI consistency: 1 − cos(d_src, d_tgt).
                 // The source's direction (unit, or zero) and its length over arm radius.
-                let u = self.source_unit[f * np + k];
+                let src = self.source[f * np + k];
+                let flags = self.flags[f * np + k];
+                let u = src.unit();
                 if wt.dmi != 0.0 && dl > 1e-9 && u != DVec3::ZERO {
                     let v = d / dl;
                     let cos = u.dot(v);
-                    w.terms[0] += wt.dmi * per_pair * (1.0 - cos);
+                    w.terms[Term::Dmi] += wt.dmi * per_pair * (1.0 - cos);
                     g_d -= (u - v * cos) / dl * (wt.dmi * per_pair);
                 }
                 // Contact: |d_tgt|/R_tgt against |d_src|/R_src for source contacts.
                 // One-sided, as the contact error measures it: a touching pair may not drift
                 // apart; coming closer is the penetration term's business.
-                if wt.contact != 0.0 && self.source_contact[f * np + k] && dl > 1e-9 {
-                    let e = (dl / self.target_radius - self.source_length[f * np + k]).max(0.0);
-                    w.terms[3] += wt.contact * per_pair * e * e;
+                if wt.contact != 0.0 && flags & pair_flags::CONTACT != 0 && dl > 1e-9 {
+                    let e = (dl / self.target_radius - src.length as f64).max(0.0);
+                    w.terms[Term::Contact] += wt.contact * per_pair * e * e;
                     g_d += d / dl * (2.0 * wt.contact * per_pair * e / self.target_radius);
                 }
                 // Penetration: near pairs with j behind i's skin (negative normal component),
@@ -324,17 +437,16 @@ impl Problem {
                 // skin) is tested too, so a hand inside the belly is seen from the belly.
                 if wt.penetration != 0.0 && dl < self.near_distance {
                     let scale = wt.penetration * per_pair;
-                    let behind = self.source_behind[f * np + k];
-                    if d.z < 0.0 && behind & 1 == 0 {
+                    if d.z < 0.0 && flags & pair_flags::J_BEHIND_I == 0 {
                         let (v, gd) = self.penetration(d, dl);
-                        w.terms[4] += scale * v;
+                        w.terms[Term::Penetration] += scale * v;
                         g_d += gd * scale;
                     }
                     let tj = w.frames[j];
                     let e = tj.transpose() * (-r);
-                    if e.z < 0.0 && behind & 2 == 0 {
+                    if e.z < 0.0 && flags & pair_flags::I_BEHIND_J == 0 {
                         let (v, ge) = self.penetration(e, dl);
-                        w.terms[4] += scale * v;
+                        w.terms[Term::Penetration] += scale * v;
                         let ge = ge * scale;
                         // e = t_jᵀ (p_i − p_j).
                         let g_r = tj * ge;
@@ -382,7 +494,7 @@ impl Problem {
                         || w.frames[second.1].z_axis.dot(pq - w.positions[second.1]) < 0.0;
                     if d.z < 0.0 && dl < self.near_distance && behind_second {
                         let (v, gd) = self.penetration(d, dl);
-                        w.terms[4] += scale * v;
+                        w.terms[Term::Penetration] += scale * v;
                         let gd = gd * scale;
                         let g_r = t * gd;
                         w.grad_p[q] += g_r;
@@ -430,7 +542,7 @@ impl Problem {
                     (m.z_axis, want.z_axis),
                 ] {
                     let diff = c - cw;
-                    w.terms[1] += scale * diff.length_squared();
+                    w.terms[Term::EndEffector] += scale * diff.length_squared();
                     w.wrenches.add_vector(j, c, diff * (2.0 * scale));
                 }
             }
@@ -443,7 +555,7 @@ impl Problem {
                 if let Some(anchor) = self.foot_anchor[f * nf + e] {
                     let p = w.global[j].translation;
                     let diff = (p - anchor) / self.body_size;
-                    w.terms[6] += scale * diff.length_squared();
+                    w.terms[Term::Foot] += scale * diff.length_squared();
                     w.wrenches
                         .add_point(j, 1.0, p, diff * (2.0 * scale / self.body_size));
                 }
@@ -456,11 +568,11 @@ impl Problem {
             let rot_scale = wt.closeness / (nv.max(1) as f64 * frames);
             let root_scale = wt.closeness / (frames * self.body_size * self.body_size);
             for k in 0..3 * nv {
-                w.terms[2] += rot_scale * x[k] * x[k];
+                w.terms[Term::Closeness] += rot_scale * x[k] * x[k];
                 grad[k] += 2.0 * rot_scale * x[k];
             }
             for k in 3 * nv..3 * nv + 3 {
-                w.terms[2] += root_scale * x[k] * x[k];
+                w.terms[Term::Closeness] += root_scale * x[k] * x[k];
                 grad[k] += 2.0 * root_scale * x[k];
             }
         }
@@ -481,10 +593,9 @@ impl Problem {
         (value, g)
     }
 
-    /// Smoothness across frames: `Σ |x_{f+1} − 2 x_f + x_{f−1}|²`, rotation and root parts
-    /// scaled like closeness; adds its gradient and returns its value.
-    fn smoothness(&self, x: &[f64], grad: &mut [f64]) -> f64 {
-        let wt = self.weights.smoothness;
+    /// Smoothness across frames with weight `wt`: `Σ |x_{f+1} − 2 x_f + x_{f−1}|²`, rotation
+    /// and root parts scaled like closeness; adds its gradient and returns its value.
+    fn smoothness(&self, wt: f64, x: &[f64], grad: &mut [f64]) -> f64 {
         if wt == 0.0 || self.frames < 3 {
             return 0.0;
         }
@@ -518,7 +629,7 @@ mod tests {
     use crate::retarget::test_rng::Lcg;
 
     /// A random 6-joint, 4-frame problem with 10 sensors and 15 pairs.
-    fn problem(rng: &mut Lcg, weights: Weights) -> (Problem, Vec<f64>) {
+    fn problem(rng: &mut Lcg) -> (Problem, Vec<f64>) {
         let parents = vec![None, Some(0), Some(1), Some(1), Some(0), Some(4)];
         let n = parents.len();
         let rig = Rig::new(
@@ -584,11 +695,15 @@ mod tests {
             pairs,
             probes,
             probe_observers,
-            source_d: (0..frames * np).map(|_| rng.vec()).collect(),
-            source_unit: vec![],
-            source_length: vec![],
-            source_contact: (0..frames * np).map(|k| k % 3 == 0).collect(),
-            source_behind: (0..frames * np).map(|k| (k % 4) as u8).collect(),
+            source: (0..frames * np)
+                .map(|_| SourcePair::new(rng.vec(), 0.5))
+                .collect(),
+            flags: (0..frames * np)
+                .map(|k| {
+                    let contact = if k % 3 == 0 { pair_flags::CONTACT } else { 0 };
+                    contact | ((k % 4) as u8) << 1
+                })
+                .collect(),
             source_radius: 0.5,
             target_radius: 0.7,
             near_distance: 5.0,
@@ -601,10 +716,7 @@ mod tests {
                 .map(|f| if f % 2 == 0 { Some(rng.vec()) } else { None })
                 .collect(),
             body_size: 1.7,
-            weights,
         };
-        let mut p = p;
-        p.derive();
         let x = (0..p.variable_count()).map(|_| rng.next() * 0.5).collect();
         (p, x)
     }
@@ -612,10 +724,10 @@ mod tests {
     fn check_gradient(weights: Weights, name: &str) {
         let mut rng = Lcg(11);
         for trial in 0..3 {
-            let (p, x) = problem(&mut rng, weights);
+            let (p, x) = problem(&mut rng);
             let mut ws = Workspace::new(&p);
             let mut grad = vec![0.0; x.len()];
-            let (value, _) = p.evaluate(&x, &mut grad, &mut ws);
+            let (value, _) = p.evaluate(&weights, &x, &mut grad, &mut ws);
             assert!(
                 value.abs() > 1e-9,
                 "{name}: the term is zero on this problem"
@@ -625,9 +737,9 @@ mod tests {
             for i in 0..x.len() {
                 let mut xp = x.clone();
                 xp[i] += h;
-                let lp = p.value(&xp, &mut ws);
+                let lp = p.value(&weights, &xp, &mut ws);
                 xp[i] -= 2.0 * h;
-                let lm = p.value(&xp, &mut ws);
+                let lm = p.value(&weights, &xp, &mut ws);
                 let fd = (lp - lm) / (2.0 * h);
                 // Components far below the gradient's scale are compared on that scale
                 // (central differences carry round-off of about 1e-10 there).

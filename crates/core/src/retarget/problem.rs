@@ -2,7 +2,7 @@
 //! on the source motion, the source's DMI field, contacts, end effectors and planted feet.
 
 use super::kinematics::{forward, Rig};
-use super::objective::{PairIndex, Problem, SolverSensor, Weights};
+use super::objective::{pair_flags, PairIndex, Problem, SolverSensor, SourcePair, Weights};
 use super::scene::Scene;
 use super::solver::SolveSettings;
 use crate::perception::measures::contact::arm_radius;
@@ -13,6 +13,7 @@ use crate::rig::{BoneMap, Character, Clip, ProfileBone, Skeleton};
 use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
+use std::sync::Arc;
 
 /// Every knob of a retarget: perception, loss weights, solver. Saved and loaded as a preset.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -75,10 +76,11 @@ impl RetargetSettings {
     }
 }
 
-/// A problem with the perception it was built from.
+/// A problem with the perception it was built from. The problem is shared: a run takes an
+/// `Arc` of it and its own weights, never a copy.
 #[derive(Clone, Debug)]
 pub struct Prepared {
-    pub problem: Problem,
+    pub problem: Arc<Problem>,
     pub source_sensors: SensorSet,
     /// The source sensors posed through the source clip (pair selection and measures use them).
     pub source_posed: PosedSensors,
@@ -361,22 +363,31 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
     let (sp, sf) = pose_sensors_clip(&src_rig, &scene.source_clip, &src_sensors);
     let s = src_sensors.len();
     let np = pairs.len();
-    let mut source_d = vec![DVec3::ZERO; frames * np];
-    let mut source_behind = vec![0u8; frames * np];
+    let source_radius = arm_radius(&scene.source, &scene.source_map) as f64;
+    let target_radius = arm_radius(&scene.target, &scene.target_map) as f64;
+    let touch = ps.contact_radius_arm_diameters as f64 * 2.0 * source_radius;
+    let mut source = Vec::with_capacity(frames * np);
+    let mut flags = Vec::with_capacity(frames * np);
     for f in 0..frames {
-        for (k, pair) in pairs.pairs.iter().enumerate() {
+        for pair in &pairs.pairs {
             let (i, j) = (pair.i as usize, pair.j as usize);
             let r = sp[f * s + j] - sp[f * s + i];
             let d = sf[f * s + i].transpose() * r;
             let e = sf[f * s + j].transpose() * (-r);
-            source_d[f * np + k] = d;
-            source_behind[f * np + k] = (d.z < 0.0) as u8 | (((e.z < 0.0) as u8) << 1);
+            source.push(SourcePair::new(d, source_radius));
+            let mut bits = 0u8;
+            if d.length() < touch {
+                bits |= pair_flags::CONTACT;
+            }
+            if d.z < 0.0 {
+                bits |= pair_flags::J_BEHIND_I;
+            }
+            if e.z < 0.0 {
+                bits |= pair_flags::I_BEHIND_J;
+            }
+            flags.push(bits);
         }
     }
-    let source_radius = arm_radius(&scene.source, &scene.source_map) as f64;
-    let target_radius = arm_radius(&scene.target, &scene.target_map) as f64;
-    let touch = ps.contact_radius_arm_diameters as f64 * 2.0 * source_radius;
-    let source_contact: Vec<bool> = source_d.iter().map(|d| d.length() < touch).collect();
 
     // End effectors keep the copy's global rotations (the copy matches the source's, after
     // rest alignment).
@@ -437,7 +448,7 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         }
     }
     let (copy_rot, copy_trans) = clip64(&scene.copy);
-    let mut problem = Problem {
+    let problem = Problem {
         rig,
         frames,
         copy_rot,
@@ -450,11 +461,8 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
             .collect(),
         probes,
         probe_observers,
-        source_d,
-        source_unit: vec![],
-        source_length: vec![],
-        source_contact,
-        source_behind,
+        source,
+        flags,
         source_radius,
         target_radius,
         near_distance: settings.penetration_near_arm_radii * target_radius,
@@ -463,11 +471,9 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         feet: feet.iter().map(|f| f.1).collect(),
         foot_anchor,
         body_size: scene.target.height().max(0.1) as f64,
-        weights: settings.weights,
     };
-    problem.derive();
     Ok(Prepared {
-        problem,
+        problem: Arc::new(problem),
         source_sensors,
         source_posed: posed,
         target_sensors,

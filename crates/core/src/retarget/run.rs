@@ -157,7 +157,14 @@ pub fn solve_prepared(
     on_progress: impl FnMut(Progress),
 ) -> (Clip, SolveResult) {
     let x0 = vec![0.0; prepared.problem.variable_count()];
-    let result = solve(&prepared.problem, &x0, &settings.solve, cancel, on_progress);
+    let result = solve(
+        &prepared.problem,
+        &settings.weights,
+        &x0,
+        &settings.solve,
+        cancel,
+        on_progress,
+    );
     (
         apply_solution(&prepared.problem, &scene.copy, &result.x),
         result,

@@ -2,7 +2,7 @@
 //! and cancel; and a job that runs it on a thread so the caller never blocks.
 
 use super::lbfgs::{Lbfgs, LbfgsSettings, Stop};
-use super::objective::{Problem, TermValues, Workspace};
+use super::objective::{Problem, TermValues, Weights, Workspace};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::mpsc;
@@ -62,10 +62,12 @@ pub struct SolveResult {
     pub terms: TermValues,
 }
 
-/// Minimise `problem` from `x0` (the copy is all zeros). Deterministic for a given input and
-/// settings. `on_progress` sees every event; `cancel` stops it within one evaluation.
+/// Minimise `problem` with `weights` from `x0` (the copy is all zeros). Deterministic for a
+/// given input and settings. `on_progress` sees every event; `cancel` stops it within one
+/// evaluation.
 pub fn solve(
     problem: &Problem,
+    weights: &Weights,
     x0: &[f64],
     settings: &SolveSettings,
     cancel: &AtomicBool,
@@ -75,8 +77,8 @@ pub fn solve(
     let mut ws = Workspace::new(problem);
     let mut x = x0.to_vec();
     let mut grad = vec![0.0; x.len()];
-    let (initial, _) = problem.evaluate(&x, &mut grad, &mut ws);
-    let mut last_terms = [0.0; 7];
+    let (initial, _) = problem.evaluate(weights, &x, &mut grad, &mut ws);
+    let mut last_terms = TermValues::default();
     let mut lbfgs = Lbfgs::new(
         x.len(),
         LbfgsSettings {
@@ -87,11 +89,11 @@ pub fn solve(
         },
     );
     let ws_cell = std::cell::RefCell::new(ws);
-    let terms_cell = std::cell::Cell::new([0.0; 7]);
+    let terms_cell = std::cell::Cell::new(TermValues::default());
     let (total, iterations, stop) = lbfgs.minimize(
         &mut x,
         |x, g| {
-            let (v, t) = problem.evaluate_until(x, g, &mut ws_cell.borrow_mut(), cancel);
+            let (v, t) = problem.evaluate_until(weights, x, g, &mut ws_cell.borrow_mut(), cancel);
             terms_cell.set(t);
             v
         },
@@ -116,7 +118,7 @@ pub fn solve(
     // The terms at the final point (the last accepted evaluation).
     let terms = if iterations == 0 {
         let mut ws = ws_cell.into_inner();
-        problem.evaluate(&x, &mut grad, &mut ws).1
+        problem.evaluate(weights, &x, &mut grad, &mut ws).1
     } else {
         last_terms
     };
@@ -139,15 +141,12 @@ pub struct SolverJob {
 }
 
 impl SolverJob {
-    /// Start solving; returns at once.
-    pub fn start(problem: Arc<Problem>, x0: Vec<f64>, settings: SolveSettings) -> SolverJob {
-        SolverJob::start_with(move || problem, x0, settings)
-    }
-
-    /// Start solving the problem `make` returns, calling it on the solver's thread (the
-    /// editor clones a large problem with new weights there, not on the UI thread).
-    pub fn start_with(
-        make: impl FnOnce() -> Arc<Problem> + Send + 'static,
+    /// Start solving `problem` with `weights` on a thread of its own; returns at once. The
+    /// problem is shared, not copied: a new set of weights costs nothing but the solver's
+    /// own working memory.
+    pub fn start(
+        problem: Arc<Problem>,
+        weights: Weights,
         x0: Vec<f64>,
         settings: SolveSettings,
     ) -> SolverJob {
@@ -157,8 +156,7 @@ impl SolverJob {
         let thread = std::thread::Builder::new()
             .name("tangent-solver".into())
             .spawn(move || {
-                let problem = make();
-                let result = solve(&problem, &x0, &settings, &flag, |p| {
+                let result = solve(&problem, &weights, &x0, &settings, &flag, |p| {
                     let _ = tx.send(p);
                 });
                 let _ = tx.send(Progress::Done(result));
