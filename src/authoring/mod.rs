@@ -716,8 +716,12 @@ pub fn write_motions(
     use tangent_core::io::FileError;
     let character = tangent_core::io::gltf_import::load_gltf(body_path)?.character;
     let body = Body::new(character);
-    std::fs::create_dir_all(out)
-        .map_err(|e| FileError::new(out, format!("cannot create folder: {e}")))?;
+    std::fs::create_dir_all(out).map_err(|e| {
+        FileError::new(
+            out,
+            tangent_core::io::FileErrorKind::CreateFolder(std::sync::Arc::new(e)),
+        )
+    })?;
     let mut reports = Vec::new();
     for name in clips::NAMES {
         if !only.is_empty() && !only.iter().any(|o| o == name) {
@@ -743,7 +747,7 @@ pub fn write_motions(
     }
     let table = contact_table(&body);
     let mut json = serde_json::to_string_pretty(&table)
-        .map_err(|e| FileError::new(out, format!("cannot encode contacts: {e}")))?;
+        .map_err(|e| FileError::encode(out, "contacts as JSON", e))?;
     json.push('\n');
     tangent_core::io::write_atomic(&out.join("contacts.json"), json.as_bytes())?;
     Ok(reports)

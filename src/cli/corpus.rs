@@ -9,7 +9,7 @@ use tangent_core::io::gltf_import::GltfAsset;
 use tangent_core::io::load::{self, Motion};
 use tangent_core::io::FileError;
 use tangent_core::perception::measures::fidelity::Fidelity;
-use tangent_core::retarget::scene::{MapOverrides, Scene, SceneSpec};
+use tangent_core::retarget::scene::{MapOverrides, Scene, SceneError, SceneSpec};
 
 /// One motion of the corpus and the body that wears it first.
 #[derive(Clone, Debug)]
@@ -38,7 +38,7 @@ pub fn motions(shared: &Path) -> Result<Vec<CorpusMotion>, FileError> {
     for sub in ["motions", "motions/bandai"] {
         let dir = shared.join(sub);
         let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .map_err(|e| FileError::new(&dir, format!("cannot list: {e}")))?
+            .map_err(|e| FileError::read(&dir, e))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")))
             .collect();
@@ -94,7 +94,7 @@ pub fn motions(shared: &Path) -> Result<Vec<CorpusMotion>, FileError> {
 pub fn bodies(shared: &Path) -> Result<Vec<PathBuf>, FileError> {
     let dir = shared.join("characters");
     let mut out: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| FileError::new(&dir, format!("cannot list: {e}")))?
+        .map_err(|e| FileError::read(&dir, e))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("glb")))
         .collect();
@@ -123,7 +123,7 @@ pub struct CorpusCase {
     pub motion: CorpusMotion,
     pub body: PathBuf,
     /// The scene, or why it could not be made.
-    pub scene: Result<Scene, FileError>,
+    pub scene: Result<Scene, SceneError>,
 }
 
 impl CorpusCase {
@@ -180,7 +180,7 @@ pub fn run(shared: &Path, mut each: impl FnMut(CorpusCase)) -> Result<(), FileEr
                 ..SceneSpec::default()
             };
             let scene = match (loaded, asset) {
-                (Err(e), _) | (_, Err(e)) => Err(e.clone()),
+                (Err(e), _) | (_, Err(e)) => Err(SceneError::File(e.clone())),
                 (Ok((wearer, motion)), Ok(target)) => Scene::from_loaded(
                     &spec,
                     &MapOverrides::default(),

@@ -134,8 +134,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             frames
                 .iter()
                 .map(|&f| rows.render_row(ctx, &items, f, &opts, args.width, args.height))
-                .collect::<Result<_, String>>()
-                .map_err(anyhow::Error::msg)?
+                .collect::<Result<_, _>>()?
         }
         None => frames
             .iter()

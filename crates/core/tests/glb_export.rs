@@ -480,11 +480,18 @@ fn bad_input_is_an_error_not_a_broken_file() {
     let mut c = character();
     c.meshes[0].joints[3][0] = 42; // no such joint
     let err = glb_bytes(&c, &[]).unwrap_err();
-    assert!(err.contains("joint index 42"), "{err}");
+    assert!(
+        matches!(&err, tangent_core::io::ExportError::Invalid(m) if m.contains("joint index 42")),
+        "{err}"
+    );
     let c = character();
     let mut bad = clip(&c);
     bad.joint_count = 2;
-    assert!(glb_bytes(&c, &[bad]).is_err());
+    let err = glb_bytes(&c, &[bad]).unwrap_err();
+    assert!(
+        matches!(&err, tangent_core::io::ExportError::Invalid(m) if m.contains("clip")),
+        "{err}"
+    );
 }
 
 /// Two root joints, a mesh without normals or UVs, a textured material (the exporter must then

@@ -206,10 +206,19 @@ fn the_dumped_problem_holds_what_it_documents() {
         5 * p.rig.joint_count()
     );
     assert_eq!(v["pairs"].as_array().unwrap().len(), p.pairs.len());
-    assert_eq!(
-        v["source_field"].as_array().unwrap().len(),
-        5 * p.pairs.len()
-    );
+    for field in [
+        "source_units",
+        "source_lengths",
+        "source_contact",
+        "source_behind",
+    ] {
+        assert_eq!(
+            v[field].as_array().map(|a| a.len()),
+            Some(5 * p.pairs.len()),
+            "{field}"
+        );
+    }
+    assert_eq!(v["version"], 2);
     assert_eq!(v["sensors"].as_array().unwrap().len(), p.sensors.len());
     assert_eq!(v["settings"]["weights"]["dmi"], settings.weights.dmi);
 }

@@ -1,23 +1,24 @@
 //! The open scene: what was loaded, the perception built on it for the current settings, and
 //! the solution so far. Built off the UI thread by [`load`] and [`perceive`].
 
+use super::error::EditorError;
 use std::sync::Arc;
 use tangent_core::perception::heatmap::SkinSpread;
 use tangent_core::perception::measures::contact::arm_radius;
 use tangent_core::perception::measures::penetration::ArmParts;
 use tangent_core::retarget::objective::TermValues;
-use tangent_core::retarget::problem::{build_problem, Prepared, RetargetSettings};
+use tangent_core::retarget::problem::{build_problem, Prepared, ProblemError, RetargetSettings};
 use tangent_core::retarget::report::Measures;
 use tangent_core::retarget::run::{arm_parts, measure_with, Report};
 use tangent_core::retarget::scene::{MapOverride, MapOverrides, Scene, SceneSpec};
 use tangent_core::retarget::solver::SolveResult;
 use tangent_core::rig::Clip;
 
-/// The two sides of the editor.
+/// The two sides of the editor; as an index, 0 and 1 (views, cameras, map drafts).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Side {
-    Source,
-    Target,
+    Source = 0,
+    Target = 1,
 }
 
 /// Perception and the problem for one set of settings, with the measures of source and copy.
@@ -53,14 +54,14 @@ pub fn needs_rebuild(a: &RetargetSettings, b: &RetargetSettings) -> bool {
         || a.foot_plant_height != b.foot_plant_height
 }
 
-/// Load the scene's files and build its perception (seconds on big bodies: run it in a
-/// [`super::jobs::Job`]). Maps given by joint name come back resolved.
+/// Load the scene's files and build its perception (seconds on big bodies: run it off the UI
+/// thread, in [`super::jobs::Jobs`]). Maps given by joint name come back resolved.
 pub fn load(
     spec: SceneSpec,
     mut maps: MapOverrides,
     settings: RetargetSettings,
-) -> Result<Loaded, String> {
-    let scene = Scene::load_with(&spec, &maps).map_err(|e| e.to_string())?;
+) -> Result<Loaded, EditorError> {
+    let scene = Scene::load_with(&spec, &maps)?;
     let [source_parts, target_parts] = arm_parts(&scene);
     for (over, map) in [
         (&mut maps.source, &scene.source_map),
@@ -87,7 +88,7 @@ pub fn perceive(
     scene: &Scene,
     parts: [&ArmParts; 2],
     settings: &RetargetSettings,
-) -> Result<Perception, String> {
+) -> Result<Perception, ProblemError> {
     let prepared = build_problem(scene, settings)?;
     let report = measure_with(scene, &prepared, parts[0], parts[1], None);
     let diameters = settings.perception.contact_radius_arm_diameters;

@@ -1,24 +1,26 @@
 //! Files: the menu bar, file dialogs (run on their own thread so the window keeps drawing),
-//! dropped files, recent files.
+//! where opened files go in the scene, recent files.
 
+use super::command::Command;
 use super::document::Side;
-use super::jobs::Job;
-use super::state::TangentApp;
+use super::error::EditorError;
+use super::jobs::{Jobs, Outcome, Wake};
+use super::maps_panel::MapsWindow;
+use super::state::{same_rest_kind, EditorState};
 use std::path::{Path, PathBuf};
 use tangent_core::io::builtin::{Kind, BUILTINS};
 use tangent_core::retarget::scene::SceneSpec;
 use tangent_core::rig::RestChoice;
 
-/// Where the editor keeps its own files (recent files): `$TANGENT_CONFIG_DIR`, else
-/// `$XDG_CONFIG_HOME/tangent`, else `~/.config/tangent`.
+/// Where the editor keeps its own files (recent files): `$TANGENT_CONFIG_DIR`, else the
+/// platform's config folder for Tangent (`~/.config/tangent` on Linux,
+/// `~/Library/Application Support/Tangent` on macOS, `%APPDATA%\Tangent\config` on
+/// Windows).
 pub fn config_dir() -> Option<PathBuf> {
     if let Some(d) = std::env::var_os("TANGENT_CONFIG_DIR") {
         return Some(PathBuf::from(d));
     }
-    if let Some(d) = std::env::var_os("XDG_CONFIG_HOME") {
-        return Some(PathBuf::from(d).join("tangent"));
-    }
-    std::env::var_os("HOME").map(|h| PathBuf::from(h).join(".config").join("tangent"))
+    directories::ProjectDirs::from("", "", "Tangent").map(|d| d.config_dir().to_path_buf())
 }
 
 /// A session file (`.ron`; `*.tangent.ron` by convention).
@@ -42,7 +44,11 @@ fn builtin_kind(p: &Path) -> Option<Kind> {
 /// Put opened files into a scene: a `.bvh` is the motion; of `.glb`/`.gltf` bodies the first of
 /// two is the source and the second the target, and a single one replaces the body of
 /// `single_body` (the view it was dropped on; the target when unknown).
-pub fn assign(spec: &SceneSpec, paths: &[PathBuf], single_body: Side) -> Result<SceneSpec, String> {
+pub fn assign(
+    spec: &SceneSpec,
+    paths: &[PathBuf],
+    single_body: Side,
+) -> Result<SceneSpec, EditorError> {
     let mut out = spec.clone();
     let mut bodies = Vec::new();
     for p in paths {
@@ -51,12 +57,7 @@ pub fn assign(spec: &SceneSpec, paths: &[PathBuf], single_body: Side) -> Result<
             "glb" | "gltf" => bodies.push(p.clone()),
             _ if builtin_kind(p) == Some(Kind::Motion) => out.motion = Some(p.clone()),
             _ if builtin_kind(p) == Some(Kind::Body) => bodies.push(p.clone()),
-            _ => {
-                return Err(format!(
-                    "{}: not a file Tangent opens (bodies: .glb/.gltf, motions: .bvh or .glb, sessions: .ron)",
-                    p.display()
-                ))
-            }
+            _ => return Err(EditorError::NotOpenable { path: p.clone() }),
         }
     }
     match bodies.as_slice() {
@@ -75,11 +76,7 @@ pub fn assign(spec: &SceneSpec, paths: &[PathBuf], single_body: Side) -> Result<
             out.motion = Some(motion.clone());
             out.target = tgt.clone();
         }
-        _ => {
-            return Err(
-                "open at most three glTF files at once: source body, [motion,] target body".into(),
-            )
-        }
+        _ => return Err(EditorError::TooManyBodies),
     }
     Ok(out)
 }
@@ -128,36 +125,51 @@ impl Recent {
     }
 }
 
-/// What a file dialog was asked for, with the path the user chose (`None`: cancelled).
-#[derive(Debug)]
-pub enum DialogAnswer {
-    OpenBody(Side, Option<PathBuf>),
-    OpenMotion(Option<PathBuf>),
-    OpenSession(Option<PathBuf>),
-    SaveSession(Option<PathBuf>),
-    Export(Option<PathBuf>),
-    SaveMap(Side, Option<PathBuf>),
-    LoadPreset(Option<PathBuf>),
-    SavePreset(Option<PathBuf>),
+/// The file dialog: at most one open, on its own thread (rfd blocks); the path chosen comes
+/// back as a command.
+pub struct Dialogs {
+    jobs: Jobs<(), Option<Command>>,
 }
 
-/// Show a file dialog on its own thread (rfd blocks); the answer arrives through the app's
-/// `dialog` job.
-fn ask(
-    app: &mut TangentApp,
-    ctx: &egui::Context,
-    make: impl FnOnce() -> DialogAnswer + Send + 'static,
-) {
-    if app.dialog.is_some() {
-        app.info("a file dialog is already open");
-        return;
+impl Dialogs {
+    pub fn new(wake: Wake) -> Self {
+        Dialogs {
+            jobs: Jobs::new(wake),
+        }
     }
-    let wake = ctx.clone();
-    app.dialog = Some(Job::spawn(
-        "file dialog",
-        move || wake.request_repaint(),
-        make,
-    ));
+
+    pub fn is_open(&self) -> bool {
+        self.jobs.is_running(())
+    }
+
+    /// Show a dialog; `make` runs it and says what to do with the answer (`None`: cancelled).
+    fn ask(&mut self, make: impl FnOnce() -> Option<Command> + Send + 'static) {
+        if !self.is_open() {
+            self.jobs.start((), "file dialog", make);
+        }
+    }
+
+    /// The answer, once the dialog closed with one.
+    pub fn poll(&mut self) -> Vec<Command> {
+        self.jobs
+            .poll()
+            .into_iter()
+            .filter_map(|o| match o {
+                Outcome::Done((), command) => command,
+                Outcome::Lost((), _) => Some(Command::ShowError(EditorError::NoDialog)),
+            })
+            .collect()
+    }
+
+    /// Ask where to save the bone map of `side`.
+    pub fn save_map(&mut self, side: Side) {
+        self.ask(move || {
+            open_dialog("Save bone map", &[MAP])
+                .set_file_name("bone_map.ron")
+                .save_file()
+                .map(|p| Command::SaveMap(side, p))
+        });
+    }
 }
 
 fn open_dialog(title: &str, filters: &[(&str, &[&str])]) -> rfd::FileDialog {
@@ -172,187 +184,29 @@ const BODY: (&str, &[&str]) = ("glTF body", &["glb", "gltf"]);
 const MOTION: (&str, &[&str]) = ("Motion", &["bvh", "glb", "gltf"]);
 const SESSION: (&str, &[&str]) = ("Tangent session", &["ron"]);
 const MAP: (&str, &[&str]) = ("Bone map", &["ron", "json"]);
+const PRESET: (&str, &[&str]) = ("Preset", &["ron", "json"]);
 
-impl TangentApp {
-    /// Ask where to save the bone map of `side`.
-    pub fn dialog_save_map(&mut self, side: Side, ctx: &egui::Context) {
-        ask(self, ctx, move || {
-            DialogAnswer::SaveMap(
-                side,
-                open_dialog("Save bone map", &[MAP])
-                    .set_file_name("bone_map.ron")
-                    .save_file(),
-            )
-        });
-    }
+/// A menu entry that opens a dialog; disabled while another dialog is open.
+fn dialog_button(ui: &mut egui::Ui, dialogs: &Dialogs, label: &str) -> bool {
+    ui.add_enabled(!dialogs.is_open(), egui::Button::new(label))
+        .on_disabled_hover_text("a file dialog is open")
+        .clicked()
 }
 
-/// Act on a dialog's answer.
-pub fn apply_dialog(app: &mut TangentApp, answer: DialogAnswer, ctx: &egui::Context) {
-    match answer {
-        DialogAnswer::OpenBody(side, Some(p)) => match assign(&app.spec, &[p.clone()], side) {
-            Ok(spec) => {
-                app.spec = spec;
-                app.maps = Default::default();
-                app.recent.add(&p, app.opts.config_dir.as_deref());
-                app.start_load(ctx);
-            }
-            Err(e) => app.error(e),
-        },
-        DialogAnswer::OpenMotion(Some(p)) => {
-            app.spec.motion = Some(p.clone());
-            app.spec.animation = None;
-            app.recent.add(&p, app.opts.config_dir.as_deref());
-            app.start_load(ctx);
-        }
-        DialogAnswer::OpenSession(Some(p)) => app.load_session(&p, ctx),
-        DialogAnswer::SaveSession(Some(p)) => app.save_session(&p),
-        DialogAnswer::Export(Some(p)) => app.export_to(p, ctx),
-        DialogAnswer::SaveMap(side, Some(p)) => super::maps_panel::save_map(app, side, &p),
-        DialogAnswer::LoadPreset(Some(p)) => {
-            match tangent_core::retarget::problem::RetargetSettings::load(&p) {
-                Ok(s) => app.settings = s,
-                Err(e) => app.error(e.to_string()),
-            }
-        }
-        DialogAnswer::SavePreset(Some(p)) => match app.settings.save(&p) {
-            Ok(()) => app.info(format!("saved settings {}", p.display())),
-            Err(e) => app.error(e.to_string()),
-        },
-        _ => {} // cancelled
-    }
-}
-
-/// File, Edit and View menus.
-pub fn menu_bar(app: &mut TangentApp, ui: &mut egui::Ui) {
-    let ctx = ui.ctx().clone();
+/// File, Motion, Edit and View menus.
+pub fn menu_bar(
+    state: &EditorState,
+    ui: &mut egui::Ui,
+    maps: &mut MapsWindow,
+    dialogs: &mut Dialogs,
+    out: &mut Vec<Command>,
+) {
     egui::MenuBar::new().ui(ui, |ui| {
-        ui.menu_button("File", |ui| {
-            if ui.button("Open source body…").clicked() {
-                ask(app, &ctx, || {
-                    DialogAnswer::OpenBody(
-                        Side::Source,
-                        open_dialog("Source body", &[BODY]).pick_file(),
-                    )
-                });
-            }
-            if ui.button("Open motion…").clicked() {
-                ask(app, &ctx, || {
-                    DialogAnswer::OpenMotion(
-                        open_dialog("Motion for the source", &[MOTION]).pick_file(),
-                    )
-                });
-            }
-            if ui.button("Open target body…").clicked() {
-                ask(app, &ctx, || {
-                    DialogAnswer::OpenBody(
-                        Side::Target,
-                        open_dialog("Target body", &[BODY]).pick_file(),
-                    )
-                });
-            }
-            ui.menu_button("Open built-in", |ui| {
-                for name in ["slim", "heavy", "child"] {
-                    if ui.button(format!("{name} as target")).clicked() {
-                        app.spec.target = format!("builtin:{name}").into();
-                        app.maps = Default::default();
-                        app.start_load(&ctx);
-                    }
-                }
-                ui.separator();
-                for name in ["clap", "hips", "cross", "head", "squat", "walk"] {
-                    if ui.button(format!("{name} motion")).clicked() {
-                        app.spec.motion = Some(format!("builtin:{name}").into());
-                        app.spec.animation = None;
-                        app.start_load(&ctx);
-                    }
-                }
-            });
-            ui.menu_button("Recent", |ui| {
-                if app.recent.paths.is_empty() {
-                    ui.weak("nothing yet");
-                }
-                let mut open = None;
-                for p in &app.recent.paths {
-                    let name = p
-                        .file_name()
-                        .map(|n| n.to_string_lossy().to_string())
-                        .unwrap_or_default();
-                    if ui
-                        .button(name)
-                        .on_hover_text(p.display().to_string())
-                        .clicked()
-                    {
-                        open = Some(p.clone());
-                    }
-                }
-                if let Some(p) = open {
-                    app.open_files(&[p], &ctx);
-                }
-            });
-            ui.separator();
-            if ui.button("Open session…").clicked() {
-                ask(app, &ctx, || {
-                    DialogAnswer::OpenSession(open_dialog("Open session", &[SESSION]).pick_file())
-                });
-            }
-            if ui.button("Save session…").clicked() {
-                ask(app, &ctx, || {
-                    DialogAnswer::SaveSession(
-                        open_dialog("Save session", &[SESSION])
-                            .set_file_name("scene.tangent.ron")
-                            .save_file(),
-                    )
-                });
-            }
-            ui.separator();
-            if ui
-                .add_enabled(
-                    app.doc.is_some() && app.solver.is_none(),
-                    egui::Button::new("Export GLB…"),
-                )
-                .on_disabled_hover_text("wait for the solver to end (or Stop it)")
-                .clicked()
-            {
-                let name = app
-                    .doc
-                    .as_ref()
-                    .map(|d| export_name(&d.loaded.spec))
-                    .unwrap_or_else(|| "retarget.glb".into());
-                ask(app, &ctx, move || {
-                    DialogAnswer::Export(
-                        open_dialog("Export the target's motion", &[("GLB", &["glb"])])
-                            .set_file_name(name)
-                            .save_file(),
-                    )
-                });
-            }
-            ui.separator();
-            if ui.button("Load settings preset…").clicked() {
-                ask(app, &ctx, || {
-                    DialogAnswer::LoadPreset(
-                        open_dialog("Settings preset", &[("Preset", &["ron", "json"])]).pick_file(),
-                    )
-                });
-            }
-            if ui.button("Save settings preset…").clicked() {
-                ask(app, &ctx, || {
-                    DialogAnswer::SavePreset(
-                        open_dialog("Settings preset", &[("Preset", &["ron", "json"])])
-                            .set_file_name("settings.ron")
-                            .save_file(),
-                    )
-                });
-            }
-            ui.separator();
-            if ui.button("Quit").clicked() {
-                ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-            }
-        });
+        ui.menu_button("File", |ui| file_menu(state, ui, dialogs, out));
         ui.menu_button("Motion", |ui| {
             // The reference the motion's rotations are measured from (`rig::reference`).
             ui.label("Rest reference");
-            let frame = app.playback.frame;
+            let frame = state.playback().frame;
             let choices = [
                 (
                     RestChoice::Auto,
@@ -370,49 +224,178 @@ pub fn menu_bar(app: &mut TangentApp, ui: &mut egui::Ui) {
                     "for a take that starts in a clean T-pose",
                 ),
             ];
+            let rest = state.spec().rest;
             for (choice, label, hover) in choices {
-                let current = match (app.spec.rest, choice) {
-                    (RestChoice::Frame(_), RestChoice::Frame(_)) => true,
-                    (a, b) => a == b,
-                };
-                if ui.radio(current, label).on_hover_text(hover).clicked()
-                    && app.spec.rest != choice
+                if ui
+                    .radio(same_rest_kind(rest, choice), label)
+                    .on_hover_text(hover)
+                    .clicked()
+                    && rest != choice
                 {
-                    app.spec.rest = choice;
-                    app.start_load(&ctx);
+                    out.push(Command::SetRest(choice));
                     ui.close();
                 }
             }
         });
         ui.menu_button("Edit", |ui| {
-            if ui
-                .add_enabled(
-                    app.undo.can_undo(),
-                    egui::Button::new("Undo").shortcut_text("Ctrl+Z"),
-                )
-                .clicked()
-            {
-                app.undo_settings();
+            let undo = egui::Button::new("Undo").shortcut_text("Ctrl+Z");
+            if ui.add_enabled(state.can_undo(), undo).clicked() {
+                out.push(Command::Undo);
             }
-            if ui
-                .add_enabled(
-                    app.undo.can_redo(),
-                    egui::Button::new("Redo").shortcut_text("Ctrl+Shift+Z"),
-                )
-                .clicked()
-            {
-                app.redo_settings();
+            let redo = egui::Button::new("Redo").shortcut_text("Ctrl+Shift+Z");
+            if ui.add_enabled(state.can_redo(), redo).clicked() {
+                out.push(Command::Redo);
             }
         });
         ui.menu_button("View", |ui| {
-            super::viewport::overlay_toggles(app, ui);
+            super::viewport::overlay_toggles(state, ui, out);
             ui.separator();
-            ui.checkbox(&mut app.link_cameras, "Link cameras");
-            ui.checkbox(&mut app.overlays.follow, "Follow the body")
-                .on_hover_text("the cameras keep the hips in view as the body travels");
-            ui.checkbox(&mut app.show_maps, "Bone maps…");
+            let mut link = state.link_cameras();
+            if ui.checkbox(&mut link, "Link cameras").changed() {
+                out.push(Command::LinkCameras(link));
+            }
+            let mut overlays = state.view().overlays.clone();
+            if ui
+                .checkbox(&mut overlays.follow, "Follow the body")
+                .on_hover_text("the cameras keep the hips in view as the body travels")
+                .changed()
+            {
+                out.push(Command::SetOverlays(overlays));
+            }
+            ui.checkbox(&mut maps.open, "Bone maps…");
         });
     });
+}
+
+fn file_menu(
+    state: &EditorState,
+    ui: &mut egui::Ui,
+    dialogs: &mut Dialogs,
+    out: &mut Vec<Command>,
+) {
+    if dialog_button(ui, dialogs, "Open source body…") {
+        dialogs.ask(|| {
+            open_dialog("Source body", &[BODY])
+                .pick_file()
+                .map(|p| Command::OpenBody(Side::Source, p))
+        });
+    }
+    if dialog_button(ui, dialogs, "Open motion…") {
+        dialogs.ask(|| {
+            open_dialog("Motion for the source", &[MOTION])
+                .pick_file()
+                .map(Command::OpenMotion)
+        });
+    }
+    if dialog_button(ui, dialogs, "Open target body…") {
+        dialogs.ask(|| {
+            open_dialog("Target body", &[BODY])
+                .pick_file()
+                .map(|p| Command::OpenBody(Side::Target, p))
+        });
+    }
+    ui.menu_button("Open built-in", |ui| {
+        for name in ["slim", "heavy", "child"] {
+            if ui.button(format!("{name} as target")).clicked() {
+                out.push(Command::OpenBody(
+                    Side::Target,
+                    format!("builtin:{name}").into(),
+                ));
+            }
+        }
+        ui.separator();
+        for name in ["clap", "hips", "cross", "head", "squat", "walk"] {
+            if ui.button(format!("{name} motion")).clicked() {
+                out.push(Command::OpenMotion(format!("builtin:{name}").into()));
+            }
+        }
+    });
+    ui.menu_button("Recent", |ui| {
+        let recent = &state.recent().paths;
+        if recent.is_empty() {
+            ui.weak("nothing yet");
+        }
+        for p in recent {
+            let name = p
+                .file_name()
+                .map(|n| n.to_string_lossy().to_string())
+                .unwrap_or_default();
+            if ui
+                .button(name)
+                .on_hover_text(p.display().to_string())
+                .clicked()
+            {
+                out.push(Command::Open {
+                    paths: vec![p.clone()],
+                    single_body: Side::Target,
+                });
+            }
+        }
+    });
+    ui.separator();
+    if dialog_button(ui, dialogs, "Open session…") {
+        dialogs.ask(|| {
+            open_dialog("Open session", &[SESSION])
+                .pick_file()
+                .map(Command::LoadSession)
+        });
+    }
+    if dialog_button(ui, dialogs, "Save session…") {
+        dialogs.ask(|| {
+            open_dialog("Save session", &[SESSION])
+                .set_file_name("scene.tangent.ron")
+                .save_file()
+                .map(Command::SaveSession)
+        });
+    }
+    ui.separator();
+    let can_export = state.doc().is_some() && state.solver().is_none() && !dialogs.is_open();
+    if ui
+        .add_enabled(can_export, egui::Button::new("Export GLB…"))
+        .on_disabled_hover_text("wait for the solver to end (or Stop it)")
+        .clicked()
+    {
+        let name = state
+            .doc()
+            .map(|d| export_name(&d.loaded.spec))
+            .unwrap_or_else(|| "retarget.glb".into());
+        dialogs.ask(move || {
+            open_dialog("Export the target's motion", &[("GLB", &["glb"])])
+                .set_file_name(name)
+                .save_file()
+                .map(Command::Export)
+        });
+    }
+    ui.separator();
+    if dialog_button(ui, dialogs, "Load settings preset…") {
+        dialogs.ask(|| {
+            open_dialog("Settings preset", &[PRESET])
+                .pick_file()
+                .map(Command::LoadPreset)
+        });
+    }
+    if dialog_button(ui, dialogs, "Save settings preset…") {
+        dialogs.ask(|| {
+            open_dialog("Settings preset", &[PRESET])
+                .set_file_name("settings.ron")
+                .save_file()
+                .map(Command::SavePreset)
+        });
+    }
+    ui.separator();
+    if ui.button("Quit").clicked() {
+        ui.ctx().send_viewport_cmd(egui::ViewportCommand::Close);
+    }
+}
+
+/// A file's name without its folders (built-in names as they are).
+pub fn short_name(p: &Path) -> String {
+    let s = p.to_string_lossy();
+    if s.starts_with("builtin:") {
+        return s.to_string();
+    }
+    p.file_name()
+        .map_or_else(|| s.to_string(), |n| n.to_string_lossy().to_string())
 }
 
 /// A default export name: `<motion>_on_<target>.glb`.
@@ -470,7 +453,18 @@ mod tests {
         assert_eq!(s.motion, Some(PathBuf::from("m.glb")));
         assert_eq!(s.target, PathBuf::from("b.glb"));
         let e = assign(&spec(), &["notes.txt".into()], Side::Target).unwrap_err();
-        assert!(e.contains("notes.txt"), "{e}");
+        assert!(
+            matches!(&e, EditorError::NotOpenable { path } if path.ends_with("notes.txt")),
+            "{e}"
+        );
+        assert!(e.to_string().contains("notes.txt"), "{e}");
+        let four: Vec<PathBuf> = ["a.glb", "b.glb", "c.glb", "d.glb"]
+            .map(Into::into)
+            .to_vec();
+        assert!(matches!(
+            assign(&spec(), &four, Side::Target),
+            Err(EditorError::TooManyBodies)
+        ));
     }
 
     #[test]

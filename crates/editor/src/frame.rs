@@ -1,9 +1,10 @@
 //! One displayed frame of one side (source or target): the pose, the posed sensors, and the
 //! per-vertex colours of the heatmap and the penetration overlay. Built with the core's
-//! functions on a background job when the frame, the clip or the overlays change; the views
-//! draw the last finished one.
+//! functions on the frame worker (`worker`) when the frame, the clip or the overlays change; the
+//! views draw the last finished one.
 
 use super::document::Side;
+use super::session::TargetShow;
 use glam::{Affine3A, Mat3, Vec3};
 use std::sync::Arc;
 use tangent_core::perception::dmi::dmi_frame_into;
@@ -34,6 +35,17 @@ pub struct SideFrame {
     pub penetrating: usize,
     /// The body's colour (sRGB-encoded), under the heatmap.
     pub base_color: [f32; 3],
+}
+
+/// What a displayed frame is built from: when none of it changed, the frame shown is still
+/// right.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FrameKey {
+    pub frame: usize,
+    pub clip_version: u64,
+    pub show: TargetShow,
+    pub layers: Layers,
+    pub perception: usize,
 }
 
 /// Which per-vertex layers to paint.

@@ -1,15 +1,27 @@
-//! The editor: an eframe app over the headless core. It owns UI state and starts work
-//! (loading, perception, solving, measuring, exporting) on other threads; it never computes
-//! on the UI thread beyond what one displayed frame needs.
+//! The editor: an eframe app over the headless core and the renderer.
+//!
+//! It owns the editor's state ([`state::EditorState`]: the scene, settings, views, playback,
+//! undo, background work) and the window around it ([`app::TangentApp`]). Panels read the state
+//! and push [`command::Command`]s; `EditorState::handle` applies them in one place, so the
+//! state logic is tested without a window or a GPU. Loading, perception, solving, measuring,
+//! exporting and building the displayed frames run on other threads; the UI thread never waits
+//! for them.
 //!
 //! Layout: a menu bar; the solver panel on the left (settings, Run, progress, loss curve,
 //! measures); the timeline at the bottom (transport and the per-frame strip); the source and
 //! target views side by side in the middle.
+//!
+//! It depends on the core and the renderer, never the other way round, and knows nothing of
+//! the command line (the `tangent` binary passes it a [`Launch`]).
 
+pub mod app;
 pub mod camera;
+pub mod command;
 pub mod document;
+pub mod error;
 pub mod files;
 pub mod frame;
+pub mod history;
 pub mod jobs;
 pub mod maps_panel;
 pub mod overlays;
@@ -20,10 +32,13 @@ pub mod solver_panel;
 pub mod state;
 pub mod timeline;
 pub mod timing;
-pub mod undo;
 pub mod viewport;
+pub mod worker;
 
-pub use state::{AppOptions, TangentApp};
+pub use app::TangentApp;
+pub use command::Command;
+pub use error::EditorError;
+pub use state::{AppOptions, EditorState};
 
 use std::path::PathBuf;
 
@@ -34,15 +49,6 @@ pub struct Launch {
     pub files: Vec<PathBuf>,
     /// Scripted run for screenshots and the UI benchmark (hidden flags).
     pub script: script::Script,
-}
-
-/// Why the editor could not run.
-#[derive(Debug, thiserror::Error)]
-pub enum EditorError {
-    #[error(
-        "cannot open the editor window: {0}. The editor needs a display and a Vulkan, Metal or DX12 device (on Linux without a GPU: `apt-get install mesa-vulkan-drivers`); `tangent demo` and the other commands run without one"
-    )]
-    NoWindow(String),
 }
 
 /// Open the editor window (blocks until it is closed).

@@ -1,80 +1,87 @@
 //! The bone map window: each character's profile bones with the joint that plays them,
 //! unmapped bones flagged; pick another joint, apply (the scene reloads with the edited maps)
-//! and save the map for next time.
+//! and save the map for next time. The edits are the state's (and undoable); the window owns
+//! only whether it is open.
 
+use super::command::Command;
 use super::document::Side;
-use super::state::TangentApp;
-use std::path::Path;
-use tangent_core::retarget::scene::MapOverride;
+use super::files::Dialogs;
+use super::state::EditorState;
 use tangent_core::rig::bone_map::BoneMap;
 use tangent_core::rig::{ProfileBone, Skeleton};
 
-pub fn window(app: &mut TangentApp, ctx: &egui::Context) {
-    let mut open = app.show_maps;
+/// The window's own state.
+#[derive(Clone, Debug, Default)]
+pub struct MapsWindow {
+    pub open: bool,
+}
+
+pub fn window(
+    state: &EditorState,
+    win: &mut MapsWindow,
+    ctx: &egui::Context,
+    dialogs: &mut Dialogs,
+    out: &mut Vec<Command>,
+) {
     egui::Window::new("Bone maps")
-        .open(&mut open)
+        .open(&mut win.open)
         .default_width(660.0)
         .vscroll(true)
         .show(ctx, |ui| {
-            let Some(doc) = &app.doc else {
+            let Some(doc) = state.doc() else {
                 ui.weak("no scene");
                 return;
             };
-            let scene = doc.loaded.scene.clone();
-            let mut save_request = None;
             // The actions first, so they stay in view above the long lists.
-            let changed = [&scene.source_map, &scene.target_map]
-                .iter()
-                .zip(&app.map_edit)
-                .any(|(m, e)| e.as_ref().is_some_and(|e| e != *m));
             if ui
-                .add_enabled(changed, egui::Button::new("Apply maps (reload the scene)"))
+                .add_enabled(
+                    state.maps_edited(),
+                    egui::Button::new("Apply maps (reload the scene)"),
+                )
                 .clicked()
             {
-                app.maps.source = app.map_edit[0].clone().map(MapOverride::Map);
-                app.maps.target = app.map_edit[1].clone().map(MapOverride::Map);
-                app.start_load(ctx);
+                out.push(Command::ApplyMaps);
             }
             ui.separator();
             ui.horizontal_top(|ui| {
-                for (k, (side, skeleton, map)) in [
-                    (Side::Source, &scene.source.skeleton, &scene.source_map),
-                    (Side::Target, &scene.target.skeleton, &scene.target_map),
-                ]
-                .into_iter()
-                .enumerate()
-                {
+                for side in [Side::Source, Side::Target] {
+                    let (skeleton, loaded) = doc.side(side);
+                    let map = state.map_draft(side).unwrap_or(loaded);
                     ui.vertical(|ui| {
                         ui.strong(match side {
                             Side::Source => "Source",
                             Side::Target => "Target",
                         });
-                        let edit = app.map_edit[k].get_or_insert_with(|| map.clone());
                         ui.horizontal(|ui| {
                             if ui.button("Re-detect").clicked() {
-                                *edit = BoneMap::detect(skeleton);
+                                out.push(Command::RedetectMap(side));
                             }
-                            if ui.button("Save map…").clicked() {
-                                save_request = Some(side);
+                            if ui
+                                .add_enabled(!dialogs.is_open(), egui::Button::new("Save map…"))
+                                .clicked()
+                            {
+                                dialogs.save_map(side);
                             }
                         });
-                        for problem in edit.check(skeleton) {
+                        for problem in map.check(skeleton) {
                             ui.colored_label(ui.visuals().warn_fg_color, problem);
                         }
-                        map_grid(ui, k, skeleton, edit);
+                        map_grid(ui, side, skeleton, map, out);
                     });
                 }
             });
-            if let Some(side) = save_request {
-                app.dialog_save_map(side, ctx);
-            }
         });
-    app.show_maps = open;
 }
 
 /// One row per profile bone: its joint, chosen from the skeleton; unmapped ones in red.
-fn map_grid(ui: &mut egui::Ui, k: usize, skeleton: &Skeleton, map: &mut BoneMap) {
-    egui::Grid::new(("map", k))
+fn map_grid(
+    ui: &mut egui::Ui,
+    side: Side,
+    skeleton: &Skeleton,
+    map: &BoneMap,
+    out: &mut Vec<Command>,
+) {
+    egui::Grid::new(("map", side as usize))
         .striped(true)
         .num_columns(2)
         .show(ui, |ui| {
@@ -90,7 +97,7 @@ fn map_grid(ui: &mut egui::Ui, k: usize, skeleton: &Skeleton, map: &mut BoneMap)
                     skeleton.names[j].clone()
                 });
                 let mut chosen = joint;
-                egui::ComboBox::from_id_salt(("joint", k, bone.index()))
+                egui::ComboBox::from_id_salt(("joint", side as usize, bone.index()))
                     .selected_text(name)
                     .width(180.0)
                     .height(300.0)
@@ -101,24 +108,13 @@ fn map_grid(ui: &mut egui::Ui, k: usize, skeleton: &Skeleton, map: &mut BoneMap)
                         }
                     });
                 if chosen != joint {
-                    map.set(bone, chosen);
+                    out.push(Command::SetMapJoint {
+                        side,
+                        bone,
+                        joint: chosen,
+                    });
                 }
                 ui.end_row();
             }
         });
-}
-
-/// Write the map of `side` (edited or as loaded) to `path`.
-pub fn save_map(app: &mut TangentApp, side: Side, path: &Path) {
-    let Some(doc) = &app.doc else { return };
-    let s = &doc.loaded.scene;
-    let (k, skeleton, loaded) = match side {
-        Side::Source => (0, &s.source.skeleton, &s.source_map),
-        Side::Target => (1, &s.target.skeleton, &s.target_map),
-    };
-    let map = app.map_edit[k].as_ref().unwrap_or(loaded);
-    match tangent_core::io::bone_map_file::save_bone_map(map, skeleton, path) {
-        Ok(()) => app.info(format!("saved bone map {}", path.display())),
-        Err(e) => app.error(e.to_string()),
-    }
 }

@@ -2,7 +2,9 @@
 //! after a while and print frame-time figures. The docs' screenshots, the Xvfb test and the UI
 //! benchmark drive the real binary with them.
 
-use super::state::TangentApp;
+use super::app::TangentApp;
+use super::command::Command;
+use super::state::Work;
 use super::timing::print_frame_stats;
 use std::path::{Path, PathBuf};
 
@@ -26,40 +28,43 @@ pub struct Script {
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub(super) enum ScriptState {
+pub(crate) enum ScriptState {
     #[default]
     WaitLoad,
     WaitSolve,
     Settle(u32),
     Shot,
     Done,
+    /// Closing after `--quit-after` (its figures printed once).
+    Quit,
 }
 
 impl TangentApp {
     /// The scripted run of `--screenshot` / `--quit-after`.
     pub(super) fn script(&mut self, ctx: &egui::Context) {
-        let script = self.opts.script.clone();
+        let script = self.state.options().script.clone();
         if script.screenshot.is_none() && script.quit_after_s.is_none() && !script.solve {
             return;
         }
         ctx.request_repaint();
         match self.script_state {
             ScriptState::WaitLoad => {
-                if self.doc.is_some() && self.loading.is_none() {
+                let loading = self.state.is_running(Work::Load);
+                if self.state.doc().is_some() && !loading {
                     if script.solve {
-                        self.run_solver(ctx);
+                        self.state.handle(Command::Run);
                         self.script_state = ScriptState::WaitSolve;
                     } else {
                         self.script_state = ScriptState::Settle(0);
                     }
-                } else if self.loading.is_none() && self.doc.is_none() {
+                } else if !loading && self.state.doc().is_none() {
                     eprintln!("error: the scene did not load");
                     ctx.send_viewport_cmd(egui::ViewportCommand::Close);
                     self.script_state = ScriptState::Done;
                 }
             }
             ScriptState::WaitSolve => {
-                if !self.busy() {
+                if !self.state.busy() {
                     self.script_state = ScriptState::Settle(0);
                 }
             }
@@ -95,25 +100,27 @@ impl TangentApp {
                     }
                 }
             }
-            ScriptState::Done => {}
+            ScriptState::Done | ScriptState::Quit => {}
         }
-        if let (Some(s), Some(t0)) = (script.quit_after_s, self.loaded_at) {
+        if let (Some(s), Some(t0), false) = (
+            script.quit_after_s,
+            self.state.loaded_at(),
+            self.script_state == ScriptState::Quit,
+        ) {
             if t0.elapsed().as_secs_f32() > s {
-                print_frame_stats("all, eframe frame time", &self.frame_cpu_ms);
-                print_frame_stats(
-                    "while solving, eframe frame time",
-                    &self.frame_cpu_solving_ms,
-                );
+                let t = &self.timing;
+                print_frame_stats("all, eframe frame time", &t.frame_cpu_ms);
+                print_frame_stats("while solving, eframe frame time", &t.frame_cpu_solving_ms);
                 print_frame_stats(
                     "while solving, UI thread CPU in App::ui",
-                    &self.app_ui_solving_ms,
+                    &t.app_ui_solving_ms,
                 );
                 print_frame_stats(
                     "while solving, UI thread CPU per whole frame",
-                    &self.ui_thread_solving_ms,
+                    &t.ui_thread_solving_ms,
                 );
                 ctx.send_viewport_cmd(egui::ViewportCommand::Close);
-                self.opts.script.quit_after_s = None;
+                self.script_state = ScriptState::Quit;
             }
         }
     }

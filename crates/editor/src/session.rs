@@ -61,15 +61,13 @@ impl Default for Session {
 
 impl Session {
     pub fn load(path: &Path) -> Result<Session, FileError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
-        ron::from_str(&text)
-            .map_err(|e| FileError::new(path, format!("not a Tangent session: {e}")))
+        let text = std::fs::read_to_string(path).map_err(|e| FileError::read(path, e))?;
+        ron::from_str(&text).map_err(|e| FileError::syntax(path, "not a Tangent session", e))
     }
 
     pub fn save(&self, path: &Path) -> Result<(), FileError> {
         let text = ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
-            .map_err(|e| FileError::new(path, e.to_string()))?;
+            .map_err(|e| FileError::encode(path, "RON", e))?;
         tangent_core::io::write_atomic(path, text.as_bytes())
     }
 }

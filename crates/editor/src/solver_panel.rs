@@ -1,76 +1,82 @@
 //! The solver panel: perception settings (sensor density, pair selection), every loss weight,
 //! iterations; Run, Stop, Reset to copy; progress, the loss curve per term, and the measures of
-//! source, copy and solved.
+//! source, copy and solved. It reads the state and pushes commands.
 
-use super::state::TangentApp;
+use super::command::Command;
+use super::state::{EditorState, Work};
 use egui_plot::{Legend, Line, Plot};
 use tangent_core::perception::{BodyPart, PartGroup};
 use tangent_core::retarget::objective::{Term, Weights};
 use tangent_core::retarget::problem::RetargetSettings;
 use tangent_core::retarget::report::Measures;
 
-pub fn ui(app: &mut TangentApp, ui: &mut egui::Ui) {
-    let ctx = ui.ctx().clone();
+pub fn ui(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
     ui.heading("Solver");
-    run_controls(app, ui, &ctx);
+    run_controls(state, ui, out);
     ui.separator();
-    measures_table(app, ui);
+    measures_table(state, ui);
     ui.separator();
-    loss_curve(app, ui);
+    loss_curve(state, ui);
     ui.separator();
     egui::CollapsingHeader::new("Overlays")
         .default_open(true)
-        .show(ui, |ui| super::viewport::overlay_toggles(app, ui));
+        .show(ui, |ui| super::viewport::overlay_toggles(state, ui, out));
+    // The sliders edit a copy; a change goes out as one command.
+    let mut settings = state.settings().clone();
     egui::CollapsingHeader::new("Loss weights")
         .default_open(true)
-        .show(ui, |ui| weights_ui(&mut app.settings.weights, ui));
+        .show(ui, |ui| weights_ui(&mut settings.weights, ui));
     egui::CollapsingHeader::new("Sensors and pairs")
         .default_open(false)
-        .show(ui, |ui| perception_ui(&mut app.settings, ui));
+        .show(ui, |ui| perception_ui(&mut settings, ui));
     egui::CollapsingHeader::new("Solver")
         .default_open(false)
         .show(ui, |ui| {
             let d = RetargetSettings::default();
             slider(
                 ui,
-                &mut app.settings.solve.iterations,
+                &mut settings.solve.iterations,
                 1..=500,
                 "Iterations",
                 d.solve.iterations,
                 false,
             );
             if ui.button("Reset all settings").clicked() {
-                app.settings = RetargetSettings::default();
+                settings = RetargetSettings::default();
             }
         });
+    if settings != *state.settings() {
+        out.push(Command::SetSettings(Box::new(settings)));
+    }
 }
 
-fn run_controls(app: &mut TangentApp, ui: &mut egui::Ui, ctx: &egui::Context) {
-    let running = app.solver.is_some() || app.run_after_perceive;
+fn run_controls(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
+    let doc = state.doc();
+    let running = state.solver().is_some() || state.run_pending();
     ui.horizontal(|ui| {
-        let can_run = app.doc.is_some() && !running && app.loading.is_none();
+        let can_run = doc.is_some() && !running && !state.is_running(Work::Load);
         if ui
             .add_enabled(can_run, egui::Button::new("Run"))
             .on_hover_text("Optimise the target's motion from the current solution")
             .clicked()
         {
-            app.run_solver(ctx);
+            out.push(Command::Run);
         }
         if ui
-            .add_enabled(app.solver.is_some(), egui::Button::new("Stop"))
+            .add_enabled(state.solver().is_some(), egui::Button::new("Stop"))
             .clicked()
         {
-            app.stop_solver();
+            out.push(Command::Stop);
         }
-        let has_solution = app.doc.as_ref().is_some_and(|d| d.solution.is_some());
+        let has_solution = doc.is_some_and(|d| d.solution.is_some());
         if ui
             .add_enabled(has_solution && !running, egui::Button::new("Reset to copy"))
             .clicked()
         {
-            app.reset_to_copy();
+            out.push(Command::ResetToCopy);
         }
     });
-    if let Some(run) = &app.solver {
+    if let Some(run) = state.solver() {
         let total = run.iterations.max(1);
         let (it, loss, secs) = run.last.unwrap_or((run.iteration_offset, f64::NAN, 0.0));
         let done = it.saturating_sub(run.iteration_offset);
@@ -79,15 +85,15 @@ fn run_controls(app: &mut TangentApp, ui: &mut egui::Ui, ctx: &egui::Context) {
                 "iteration {done}/{total} · loss {loss:.4} · {secs:.1} s"
             )),
         );
-    } else if app.run_after_perceive {
+    } else if state.run_pending() {
         ui.add(
             egui::ProgressBar::new(0.0)
                 .text("building sensors and pairs…")
                 .animate(true),
         );
-    } else if let Some(sol) = app.doc.as_ref().and_then(|d| d.solution.as_ref()) {
+    } else if let Some(sol) = doc.and_then(|d| d.solution.as_ref()) {
         match &sol.result {
-            Some(r) if app.opts.hide_timings => ui.label(format!(
+            Some(r) if state.options().hide_timings => ui.label(format!(
                 "solved: {} iterations, loss {:.4} to {:.4} ({:?})",
                 r.iterations, r.initial, r.total, r.stop
             )),
@@ -103,14 +109,14 @@ fn run_controls(app: &mut TangentApp, ui: &mut egui::Ui, ctx: &egui::Context) {
 }
 
 /// One row per measure; columns Source, Copy, Solved.
-fn measures_table(app: &mut TangentApp, ui: &mut egui::Ui) {
-    let Some(doc) = &app.doc else {
+fn measures_table(state: &EditorState, ui: &mut egui::Ui) {
+    let Some(doc) = state.doc() else {
         ui.weak("loading…");
         return;
     };
     let report = &doc.perception().report;
     let solved = doc.solution.as_ref().and_then(|s| s.measures.as_ref());
-    let measuring = app.measuring.is_some();
+    let measuring = state.is_running(Work::Measure);
     ui.strong("Measures");
     egui::Grid::new("measures")
         .striped(true)
@@ -191,8 +197,8 @@ fn measures_table(app: &mut TangentApp, ui: &mut egui::Ui) {
 }
 
 /// The loss per term over iterations, log scale.
-fn loss_curve(app: &mut TangentApp, ui: &mut egui::Ui) {
-    let Some(doc) = &app.doc else { return };
+fn loss_curve(state: &EditorState, ui: &mut egui::Ui) {
+    let Some(doc) = state.doc() else { return };
     if doc.history.is_empty() {
         return;
     }

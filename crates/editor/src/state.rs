@@ -1,27 +1,36 @@
-//! The editor's state and its frame loop: poll the jobs, apply what arrived, lay out the panels.
+//! The editor's state, with no window and no GPU: the files of the scene and the scene loaded
+//! from them, the settings, the bone maps being edited, the views, playback, the background
+//! work and the messages.
+//!
+//! It changes in three ways only: a [`Command`] through [`EditorState::handle`] (everything the
+//! user does, with undo recorded there), the clock through [`EditorState::tick`], and finished
+//! background work through [`EditorState::poll`]. The window (`app`) and the GPU-free tests
+//! drive it the same way; panels get it read-only.
 
 use super::camera::OrbitCamera;
+use super::command::{CameraChange, Command};
 use super::document::{self, needs_rebuild, Loaded, LossPoint, Perception, Side, Solution};
+use super::error::EditorError;
 use super::files::{self, Recent};
-use super::frame::{FrameInputs, Layers, SideFrame};
-use super::jobs::Job;
+use super::frame::{FrameInputs, FrameKey, Layers, SideFrame};
+use super::history::{History, Undoable};
+use super::jobs::{Jobs, Outcome, Wake};
 use super::overlays::Overlays;
 use super::playback::Playback;
-use super::script::{self, Script};
+use super::script::Script;
 use super::session::{Session, TargetShow};
-use super::timing::{push_capped, thread_cpu_s};
-use super::undo::UndoStack;
-use super::viewport::Gpu;
+use super::worker::{Built, LatestWorker};
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::time::Instant;
 use tangent_core::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
-use tangent_core::retarget::problem::{apply_solution, RetargetSettings};
+use tangent_core::io::FileError;
+use tangent_core::retarget::problem::{apply_solution, ProblemError, RetargetSettings};
 use tangent_core::retarget::report::Measures;
 use tangent_core::retarget::scene::{MapOverride, MapOverrides, SceneSpec};
 use tangent_core::retarget::solver::{Progress, SolverJob};
 use tangent_core::rig::bone_map::BoneMap;
-use tangent_core::rig::ProfileBone;
+use tangent_core::rig::{ProfileBone, RestChoice};
 
 #[derive(Clone, Debug, Default)]
 pub struct AppOptions {
@@ -32,18 +41,37 @@ pub struct AppOptions {
     pub hide_timings: bool,
 }
 
+/// What a line in the status bar says.
+#[derive(Debug)]
+pub enum Notice {
+    Info(String),
+    Error(EditorError),
+}
+
 /// A line in the status bar.
-#[derive(Clone, Debug)]
+#[derive(Debug)]
 pub struct Message {
-    pub text: String,
-    pub error: bool,
+    pub notice: Notice,
     pub at: Instant,
+}
+
+impl Message {
+    pub fn text(&self) -> String {
+        match &self.notice {
+            Notice::Info(t) => t.clone(),
+            Notice::Error(e) => e.to_string(),
+        }
+    }
+
+    pub fn is_error(&self) -> bool {
+        matches!(self.notice, Notice::Error(_))
+    }
 }
 
 /// A solve in progress.
 pub struct Running {
-    pub job: SolverJob,
-    /// The perception and problem it solves (its weights may differ: the job sets them).
+    job: SolverJob,
+    /// The perception and problem it solves (the run has its own weights).
     pub prepared: Arc<tangent_core::retarget::problem::Prepared>,
     /// Iterations done before this run (runs continue the loss curve).
     pub iteration_offset: usize,
@@ -60,7 +88,7 @@ pub struct Doc {
     pub history: Vec<LossPoint>,
     /// Bumped whenever the target's shown clip changes (frame caches key on it).
     pub clip_version: u64,
-    /// Which load this is (jobs started for an earlier scene are dropped when they end).
+    /// Which load this is (work started for an earlier scene is dropped when it ends).
     pub generation: u64,
     /// Per view (source, target): the shift that stands the body on the grid with its first
     /// frame's root over the origin (metres).
@@ -71,97 +99,125 @@ impl Doc {
     pub fn perception(&self) -> &Perception {
         &self.loaded.perception
     }
+
+    /// The skeleton and loaded map of one side.
+    pub fn side(&self, side: Side) -> (&tangent_core::rig::Skeleton, &BoneMap) {
+        let s = &self.loaded.scene;
+        match side {
+            Side::Source => (&s.source.skeleton, &s.source_map),
+            Side::Target => (&s.target.skeleton, &s.target_map),
+        }
+    }
 }
 
-/// Cache key of the displayed frame.
-#[derive(Clone, Copy, Debug, PartialEq)]
-struct FrameKey {
-    frame: usize,
-    clip_version: u64,
-    show: TargetShow,
-    layers: Layers,
-    perception: usize,
-}
-
-pub struct TangentApp {
-    pub opts: AppOptions,
-    pub gpu: Option<Gpu>,
+/// What undo restores: the settings, the bone maps being edited and the cameras.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Edits {
     pub settings: RetargetSettings,
-    pub undo: UndoStack<RetargetSettings>,
-    pub doc: Option<Doc>,
-    /// The files the next load uses (what the menus edit).
-    pub spec: SceneSpec,
-    pub maps: MapOverrides,
-    pub loading: Option<Job<Result<Loaded, String>>>,
-    /// Perception being rebuilt, for the scene of this load generation.
-    pub perceiving: Option<(Job<Result<Perception, String>>, u64)>,
-    /// Settings whose perception failed to build (not retried until they change).
-    failed_perception: Option<RetargetSettings>,
-    /// Run as soon as the perception being built arrives.
-    pub run_after_perceive: bool,
-    pub measuring: Option<(Job<Measures>, u64)>,
-    pub exporting: Option<Job<Result<PathBuf, String>>>,
-    pub dialog: Option<Job<files::DialogAnswer>>,
-    pub solver: Option<Running>,
-    pub playback: Playback,
-    pub overlays: Overlays,
+    /// The maps of source and target as edited in the bone map window (`None`: no scene).
+    pub map_drafts: [Option<BoneMap>; 2],
     pub cameras: [OrbitCamera; 2],
     pub link_cameras: bool,
-    pub target_show: TargetShow,
-    pub messages: Vec<Message>,
-    pub recent: Recent,
-    frame_key: Option<FrameKey>,
-    frame_job: Option<(Job<(SideFrame, SideFrame)>, FrameKey)>,
-    pub source_frame: SideFrame,
-    pub target_frame: SideFrame,
-    /// The sensor under the pointer (same index on both bodies).
-    pub hovered_sensor: Option<usize>,
-    pub selected_bone: Option<ProfileBone>,
-    pub show_maps: bool,
-    /// The view under the pointer, where a single dropped body goes.
-    pub drop_side: Side,
-    /// Bone maps being edited (source, target), applied with "Apply maps".
-    pub map_edit: [Option<BoneMap>; 2],
-    perception_counter: usize,
-    /// eframe's `cpu_usage` of recent frames (ms): wall time of a frame from the start of
-    /// `App::ui` to the end of painting, without waiting for vsync.
-    pub frame_cpu_ms: Vec<f32>,
-    /// UI-thread CPU time per frame cycle (ms, thread clock), frames drawn while solving.
-    pub ui_thread_solving_ms: Vec<f32>,
-    last_frame_start_cpu: Option<f64>,
-    /// The same, only frames drawn while the solver ran.
-    pub frame_cpu_solving_ms: Vec<f32>,
-    /// CPU time of the UI thread in [`eframe::App::ui`] (ms; our code, egui's layout,
-    /// recording and submitting the 3D views), frames drawn while the solver ran.
-    pub app_ui_solving_ms: Vec<f32>,
-    pub(super) loaded_at: Option<Instant>,
-    pub(super) script_state: script::ScriptState,
-    /// Ask for the camera to frame the bodies after the next load.
-    /// A session being opened: applied when its scene has loaded, dropped if it fails.
-    pub pending_session: Option<Session>,
-    pub(super) screenshot_done: Arc<std::sync::atomic::AtomicBool>,
-    /// The frame to show once the next scene has loaded (a session's, or `--frame`).
-    pub pending_frame: Option<usize>,
 }
 
-impl TangentApp {
-    /// The editor on `files` (or the built-in default scene). Loading starts at once, in the
-    /// background.
-    pub fn new(cc: &eframe::CreationContext<'_>, opts: AppOptions, files: &[PathBuf]) -> Self {
-        let (gpu, gpu_error) = match cc.wgpu_render_state.as_ref().map(|rs| Gpu::new(rs.clone())) {
-            Some(Ok(g)) => (Some(g), None),
-            Some(Err(e)) => (None, Some(e)),
-            None => (
-                None,
-                Some("no wgpu device: the 3D views are off (start with the wgpu renderer)".into()),
-            ),
-        };
+impl Undoable for Edits {
+    fn restore(&mut self, from: &Self, to: &Self) {
+        if from.settings != to.settings {
+            self.settings = to.settings.clone();
+        }
+        for k in 0..2 {
+            if from.map_drafts[k] != to.map_drafts[k] {
+                self.map_drafts[k] = to.map_drafts[k].clone();
+            }
+            if from.cameras[k] != to.cameras[k] {
+                self.cameras[k] = to.cameras[k];
+            }
+        }
+        if from.link_cameras != to.link_cameras {
+            self.link_cameras = to.link_cameras;
+        }
+    }
+
+    /// Bone maps name joints of one scene's skeletons.
+    fn forget_scene(&mut self, other: &Self) {
+        self.map_drafts = other.map_drafts.clone();
+    }
+}
+
+/// How the views look, besides the cameras.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ViewState {
+    pub overlays: Overlays,
+    pub target_show: TargetShow,
+    /// The bone whose rays are shown when the rays are filtered to one bone.
+    pub selected_bone: Option<ProfileBone>,
+}
+
+/// Background work, one of each at a time.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Work {
+    Load,
+    Perceive,
+    Measure,
+    Export,
+}
+
+/// What background work delivers.
+enum Finished {
+    Loaded(Result<Box<Loaded>, EditorError>),
+    /// Perception for the scene of load `generation`.
+    Perceived {
+        generation: u64,
+        result: Result<Box<Perception>, ProblemError>,
+    },
+    /// Measures of the solution shown at `version`.
+    Measured {
+        version: u64,
+        measures: Box<Measures>,
+    },
+    Exported(Result<PathBuf, FileError>),
+}
+
+type FrameWorker = LatestWorker<FrameKey, FrameInputs, (SideFrame, SideFrame)>;
+
+pub struct EditorState {
+    opts: AppOptions,
+    /// The files the next load uses.
+    spec: SceneSpec,
+    maps: MapOverrides,
+    doc: Option<Doc>,
+    edits: Edits,
+    history: History<Edits>,
+    view: ViewState,
+    playback: Playback,
+    messages: Vec<Message>,
+    /// Messages before this index are dismissed from the status line.
+    dismissed: usize,
+    recent: Recent,
+    jobs: Jobs<Work, Finished>,
+    solver: Option<Running>,
+    /// Run as soon as the perception being built arrives.
+    run_after_perceive: bool,
+    /// Settings whose perception failed to build (not retried until they change).
+    failed_perception: Option<RetargetSettings>,
+    perception_counter: usize,
+    /// A session being opened: applied when its scene has loaded, dropped if it fails.
+    pending_session: Option<Session>,
+    /// The frame to show once the next scene has loaded (a session's, or `--frame`).
+    pending_frame: Option<usize>,
+    frames: [SideFrame; 2],
+    frame_key: Option<FrameKey>,
+    frame_pending: Option<FrameKey>,
+    worker: FrameWorker,
+    loaded_at: Option<Instant>,
+}
+
+impl EditorState {
+    /// The state on the built-in default scene, starting to load it; `wake` is called when
+    /// background work finishes (the window repaints).
+    pub fn new(opts: AppOptions, wake: Wake) -> Self {
         let recent = Recent::load(opts.config_dir.as_deref());
-        let mut app = TangentApp {
-            gpu,
-            settings: RetargetSettings::default(),
-            undo: UndoStack::new(RetargetSettings::default()),
-            doc: None,
+        let mut state = EditorState {
             spec: SceneSpec {
                 source: DEFAULT_SOURCE.into(),
                 motion: Some(DEFAULT_MOTION.into()),
@@ -169,222 +225,177 @@ impl TangentApp {
                 ..Default::default()
             },
             maps: MapOverrides::default(),
-            loading: None,
-            perceiving: None,
-            failed_perception: None,
-            run_after_perceive: false,
-            measuring: None,
-            exporting: None,
-            dialog: None,
-            solver: None,
-            playback: Playback::default(),
-            overlays: Overlays {
-                rays: opts.script.rays,
-                ..Default::default()
+            doc: None,
+            edits: Edits {
+                settings: RetargetSettings::default(),
+                map_drafts: [None, None],
+                cameras: [OrbitCamera::default(); 2],
+                link_cameras: true,
             },
-            cameras: [OrbitCamera::default(); 2],
-            link_cameras: true,
-            target_show: TargetShow::Copy,
+            history: History::default(),
+            view: ViewState {
+                overlays: Overlays {
+                    rays: opts.script.rays,
+                    ..Default::default()
+                },
+                target_show: TargetShow::Copy,
+                selected_bone: None,
+            },
+            playback: Playback::default(),
             messages: Vec::new(),
+            dismissed: 0,
             recent,
-            frame_key: None,
-            frame_job: None,
-            source_frame: SideFrame::default(),
-            target_frame: SideFrame::default(),
-            hovered_sensor: None,
-            selected_bone: None,
-            show_maps: false,
-            drop_side: Side::Target,
-            map_edit: [None, None],
+            jobs: Jobs::new(wake.clone()),
+            solver: None,
+            run_after_perceive: false,
+            failed_perception: None,
             perception_counter: 0,
-            frame_cpu_ms: Vec::new(),
-            frame_cpu_solving_ms: Vec::new(),
-            ui_thread_solving_ms: Vec::new(),
-            last_frame_start_cpu: None,
-            app_ui_solving_ms: Vec::new(),
-            loaded_at: None,
-            script_state: script::ScriptState::WaitLoad,
             pending_session: None,
-            screenshot_done: Default::default(),
-            pending_frame: None,
+            pending_frame: opts.script.frame,
+            frames: Default::default(),
+            frame_key: None,
+            frame_pending: None,
+            worker: LatestWorker::new("tangent-frames", wake, |inputs: FrameInputs| inputs.build()),
+            loaded_at: None,
             opts,
         };
-        if let Some(p) = &app.opts.script.settings {
-            match RetargetSettings::load(p) {
-                Ok(s) => {
-                    app.undo.reset(s.clone());
-                    app.settings = s;
-                }
-                Err(e) => app.error(e.to_string()),
+        state.playback.playing = state.opts.script.play;
+        if let Some(p) = state.opts.script.settings.clone() {
+            match RetargetSettings::load(&p) {
+                Ok(s) => state.edits.settings = s,
+                Err(e) => state.error(e),
             }
         }
-        app.playback.playing = app.opts.script.play;
-        app.pending_frame = app.opts.script.frame;
-        if let Some(e) = gpu_error {
-            app.error(e);
-        }
-        app.open_files(files, &cc.egui_ctx);
-        if app.loading.is_none() {
-            app.start_load(&cc.egui_ctx);
-        }
-        app
+        state
     }
 
-    pub fn info(&mut self, text: impl Into<String>) {
-        self.messages.push(Message {
-            text: text.into(),
-            error: false,
-            at: Instant::now(),
-        });
-    }
-
-    pub fn error(&mut self, text: impl Into<String>) {
-        self.messages.push(Message {
-            text: text.into(),
-            error: true,
-            at: Instant::now(),
-        });
-    }
-
-    /// Open files named on the command line or dropped on the window.
-    pub fn open_files(&mut self, paths: &[PathBuf], ctx: &egui::Context) {
-        if paths.is_empty() {
-            return;
+    /// Open `files` (or, with none, the scene as it stands: the built-in default).
+    pub fn open_at_start(&mut self, files: &[PathBuf]) {
+        if !files.is_empty() {
+            self.open_files(files, Side::Target);
         }
-        if let Some(ron) = paths.iter().find(|p| files::is_session(p)) {
-            // A `.ron` is a session, or else a settings preset.
-            match Session::load(ron) {
-                Ok(_) => self.load_session(ron, ctx),
-                Err(not_session) => match RetargetSettings::load(ron) {
-                    Ok(s) => {
-                        self.settings = s;
-                        self.info(format!("loaded settings {}", ron.display()));
-                    }
-                    Err(_) => self.error(not_session.to_string()),
-                },
-            }
-            return;
-        }
-        match files::assign(&self.spec, paths, self.drop_side) {
-            Ok(spec) => {
-                self.spec = spec;
-                self.maps = MapOverrides::default();
-                for p in paths {
-                    self.recent.add(p, self.opts.config_dir.as_deref());
-                }
-                self.start_load(ctx);
-            }
-            Err(e) => self.error(e),
+        if !self.jobs.is_running(Work::Load) {
+            self.start_load();
         }
     }
 
-    /// Load `self.spec` in the background; the current scene stays until it arrives.
-    pub fn start_load(&mut self, ctx: &egui::Context) {
-        let spec = self.spec.clone();
-        let maps = self.maps.clone();
-        let settings = match &self.pending_session {
-            Some(s) => s.settings.clone(),
-            None => self.settings.clone(),
-        };
-        let wake = ctx.clone();
-        let label = format!(
-            "loading {} onto {}",
-            super::viewport::short_name(spec.motion.as_ref().unwrap_or(&spec.source)),
-            super::viewport::short_name(&spec.target)
-        );
-        self.loading = Some(Job::spawn(
-            label,
-            move || wake.request_repaint(),
-            move || document::load(spec, maps, settings),
-        ));
+    // ---- reading ----
+
+    pub fn options(&self) -> &AppOptions {
+        &self.opts
     }
 
-    /// Rebuild perception for the current settings in the background.
-    fn start_perceive(&mut self, ctx: &egui::Context) {
-        let Some(doc) = &self.doc else { return };
-        let scene = doc.loaded.scene.clone();
-        let parts = [
-            doc.loaded.source_parts.clone(),
-            doc.loaded.target_parts.clone(),
-        ];
-        let generation = doc.generation;
-        let settings = self.settings.clone();
-        let wake = ctx.clone();
-        self.perceiving = Some((
-            Job::spawn(
-                "building sensors and pairs",
-                move || wake.request_repaint(),
-                move || document::perceive(&scene, [&parts[0], &parts[1]], &settings),
-            ),
-            generation,
-        ));
+    pub fn doc(&self) -> Option<&Doc> {
+        self.doc.as_ref()
     }
 
-    /// Start the solver from the current solution (or the copy); rebuild perception first when
-    /// its settings changed.
-    pub fn run_solver(&mut self, ctx: &egui::Context) {
-        let Some(doc) = &self.doc else { return };
-        if self.solver.is_some() {
-            return;
-        }
-        if needs_rebuild(&doc.perception().settings, &self.settings) {
-            self.run_after_perceive = true;
-            if self.perceiving.is_none() {
-                self.start_perceive(ctx);
-            }
-            return;
-        }
-        let prepared = doc.perception().prepared.clone();
-        let n = prepared.problem.variable_count();
-        let x0 = match &doc.solution {
-            Some(s) if s.x.len() == n => s.x.clone(),
-            _ => vec![0.0; n],
-        };
-        let offset = doc.solution.as_ref().map_or(0, |s| s.iterations);
-        // The problem is shared with the run (an `Arc`), the weights are the run's own.
-        let job = SolverJob::start(
-            prepared.problem.clone(),
-            self.settings.weights,
-            x0,
-            self.settings.solve,
-        );
-        self.solver = Some(Running {
-            job,
-            prepared,
-            iteration_offset: offset,
-            iterations: self.settings.solve.iterations,
-            last: None,
-        });
-        self.target_show = TargetShow::Solved;
-        ctx.request_repaint();
+    /// The files the next load uses (what the menus edit).
+    pub fn spec(&self) -> &SceneSpec {
+        &self.spec
     }
 
-    pub fn stop_solver(&mut self) {
-        if let Some(r) = &self.solver {
-            r.job.cancel();
-        }
+    pub fn settings(&self) -> &RetargetSettings {
+        &self.edits.settings
     }
 
-    /// Back to the copy: drop the solution and the loss curve.
-    pub fn reset_to_copy(&mut self) {
-        self.stop_solver();
-        if let Some(doc) = &mut self.doc {
-            doc.solution = None;
-            doc.history.clear();
-            doc.clip_version += 1;
-        }
-        self.target_show = TargetShow::Copy;
-        self.measuring = None;
+    /// The map of `side` as edited (the loaded one until edited).
+    pub fn map_draft(&self, side: Side) -> Option<&BoneMap> {
+        self.edits.map_drafts[side as usize].as_ref()
+    }
+
+    /// Whether a draft differs from the map the scene was loaded with.
+    pub fn maps_edited(&self) -> bool {
+        let Some(doc) = &self.doc else { return false };
+        [Side::Source, Side::Target]
+            .into_iter()
+            .any(|s| self.map_draft(s).is_some_and(|d| d != doc.side(s).1))
+    }
+
+    pub fn cameras(&self) -> &[OrbitCamera; 2] {
+        &self.edits.cameras
+    }
+
+    /// The camera view `k` draws with.
+    pub fn camera(&self, k: usize) -> &OrbitCamera {
+        &self.edits.cameras[if self.edits.link_cameras { 0 } else { k.min(1) }]
+    }
+
+    pub fn link_cameras(&self) -> bool {
+        self.edits.link_cameras
+    }
+
+    pub fn view(&self) -> &ViewState {
+        &self.view
+    }
+
+    pub fn playback(&self) -> &Playback {
+        &self.playback
+    }
+
+    pub fn messages(&self) -> &[Message] {
+        &self.messages
+    }
+
+    /// The message the status line shows.
+    pub fn status(&self) -> Option<&Message> {
+        self.messages
+            .last()
+            .filter(|_| self.messages.len() > self.dismissed)
+    }
+
+    pub fn recent(&self) -> &Recent {
+        &self.recent
+    }
+
+    pub fn solver(&self) -> Option<&Running> {
+        self.solver.as_ref()
+    }
+
+    /// Whether Run is waiting for perception to be rebuilt.
+    pub fn run_pending(&self) -> bool {
+        self.run_after_perceive
+    }
+
+    pub fn can_undo(&self) -> bool {
+        self.history.can_undo()
+    }
+
+    pub fn can_redo(&self) -> bool {
+        self.history.can_redo()
+    }
+
+    /// How many steps undo can take back.
+    pub fn undo_depth(&self) -> usize {
+        self.history.depth()
+    }
+
+    /// The frames the views draw (source, target): the last finished ones.
+    pub fn frames(&self) -> &[SideFrame; 2] {
+        &self.frames
+    }
+
+    /// When the open scene finished loading.
+    pub fn loaded_at(&self) -> Option<Instant> {
+        self.loaded_at
+    }
+
+    pub fn is_running(&self, work: Work) -> bool {
+        self.jobs.is_running(work)
+    }
+
+    /// What runs in the background, for the status line, with seconds since it started.
+    pub fn work(&self) -> Vec<(Work, &str, f32)> {
+        self.jobs
+            .iter()
+            .map(|r| (r.kind, r.label.as_str(), r.started.elapsed().as_secs_f32()))
+            .collect()
     }
 
     /// Whether any background work is running (tests wait on this).
     pub fn busy(&self) -> bool {
-        self.loading.is_some()
-            || self.perceiving.is_some()
+        !self.jobs.is_empty()
             || self.solver.is_some()
-            || self.measuring.is_some()
-            || self.exporting.is_some()
-            || self.frame_job.is_some()
+            || self.frame_pending.is_some()
             || self.run_after_perceive
     }
 
@@ -397,41 +408,7 @@ impl TangentApp {
         Some(&self.doc.as_ref()?.perception().report.copy)
     }
 
-    /// Export the target wearing the shown motion (solved, else the copy) as GLB, in the
-    /// background, through the CLI's exporter (temporary file, then rename).
-    pub fn export_to(&mut self, path: PathBuf, ctx: &egui::Context) {
-        let Some(doc) = &self.doc else {
-            self.error("nothing to export: no scene is open");
-            return;
-        };
-        let scene = doc.loaded.scene.clone();
-        let clip = match (&doc.solution, self.target_show) {
-            (Some(s), TargetShow::Solved) => (*s.clip).clone(),
-            _ => scene.copy.clone(),
-        };
-        let spec = doc.loaded.spec.clone();
-        let wake = ctx.clone();
-        self.exporting = Some(Job::spawn(
-            format!("exporting {}", path.display()),
-            move || wake.request_repaint(),
-            move || {
-                // Built-in names stand for files in assets/: protect those files too.
-                let inputs: Vec<PathBuf> =
-                    [Some(&spec.source), Some(&spec.target), spec.motion.as_ref()]
-                        .into_iter()
-                        .flatten()
-                        .map(|p| {
-                            tangent_core::io::builtin::resolve(p).unwrap_or_else(|_| p.clone())
-                        })
-                        .collect();
-                let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
-                tangent_core::io::glb_export::export_glb(&scene.target, &[clip], &path, &inputs)
-                    .map(|_| path)
-                    .map_err(|e| e.to_string())
-            },
-        ));
-    }
-
+    /// The session the current state would save.
     pub fn session(&self) -> Session {
         let (source_map, target_map) = match &self.doc {
             // An edited map is the one the open scene was loaded with; saved by joint name.
@@ -454,31 +431,395 @@ impl TangentApp {
             scene: self.spec.clone(),
             source_map,
             target_map,
-            settings: self.settings.clone(),
-            overlays: self.overlays.clone(),
-            cameras: self.cameras,
-            link_cameras: self.link_cameras,
+            settings: self.edits.settings.clone(),
+            overlays: self.view.overlays.clone(),
+            cameras: self.edits.cameras,
+            link_cameras: self.edits.link_cameras,
             frame: self.playback.frame,
             speed: self.playback.speed,
             looping: self.playback.looping,
-            selected_bone: self.selected_bone,
+            selected_bone: self.view.selected_bone,
         }
     }
 
-    pub fn save_session(&mut self, path: &Path) {
+    // ---- changing ----
+
+    /// Apply one command.
+    pub fn handle(&mut self, command: Command) {
+        match command {
+            Command::Open { paths, single_body } => self.open_files(&paths, single_body),
+            Command::OpenBody(side, path) => self.open_scene_files(&[path], side),
+            Command::OpenMotion(path) => {
+                self.spec.motion = Some(path.clone());
+                self.spec.animation = None;
+                self.add_recent(&path);
+                self.start_load();
+            }
+            Command::SetRest(choice) => {
+                if self.spec.rest != choice {
+                    self.spec.rest = choice;
+                    self.start_load();
+                }
+            }
+            Command::LoadSession(path) => self.load_session(&path),
+            Command::SaveSession(path) => self.save_session(&path),
+            Command::LoadPreset(path) => match RetargetSettings::load(&path) {
+                Ok(s) => {
+                    self.edit(|e| e.settings = s);
+                    self.info(format!("loaded settings {}", path.display()));
+                }
+                Err(e) => self.error(e),
+            },
+            Command::SavePreset(path) => match self.edits.settings.save(&path) {
+                Ok(()) => self.info(format!("saved settings {}", path.display())),
+                Err(e) => self.error(e),
+            },
+            Command::Export(path) => self.export_to(path),
+            Command::SaveMap(side, path) => self.save_map(side, &path),
+            Command::Run => self.run_solver(),
+            Command::Stop => self.stop_solver(),
+            Command::ResetToCopy => self.reset_to_copy(),
+            Command::SetSettings(s) => self.edit(|e| e.settings = *s),
+            Command::SetMapJoint { side, bone, joint } => {
+                let Some(doc) = &self.doc else { return };
+                // A joint index is bounded by the skeleton it names.
+                if joint.is_some_and(|j| j >= doc.side(side).0.len()) {
+                    return;
+                }
+                self.edit(|e| {
+                    if let Some(m) = &mut e.map_drafts[side as usize] {
+                        m.set(bone, joint);
+                    }
+                });
+            }
+            Command::RedetectMap(side) => {
+                let Some(doc) = &self.doc else { return };
+                let detected = BoneMap::detect(doc.side(side).0);
+                self.edit(|e| e.map_drafts[side as usize] = Some(detected));
+            }
+            Command::ApplyMaps => self.apply_maps(),
+            Command::SetOverlays(o) => self.view.overlays = o,
+            Command::Camera { view, change } => self.edit(|e| {
+                let k = if e.link_cameras { 0 } else { view.min(1) };
+                let cam = &mut e.cameras[k];
+                match change {
+                    CameraChange::Orbit { dx, dy } => cam.orbit(dx, dy),
+                    CameraChange::Pan {
+                        dx,
+                        dy,
+                        view_height,
+                    } => cam.pan(dx, dy, view_height),
+                    CameraChange::Zoom {
+                        steps,
+                        at: Some(at),
+                        aspect,
+                    } => cam.zoom_at(steps, at, aspect),
+                    CameraChange::Zoom { steps, .. } => cam.zoom(steps),
+                }
+                if e.link_cameras {
+                    e.cameras[1] = e.cameras[0];
+                }
+            }),
+            Command::FrameBodies => {
+                if let Some(boxes) = self.body_boxes() {
+                    self.edit(|e| {
+                        for (cam, (lo, hi)) in e.cameras.iter_mut().zip(boxes) {
+                            cam.frame(lo, hi);
+                        }
+                        if e.link_cameras {
+                            e.cameras[1] = e.cameras[0];
+                        }
+                    });
+                }
+            }
+            Command::LinkCameras(on) => self.edit(|e| {
+                e.link_cameras = on;
+                if on {
+                    e.cameras[1] = e.cameras[0];
+                }
+            }),
+            Command::ShowTarget(show) => {
+                let solved = self.doc.as_ref().is_some_and(|d| d.solution.is_some());
+                if show == TargetShow::Copy || solved {
+                    self.view.target_show = show;
+                }
+            }
+            Command::SelectBone(bone) => self.view.selected_bone = Some(bone),
+            Command::Play(on) => self.playback.playing = on,
+            Command::TogglePlay => self.playback.playing = !self.playback.playing,
+            Command::Step(delta) => self.playback.step(delta),
+            Command::Seek(frame) => {
+                self.playback.frame = frame.min(self.playback.frames.saturating_sub(1));
+            }
+            Command::SetLooping(on) => self.playback.looping = on,
+            Command::SetSpeed(speed) => {
+                if speed.is_finite() && speed > 0.0 {
+                    self.playback.speed = speed.clamp(0.01, 10.0);
+                }
+            }
+            Command::Undo => {
+                self.history.undo(&mut self.edits);
+            }
+            Command::Redo => {
+                self.history.redo(&mut self.edits);
+            }
+            Command::DismissMessage => self.dismissed = self.messages.len(),
+            Command::ShowError(e) => self.error(e),
+        }
+    }
+
+    /// Advance playback by `dt` seconds of wall time and let the cameras follow the bodies;
+    /// true while playing (the window keeps repainting).
+    pub fn tick(&mut self, dt: f32) -> bool {
+        let playing = self.playback.advance(dt);
+        if self.view.overlays.follow {
+            self.follow_bodies();
+        }
+        playing
+    }
+
+    /// Apply whatever the background work delivered.
+    pub fn poll(&mut self) {
+        for outcome in self.jobs.poll() {
+            match outcome {
+                Outcome::Done(_, finished) => self.finished(finished),
+                Outcome::Lost(work, label) => self.lost(work, label),
+            }
+        }
+        self.poll_solver();
+        self.poll_frames();
+    }
+
+    /// The end of a frame of input. Unless the user is still interacting (a button held, the
+    /// wheel turning), the changes since the gesture began become one undo step, and a
+    /// perception setting that changed starts a rebuild. Then the frames to show are asked
+    /// for.
+    pub fn end_frame(&mut self, interacting: bool) {
+        if !interacting {
+            self.history.end(&self.edits);
+            self.rebuild_perception_if_needed();
+        }
+        self.update_frames();
+    }
+
+    fn edit(&mut self, change: impl FnOnce(&mut Edits)) {
+        self.history.begin(&self.edits);
+        change(&mut self.edits);
+    }
+
+    fn info(&mut self, text: impl Into<String>) {
+        self.messages.push(Message {
+            notice: Notice::Info(text.into()),
+            at: Instant::now(),
+        });
+    }
+
+    fn error(&mut self, e: impl Into<EditorError>) {
+        self.messages.push(Message {
+            notice: Notice::Error(e.into()),
+            at: Instant::now(),
+        });
+    }
+
+    fn add_recent(&mut self, path: &Path) {
+        self.recent.add(path, self.opts.config_dir.as_deref());
+    }
+
+    /// Files named on the command line or dropped on the window.
+    fn open_files(&mut self, paths: &[PathBuf], single_body: Side) {
+        if paths.is_empty() {
+            return;
+        }
+        if let Some(ron) = paths.iter().find(|p| files::is_session(p)) {
+            // A `.ron` is a session, or else a settings preset.
+            match Session::load(ron) {
+                Ok(_) => self.load_session(ron),
+                Err(not_session) => match RetargetSettings::load(ron) {
+                    Ok(s) => {
+                        self.edit(|e| e.settings = s);
+                        self.info(format!("loaded settings {}", ron.display()));
+                    }
+                    Err(_) => self.error(not_session),
+                },
+            }
+            return;
+        }
+        self.open_scene_files(paths, single_body);
+    }
+
+    /// Bodies and motions: they replace the scene's and the scene reloads.
+    fn open_scene_files(&mut self, paths: &[PathBuf], single_body: Side) {
+        match files::assign(&self.spec, paths, single_body) {
+            Ok(spec) => {
+                self.spec = spec;
+                self.maps = MapOverrides::default();
+                for p in paths {
+                    self.add_recent(p);
+                }
+                self.start_load();
+            }
+            Err(e) => self.error(e),
+        }
+    }
+
+    /// Load `self.spec` in the background; the current scene stays until it arrives.
+    fn start_load(&mut self) {
+        let spec = self.spec.clone();
+        let maps = self.maps.clone();
+        let settings = match &self.pending_session {
+            Some(s) => s.settings.clone(),
+            None => self.edits.settings.clone(),
+        };
+        let label = format!(
+            "loading {} onto {}",
+            files::short_name(spec.motion.as_ref().unwrap_or(&spec.source)),
+            files::short_name(&spec.target)
+        );
+        self.jobs.start(Work::Load, label, move || {
+            Finished::Loaded(document::load(spec, maps, settings).map(Box::new))
+        });
+    }
+
+    /// Rebuild perception for the current settings in the background.
+    fn start_perceive(&mut self) {
+        let Some(doc) = &self.doc else { return };
+        let scene = doc.loaded.scene.clone();
+        let parts = [
+            doc.loaded.source_parts.clone(),
+            doc.loaded.target_parts.clone(),
+        ];
+        let generation = doc.generation;
+        let settings = self.edits.settings.clone();
+        self.jobs
+            .start(Work::Perceive, "building sensors and pairs", move || {
+                Finished::Perceived {
+                    generation,
+                    result: document::perceive(&scene, [&parts[0], &parts[1]], &settings)
+                        .map(Box::new),
+                }
+            });
+    }
+
+    fn rebuild_perception_if_needed(&mut self) {
+        let Some(doc) = &self.doc else { return };
+        let failed_before = self.failed_perception.as_ref() == Some(&self.edits.settings);
+        if !self.jobs.is_running(Work::Perceive)
+            && !self.jobs.is_running(Work::Load)
+            && !failed_before
+            && needs_rebuild(&doc.perception().settings, &self.edits.settings)
+        {
+            self.start_perceive();
+        }
+    }
+
+    /// Start the solver from the current solution (or the copy); rebuild perception first
+    /// when its settings changed.
+    fn run_solver(&mut self) {
+        let Some(doc) = &self.doc else { return };
+        if self.solver.is_some() || self.jobs.is_running(Work::Load) {
+            return;
+        }
+        if needs_rebuild(&doc.perception().settings, &self.edits.settings) {
+            self.run_after_perceive = true;
+            if !self.jobs.is_running(Work::Perceive) {
+                self.start_perceive();
+            }
+            return;
+        }
+        let prepared = doc.perception().prepared.clone();
+        let n = prepared.problem.variable_count();
+        let x0 = match &doc.solution {
+            Some(s) if s.x.len() == n => s.x.clone(),
+            _ => vec![0.0; n],
+        };
+        let offset = doc.solution.as_ref().map_or(0, |s| s.iterations);
+        let settings = &self.edits.settings;
+        // The problem is shared with the run (an `Arc`), the weights are the run's own.
+        let job = SolverJob::start(
+            prepared.problem.clone(),
+            settings.weights,
+            x0,
+            settings.solve,
+        );
+        self.solver = Some(Running {
+            job,
+            prepared,
+            iteration_offset: offset,
+            iterations: settings.solve.iterations,
+            last: None,
+        });
+        self.view.target_show = TargetShow::Solved;
+    }
+
+    fn stop_solver(&mut self) {
+        if let Some(r) = &self.solver {
+            r.job.cancel();
+        }
+    }
+
+    /// Back to the copy: drop the solution and the loss curve.
+    fn reset_to_copy(&mut self) {
+        if self.solver.is_some() || self.run_after_perceive {
+            return;
+        }
+        if let Some(doc) = &mut self.doc {
+            doc.solution = None;
+            doc.history.clear();
+            doc.clip_version += 1;
+        }
+        self.view.target_show = TargetShow::Copy;
+        self.jobs.forget(Work::Measure);
+    }
+
+    /// Export the target wearing the shown motion (solved, else the copy) as GLB, in the
+    /// background, through the CLI's exporter (temporary file, then rename).
+    fn export_to(&mut self, path: PathBuf) {
+        let Some(doc) = &self.doc else {
+            self.error(EditorError::NothingToExport);
+            return;
+        };
+        let scene = doc.loaded.scene.clone();
+        let clip = match (&doc.solution, self.view.target_show) {
+            (Some(s), TargetShow::Solved) => s.clip.clone(),
+            _ => Arc::new(scene.copy.clone()),
+        };
+        let spec = doc.loaded.spec.clone();
+        let label = format!("exporting {}", path.display());
+        self.jobs.start(Work::Export, label, move || {
+            // Built-in names stand for files in assets/: protect those files too.
+            let inputs: Vec<PathBuf> =
+                [Some(&spec.source), Some(&spec.target), spec.motion.as_ref()]
+                    .into_iter()
+                    .flatten()
+                    .map(|p| tangent_core::io::builtin::resolve(p).unwrap_or_else(|_| p.clone()))
+                    .collect();
+            let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
+            Finished::Exported(
+                tangent_core::io::glb_export::export_glb(
+                    &scene.target,
+                    std::slice::from_ref(&*clip),
+                    &path,
+                    &inputs,
+                )
+                .map(|_| path),
+            )
+        });
+    }
+
+    fn save_session(&mut self, path: &Path) {
         match self.session().save(path) {
             Ok(()) => {
-                self.recent.add(path, self.opts.config_dir.as_deref());
+                self.add_recent(path);
                 self.info(format!("saved session {}", path.display()));
             }
-            Err(e) => self.error(e.to_string()),
+            Err(e) => self.error(e),
         }
     }
 
-    pub fn load_session(&mut self, path: &Path, ctx: &egui::Context) {
+    fn load_session(&mut self, path: &Path) {
         let s = match Session::load(path) {
             Ok(s) => s,
-            Err(e) => return self.error(e.to_string()),
+            Err(e) => return self.error(e),
         };
         self.spec = s.scene.clone();
         // Edited maps come back by joint name, resolved when the skeletons are loaded.
@@ -489,121 +830,120 @@ impl TangentApp {
         };
         // Settings, overlays and cameras change only once the scene has loaded.
         self.pending_session = Some(s);
-        self.recent.add(path, self.opts.config_dir.as_deref());
-        self.start_load(ctx);
+        self.add_recent(path);
+        self.start_load();
     }
-}
 
-impl TangentApp {
-    /// Apply whatever the background jobs delivered.
-    fn poll(&mut self, ctx: &egui::Context) {
-        if let Some(job) = &self.loading {
-            if let Some(result) = job.poll() {
-                self.loading = None;
+    /// Reload the scene with the maps as edited; a side whose draft is unchanged keeps the
+    /// map it was loaded with.
+    fn apply_maps(&mut self) {
+        let Some(doc) = &self.doc else { return };
+        for side in [Side::Source, Side::Target] {
+            let draft = self.edits.map_drafts[side as usize].clone();
+            let slot = match side {
+                Side::Source => &mut self.maps.source,
+                Side::Target => &mut self.maps.target,
+            };
+            if let Some(d) = draft.filter(|d| d != doc.side(side).1) {
+                *slot = Some(MapOverride::Map(d));
+            }
+        }
+        self.start_load();
+    }
+
+    /// Write the map of `side` (as edited) to `path`.
+    fn save_map(&mut self, side: Side, path: &Path) {
+        let Some(doc) = &self.doc else { return };
+        let (skeleton, loaded) = doc.side(side);
+        let map = self.edits.map_drafts[side as usize]
+            .as_ref()
+            .unwrap_or(loaded);
+        match tangent_core::io::bone_map_file::save_bone_map(map, skeleton, path) {
+            Ok(()) => self.info(format!("saved bone map {}", path.display())),
+            Err(e) => self.error(e),
+        }
+    }
+
+    fn finished(&mut self, finished: Finished) {
+        match finished {
+            Finished::Loaded(Ok(loaded)) => self.adopt(*loaded),
+            Finished::Loaded(Err(e)) => {
+                self.error(e);
+                self.load_failed();
+            }
+            Finished::Perceived { generation, result } => {
+                let current = self
+                    .doc
+                    .as_ref()
+                    .is_some_and(|d| d.generation == generation);
+                if !current {
+                    // Built for a scene no longer open.
+                    return;
+                }
                 match result {
-                    Ok(loaded) => self.adopt(loaded),
-                    Err(e) => {
-                        self.error(e);
-                        self.pending_session = None;
-                        self.pending_frame = None;
-                        // The scene on screen stays, and so do the files it came from.
-                        if let Some(doc) = &self.doc {
-                            self.spec = doc.loaded.spec.clone();
-                            self.maps = doc.loaded.maps.clone();
+                    Ok(p) => {
+                        if let Some(doc) = &mut self.doc {
+                            doc.loaded.perception = *p;
+                            self.perception_counter += 1;
+                        }
+                        self.failed_perception = None;
+                        if self.run_after_perceive {
+                            self.run_after_perceive = false;
+                            self.run_solver();
+                        } else {
+                            self.measure_solution();
                         }
                     }
-                }
-            } else if job.is_lost() {
-                self.loading = None;
-                self.error("loading stopped unexpectedly (a bug: please report it)");
-            }
-        }
-        if let Some((job, generation)) = &self.perceiving {
-            let generation = *generation;
-            let result = job.poll();
-            let lost = result.is_none() && job.is_lost();
-            if result.is_some() || lost {
-                self.perceiving = None;
-            }
-            let current = self
-                .doc
-                .as_ref()
-                .is_some_and(|d| d.generation == generation);
-            match result {
-                // Built for a scene no longer open: drop it.
-                Some(_) if !current => {}
-                Some(Ok(p)) => {
-                    if let Some(doc) = &mut self.doc {
-                        doc.loaded.perception = p;
-                        self.perception_counter += 1;
-                    }
-                    self.failed_perception = None;
-                    if self.run_after_perceive {
-                        self.run_after_perceive = false;
-                        self.run_solver(ctx);
-                    } else {
-                        self.measure_solution(ctx);
+                    Err(e) => {
+                        self.perceive_failed();
+                        self.error(e);
                     }
                 }
-                Some(Err(e)) => {
-                    self.run_after_perceive = false;
-                    self.failed_perception = Some(self.settings.clone());
-                    self.error(e);
-                }
-                None if lost => {
-                    self.run_after_perceive = false;
-                    self.failed_perception = Some(self.settings.clone());
-                    self.error(
-                        "building perception stopped unexpectedly (a bug: please report it)",
-                    );
-                }
-                None => {}
             }
-        }
-        self.poll_solver(ctx);
-        if let Some((job, version)) = &self.measuring {
-            let version = *version;
-            if let Some(m) = job.poll() {
-                self.measuring = None;
+            Finished::Measured { version, measures } => {
                 if let Some(doc) = &mut self.doc {
                     if doc.clip_version == version {
                         if let Some(s) = &mut doc.solution {
-                            s.measures = Some(m);
+                            s.measures = Some(*measures);
                         }
                     }
                 }
-            } else if job.is_lost() {
-                self.measuring = None;
-                self.error("measuring the solution stopped unexpectedly (a bug: please report it)");
             }
-        }
-        if let Some(job) = &self.exporting {
-            if let Some(result) = job.poll() {
-                self.exporting = None;
-                match result {
-                    Ok(p) => self.info(format!("exported {}", p.display())),
-                    Err(e) => self.error(e),
-                }
-            } else if job.is_lost() {
-                self.exporting = None;
-                self.error("the export stopped unexpectedly (a bug: please report it)");
-            }
-        }
-        if let Some(job) = &self.dialog {
-            if let Some(answer) = job.poll() {
-                self.dialog = None;
-                files::apply_dialog(self, answer, ctx);
-            } else if job.is_lost() {
-                self.dialog = None;
-                self.error("the file dialog could not open");
-            }
+            Finished::Exported(Ok(p)) => self.info(format!("exported {}", p.display())),
+            Finished::Exported(Err(e)) => self.error(e),
         }
     }
 
+    /// A job's thread ended without a result.
+    fn lost(&mut self, work: Work, label: String) {
+        match work {
+            Work::Load => self.load_failed(),
+            Work::Perceive => self.perceive_failed(),
+            Work::Measure | Work::Export => {}
+        }
+        self.error(EditorError::Lost { what: label });
+    }
+
+    /// The scene on screen stays, and so do the files it came from.
+    fn load_failed(&mut self) {
+        self.pending_session = None;
+        self.pending_frame = None;
+        if let Some(doc) = &self.doc {
+            self.spec = doc.loaded.spec.clone();
+            self.maps = doc.loaded.maps.clone();
+        }
+    }
+
+    fn perceive_failed(&mut self) {
+        self.run_after_perceive = false;
+        self.failed_perception = Some(self.edits.settings.clone());
+    }
+
+    /// A scene arrived: it replaces the open one.
     fn adopt(&mut self, loaded: Loaded) {
         let frames = loaded.scene.copy.frame_count();
         let fps = loaded.scene.copy.fps;
-        let name = super::viewport::short_name;
+        let name = files::short_name;
         self.info(format!(
             "loaded {} ({} frames at {:.0} fps): {} onto {}",
             name(loaded.spec.motion.as_ref().unwrap_or(&loaded.spec.source)),
@@ -613,20 +953,27 @@ impl TangentApp {
             name(&loaded.spec.target)
         ));
         self.maps = loaded.maps.clone();
-        self.map_edit = [None, None];
         self.stop_solver();
         self.solver = None;
-        self.measuring = None;
-        let version = self.doc.as_ref().map_or(0, |d| d.clip_version + 1);
-        let generation = self.doc.as_ref().map_or(0, |d| d.generation + 1);
         // Work started for the previous scene no longer applies.
-        self.perceiving = None;
+        self.jobs.forget(Work::Measure);
+        self.jobs.forget(Work::Perceive);
         self.run_after_perceive = false;
         self.failed_perception = None;
+        let version = self.doc.as_ref().map_or(0, |d| d.clip_version + 1);
+        let generation = self.doc.as_ref().map_or(0, |d| d.generation + 1);
         let session = self.pending_session.take();
+        let s = &loaded.scene;
+        self.edits.map_drafts = [Some(s.source_map.clone()), Some(s.target_map.clone())];
+        // Map edits name joints of these bodies: they stay undoable while the bodies do.
+        let same_bodies = self.doc.as_ref().is_some_and(|d| {
+            d.loaded.spec.source == loaded.spec.source && d.loaded.spec.target == loaded.spec.target
+        });
+        if !same_bodies {
+            self.history.forget_scene();
+        }
         if session.is_none() {
             // Both bodies fit under the linked camera: frame the taller.
-            let s = &loaded.scene;
             let (lo, hi) = [&s.source, &s.target]
                 .iter()
                 .map(|c| {
@@ -642,7 +989,7 @@ impl TangentApp {
                     ),
                     |a, b| (a.0.min(b.0), a.1.max(b.1)),
                 );
-            for cam in &mut self.cameras {
+            for cam in &mut self.edits.cameras {
                 cam.frame(lo, hi);
             }
         }
@@ -651,19 +998,18 @@ impl TangentApp {
             self.playback.frame = f.min(frames.saturating_sub(1));
         }
         // A new scene has no solution yet.
-        self.target_show = TargetShow::Copy;
+        self.view.target_show = TargetShow::Copy;
         if let Some(s) = session {
-            self.undo.reset(s.settings.clone());
-            self.settings = s.settings;
-            self.overlays = s.overlays;
-            self.cameras = s.cameras;
-            self.link_cameras = s.link_cameras;
+            self.history.clear();
+            self.edits.settings = s.settings;
+            self.edits.cameras = s.cameras;
+            self.edits.link_cameras = s.link_cameras;
+            self.view.overlays = s.overlays;
+            self.view.selected_bone = s.selected_bone;
             self.playback.frame = s.frame.min(frames.saturating_sub(1));
             self.playback.speed = s.speed;
             self.playback.looping = s.looping;
-            self.selected_bone = s.selected_bone;
         }
-        let s = &loaded.scene;
         let offsets = [(&s.source, &s.source_clip), (&s.target, &s.copy)].map(|(c, clip)| {
             let floor = c.rest_bounds().0.y;
             let root = tangent_core::rig::fk::global_pose(&c.skeleton, clip, 0)
@@ -683,46 +1029,21 @@ impl TangentApp {
         self.loaded_at = Some(Instant::now());
     }
 
-    fn poll_solver(&mut self, ctx: &egui::Context) {
+    fn poll_solver(&mut self) {
         let Some(run) = &mut self.solver else { return };
         let Some(doc) = &mut self.doc else {
             self.solver = None;
             return;
         };
-        let mut done = None;
-        let mut snapshot = None;
-        while let Some(p) = run.job.try_recv() {
-            match p {
-                Progress::Iteration {
-                    iteration,
-                    total,
-                    terms,
-                    elapsed_s,
-                } => {
-                    let it = run.iteration_offset + iteration;
-                    doc.history.push(LossPoint {
-                        iteration: it,
-                        total,
-                        terms,
-                    });
-                    run.last = Some((it, total, elapsed_s));
-                }
-                Progress::Snapshot { iteration, x } => snapshot = Some((iteration, x)),
-                Progress::Done(result) => done = Some(result),
-            }
-        }
-        // A thread that ended without its `Done` panicked.
-        let lost = done.is_none() && run.job.is_finished() && {
-            while let Some(p) = run.job.try_recv() {
-                if let Progress::Done(result) = p {
-                    done = Some(result);
-                }
-            }
-            done.is_none()
-        };
-        if lost {
+        // A thread seen ended before draining has sent all it will: without its `Done`,
+        // it panicked.
+        let ended = run.job.is_finished();
+        let (done, snapshot) = drain_progress(run, doc);
+        if done.is_none() && ended {
             self.solver = None;
-            self.error("the solver stopped unexpectedly (a bug: please report it)");
+            self.error(EditorError::Lost {
+                what: "the solver".into(),
+            });
             return;
         }
         let prepared = run.prepared.clone();
@@ -746,65 +1067,46 @@ impl TangentApp {
         }
         if finished {
             self.solver = None;
-            self.measure_solution(ctx);
-        } else {
-            ctx.request_repaint_after(std::time::Duration::from_millis(30));
+            self.measure_solution();
         }
     }
 
     /// Measure the current solution in the background.
-    fn measure_solution(&mut self, ctx: &egui::Context) {
+    fn measure_solution(&mut self) {
         let Some(doc) = &self.doc else { return };
         let Some(sol) = &doc.solution else { return };
         let scene = doc.loaded.scene.clone();
         let prepared = doc.perception().prepared.clone();
         let clip = sol.clip.clone();
         let parts = doc.loaded.target_parts.clone();
-        let wake = ctx.clone();
-        self.measuring = Some((
-            Job::spawn(
-                "measuring the solution",
-                move || wake.request_repaint(),
-                move || tangent_core::retarget::run::measure_clip(&scene, &prepared, &parts, &clip),
-            ),
-            doc.clip_version,
-        ));
+        let version = doc.clip_version;
+        self.jobs
+            .start(Work::Measure, "measuring the solution", move || {
+                Finished::Measured {
+                    version,
+                    measures: Box::new(tangent_core::retarget::run::measure_clip(
+                        &scene, &prepared, &parts, &clip,
+                    )),
+                }
+            });
     }
 
-    /// The frames both views draw: when the frame, the clip, the layers or the perception
-    /// changed, build them on a job; the views keep the last finished ones meanwhile.
-    pub fn update_frames(&mut self, ctx: &egui::Context) {
-        if let Some((job, key)) = &self.frame_job {
-            match job.poll() {
-                Some((a, b)) => {
-                    self.frame_key = Some(*key);
-                    self.source_frame = a;
-                    self.target_frame = b;
-                    self.frame_job = None;
-                }
-                None if job.is_lost() => {
-                    // Do not rebuild the same frame again and again: keep its key.
-                    self.frame_key = Some(*key);
-                    self.frame_job = None;
-                    self.error("drawing this frame failed (a bug: please report it)");
-                    return;
-                }
-                None => return,
-            }
-        }
+    /// Ask the frame worker for the frames to show when the frame, the clip, the layers or
+    /// the perception changed; the views keep the last finished ones meanwhile.
+    fn update_frames(&mut self) {
         let Some(doc) = &self.doc else { return };
         let layers = Layers {
-            heatmap: self.overlays.heatmap,
-            penetration: self.overlays.penetration,
+            heatmap: self.view.overlays.heatmap,
+            penetration: self.view.overlays.penetration,
         };
         let key = FrameKey {
             frame: self.playback.frame,
             clip_version: doc.clip_version,
-            show: self.target_show,
+            show: self.view.target_show,
             layers,
             perception: self.perception_counter,
         };
-        if self.frame_key == Some(key) {
+        if self.frame_key == Some(key) || self.frame_pending == Some(key) || self.worker.is_dead() {
             return;
         }
         let l = &doc.loaded;
@@ -815,205 +1117,133 @@ impl TangentApp {
             spreads: [p.source_spread.clone(), p.target_spread.clone()],
             parts: [l.source_parts.clone(), l.target_parts.clone()],
             contact_radii: [p.source_contact_radius, p.target_contact_radius],
-            solved: match (&doc.solution, self.target_show) {
+            solved: match (&doc.solution, self.view.target_show) {
                 (Some(s), TargetShow::Solved) => Some(s.clip.clone()),
                 _ => None,
             },
             layers,
             frame: self.playback.frame,
         };
-        let wake = ctx.clone();
-        self.frame_job = Some((
-            Job::spawn(
-                "frame",
-                move || wake.request_repaint(),
-                move || inputs.build(),
-            ),
-            key,
-        ));
+        self.worker.request(key, inputs);
+        self.frame_pending = Some(key);
     }
 
-    /// Keyboard shortcuts and dropped files.
-    fn handle_input(&mut self, ctx: &egui::Context) {
-        let typing = ctx.egui_wants_keyboard_input();
-        let (space, left, right, undo, redo, home, end, dropped) = ctx.input_mut(|i| {
-            use egui::{Key, KeyboardShortcut, Modifiers};
-            // A text field being edited keeps its own undo.
-            let redo = !typing
-                && (i.consume_shortcut(&KeyboardShortcut::new(
-                    Modifiers::COMMAND | Modifiers::SHIFT,
-                    Key::Z,
-                )) || i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Y)));
-            let undo =
-                !typing && i.consume_shortcut(&KeyboardShortcut::new(Modifiers::COMMAND, Key::Z));
-            (
-                !typing && i.key_pressed(Key::Space),
-                !typing && i.key_pressed(Key::ArrowLeft),
-                !typing && i.key_pressed(Key::ArrowRight),
-                undo,
-                redo,
-                !typing && i.key_pressed(Key::Home),
-                !typing && i.key_pressed(Key::End),
-                i.raw
-                    .dropped_files
-                    .iter()
-                    .map(|f| f.path().to_path_buf())
-                    .collect::<Vec<_>>(),
-            )
-        });
-        if space {
-            self.playback.playing = !self.playback.playing;
-        }
-        if left {
-            self.playback.step(-1);
-        }
-        if right {
-            self.playback.step(1);
-        }
-        if home {
-            self.playback.frame = 0;
-        }
-        if end {
-            self.playback.frame = self.playback.frames.saturating_sub(1);
-        }
-        if undo {
-            self.undo_settings();
-        }
-        if redo {
-            self.redo_settings();
-        }
-        if !dropped.is_empty() {
-            self.open_files(&dropped, ctx);
-        }
-    }
-
-    pub fn undo_settings(&mut self) {
-        if let Some(s) = self.undo.undo() {
-            self.settings = s;
-        }
-    }
-
-    pub fn redo_settings(&mut self) {
-        if let Some(s) = self.undo.redo() {
-            self.settings = s;
-        }
-    }
-
-    /// After the frame: record an undo step when the user let go, and rebuild perception when
-    /// a perception setting changed.
-    fn commit_settings(&mut self, ctx: &egui::Context) {
-        let interacting = ctx.input(|i| i.pointer.any_down()) || ctx.dragged_id().is_some();
-        if interacting {
-            return;
-        }
-        self.undo.observe(&self.settings, false);
-        let Some(doc) = &self.doc else { return };
-        let failed_before = self.failed_perception.as_ref() == Some(&self.settings);
-        if self.perceiving.is_none()
-            && self.loading.is_none()
-            && !failed_before
-            && needs_rebuild(&doc.perception().settings, &self.settings)
-        {
-            self.start_perceive(ctx);
-        }
-    }
-
-    fn status_bar(&mut self, ui: &mut egui::Ui) {
-        ui.horizontal(|ui| {
-            let mut work: Vec<String> = Vec::new();
-            if let Some(j) = &self.loading {
-                work.push(if self.opts.hide_timings {
-                    j.label.clone()
-                } else {
-                    format!("{} ({:.0} s)", j.label, j.started.elapsed().as_secs_f32())
-                });
-            }
-            if let Some(j) = &self.perceiving {
-                work.push(j.0.label.clone());
-            }
-            if self.measuring.is_some() {
-                work.push("measuring".into());
-            }
-            if let Some(j) = &self.exporting {
-                work.push(j.label.clone());
-            }
-            if !work.is_empty() {
-                ui.spinner();
-                ui.label(work.join(" · "));
-                ui.separator();
-            }
-            if let Some(m) = self.messages.last() {
-                let text = egui::RichText::new(&m.text);
-                if m.error {
-                    ui.colored_label(ui.visuals().error_fg_color, text)
-                        .on_hover_text("click to dismiss");
-                } else {
-                    ui.label(text);
+    fn poll_frames(&mut self) {
+        for built in self.worker.poll() {
+            let key = match built {
+                Built::Done(key, (source, target)) => {
+                    self.frames = [source, target];
+                    key
                 }
+                Built::Failed(key) => {
+                    self.error(EditorError::Lost {
+                        what: "drawing this frame".into(),
+                    });
+                    key
+                }
+            };
+            // Do not build a frame that failed again and again: keep its key.
+            self.frame_key = Some(key);
+            if self.frame_pending == Some(key) {
+                self.frame_pending = None;
             }
-            ui.with_layout(egui::Layout::right_to_left(egui::Align::Center), |ui| {
-                if let (Some(ms), false) = (self.frame_cpu_ms.last(), self.opts.hide_timings) {
-                    ui.weak(format!("UI {ms:.1} ms"));
-                }
-                if let (Some(gpu), false) = (&self.gpu, self.opts.hide_timings) {
-                    ui.weak(gpu.adapter_name());
-                }
+        }
+        if self.worker.is_dead() && self.frame_pending.take().is_some() {
+            self.error(EditorError::Lost {
+                what: "the frame worker".into(),
             });
-        });
+        }
+    }
+
+    /// Where each body stands in the shown frame, padded by its rest half-width (metres, in
+    /// its view's space).
+    fn body_boxes(&self) -> Option<[(glam::Vec3, glam::Vec3); 2]> {
+        let doc = self.doc.as_ref()?;
+        let s = &doc.loaded.scene;
+        let mut out = [(glam::Vec3::ZERO, glam::Vec3::ZERO); 2];
+        for (k, (frame, c)) in [(&self.frames[0], &s.source), (&self.frames[1], &s.target)]
+            .into_iter()
+            .enumerate()
+        {
+            let off = doc.offsets[k];
+            let mut lo = glam::Vec3::splat(f32::INFINITY);
+            let mut hi = glam::Vec3::splat(f32::NEG_INFINITY);
+            for m in &frame.pose {
+                let p = glam::Vec3::from(m.translation) + off;
+                lo = lo.min(p);
+                hi = hi.max(p);
+            }
+            let (rlo, rhi) = c.rest_bounds();
+            // Joints sit inside the skin: widen by the rest body's half-width.
+            let pad = glam::Vec3::splat(((rhi.x - rlo.x).max(rhi.z - rlo.z) * 0.25).max(0.1));
+            lo = (lo - pad).min(glam::Vec3::new(lo.x, 0.0, lo.z));
+            hi += pad;
+            out[k] = (lo, hi);
+        }
+        Some(out)
+    }
+
+    /// Keep each camera's target over its body's hips (height and distance kept).
+    fn follow_bodies(&mut self) {
+        let Some(doc) = &self.doc else { return };
+        let s = &doc.loaded.scene;
+        let hips = [
+            (s.source_map.get(ProfileBone::Hips), &self.frames[0]),
+            (s.target_map.get(ProfileBone::Hips), &self.frames[1]),
+        ];
+        for (k, (joint, frame)) in hips.into_iter().enumerate() {
+            let Some(m) = joint.and_then(|j| frame.pose.get(j)) else {
+                continue;
+            };
+            let p = glam::Vec3::from(m.translation) + doc.offsets[k];
+            let cam = &mut self.edits.cameras[k];
+            cam.target.x = p.x;
+            cam.target.z = p.z;
+        }
+        if self.edits.link_cameras {
+            self.edits.cameras[1] = self.edits.cameras[0];
+        }
     }
 }
 
-impl eframe::App for TangentApp {
-    fn ui(&mut self, ui: &mut egui::Ui, frame: &mut eframe::Frame) {
-        let started = thread_cpu_s();
-        // The UI thread's CPU from one frame's start to the next: App::ui, egui's tessellation,
-        // painting and presenting (waiting for vsync costs no CPU).
-        if let (Some(prev), true) = (self.last_frame_start_cpu, self.solver.is_some()) {
-            push_capped(
-                &mut self.ui_thread_solving_ms,
-                ((started - prev) * 1000.0) as f32,
-            );
-        }
-        self.last_frame_start_cpu = Some(started);
-        let ctx = ui.ctx().clone();
-        if let Some(cpu) = frame.info().cpu_usage {
-            push_capped(&mut self.frame_cpu_ms, cpu * 1000.0);
-            if self.solver.is_some() {
-                push_capped(&mut self.frame_cpu_solving_ms, cpu * 1000.0);
+/// Take what the solver sent: iterations go onto the loss curve; returns its result, if it
+/// finished, and the latest snapshot of the variables (iteration, x).
+fn drain_progress(
+    run: &mut Running,
+    doc: &mut Doc,
+) -> (
+    Option<tangent_core::retarget::solver::SolveResult>,
+    Option<(usize, Vec<f64>)>,
+) {
+    let mut done = None;
+    let mut snapshot = None;
+    while let Some(p) = run.job.try_recv() {
+        match p {
+            Progress::Iteration {
+                iteration,
+                total,
+                terms,
+                elapsed_s,
+            } => {
+                let it = run.iteration_offset + iteration;
+                doc.history.push(LossPoint {
+                    iteration: it,
+                    total,
+                    terms,
+                });
+                run.last = Some((it, total, elapsed_s));
             }
+            Progress::Snapshot { iteration, x } => snapshot = Some((iteration, x)),
+            Progress::Done(result) => done = Some(result),
         }
-        self.poll(&ctx);
-        self.handle_input(&ctx);
-        if self.playback.advance(ctx.input(|i| i.stable_dt)) {
-            ctx.request_repaint();
-        }
-        self.update_frames(&ctx);
+    }
+    (done, snapshot)
+}
 
-        egui::Panel::top("menu").show(ui, |ui| files::menu_bar(self, ui));
-        egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui));
-        egui::Panel::bottom("timeline")
-            .resizable(true)
-            .default_size(180.0)
-            .show(ui, |ui| super::timeline::ui(self, ui));
-        egui::Panel::left("solver")
-            .resizable(true)
-            .default_size(330.0)
-            .show(ui, |ui| {
-                egui::ScrollArea::vertical().show(ui, |ui| super::solver_panel::ui(self, ui))
-            });
-        if self.show_maps {
-            super::maps_panel::window(self, &ctx);
-        }
-        egui::CentralPanel::default().show(ui, |ui| super::viewport::ui(self, ui));
-
-        self.commit_settings(&ctx);
-        if self.busy() {
-            ctx.request_repaint_after(std::time::Duration::from_millis(50));
-        }
-        self.script(&ctx);
-        let ms = ((thread_cpu_s() - started) * 1000.0) as f32;
-        if self.solver.is_some() {
-            push_capped(&mut self.app_ui_solving_ms, ms);
-        }
+/// Which reference the Motion menu's choice stands for (the frame choice matches any frame).
+pub fn same_rest_kind(a: RestChoice, b: RestChoice) -> bool {
+    match (a, b) {
+        (RestChoice::Frame(_), RestChoice::Frame(_)) => true,
+        (a, b) => a == b,
     }
 }

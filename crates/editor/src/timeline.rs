@@ -2,63 +2,77 @@
 //! per-frame strip of penetration % and contact error for copy and solved. Clicking the strip
 //! jumps to that frame, so the worst frames are one click away.
 
-use super::state::TangentApp;
+use super::command::Command;
+use super::state::EditorState;
 use egui_plot::{Legend, Line, Plot, VLine};
 
-pub fn ui(app: &mut TangentApp, ui: &mut egui::Ui) {
-    transport(app, ui);
-    strip(app, ui);
+pub fn ui(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
+    transport(state, ui, out);
+    strip(state, ui, out);
 }
 
-fn transport(app: &mut TangentApp, ui: &mut egui::Ui) {
-    let p = &mut app.playback;
+fn transport(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
+    let p = state.playback();
     ui.horizontal(|ui| {
         if ui
             .button("|<")
             .on_hover_text("first frame (Home)")
             .clicked()
         {
-            p.frame = 0;
+            out.push(Command::Seek(0));
         }
         if ui
             .button("<")
             .on_hover_text("previous frame (left arrow)")
             .clicked()
         {
-            p.step(-1);
+            out.push(Command::Step(-1));
         }
         let label = if p.playing { "Pause" } else { "Play" };
         if ui.button(label).on_hover_text("space").clicked() {
-            p.playing = !p.playing;
+            out.push(Command::TogglePlay);
         }
         if ui
             .button(">")
             .on_hover_text("next frame (right arrow)")
             .clicked()
         {
-            p.step(1);
+            out.push(Command::Step(1));
         }
         if ui.button(">|").on_hover_text("last frame (End)").clicked() {
-            p.frame = p.frames.saturating_sub(1);
+            out.push(Command::Seek(Command::LAST_FRAME));
         }
-        ui.checkbox(&mut p.looping, "Loop");
+        let mut looping = p.looping;
+        if ui.checkbox(&mut looping, "Loop").changed() {
+            out.push(Command::SetLooping(looping));
+        }
+        let mut speed = p.speed;
         egui::ComboBox::from_id_salt("speed")
             .selected_text(format!("{}×", p.speed))
             .width(60.0)
             .show_ui(ui, |ui| {
                 for s in [0.1, 0.25, 0.5, 1.0, 2.0] {
-                    ui.selectable_value(&mut p.speed, s, format!("{s}×"));
+                    ui.selectable_value(&mut speed, s, format!("{s}×"));
                 }
             });
+        if speed != p.speed {
+            out.push(Command::SetSpeed(speed));
+        }
         let last = p.frames.saturating_sub(1);
         ui.spacing_mut().slider_width = (ui.available_width() - 170.0).max(100.0);
-        ui.add(egui::Slider::new(&mut p.frame, 0..=last).text("frame"));
+        let mut frame = p.frame;
+        if ui
+            .add(egui::Slider::new(&mut frame, 0..=last).text("frame"))
+            .changed()
+        {
+            out.push(Command::Seek(frame));
+        }
         ui.weak(format!("{:.2} s", p.frame as f32 / p.fps));
     });
 }
 
-fn strip(app: &mut TangentApp, ui: &mut egui::Ui) {
-    let Some(doc) = &app.doc else { return };
+fn strip(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
+    let Some(doc) = state.doc() else { return };
     let copy = &doc.perception().report.copy.per_frame;
     let solved = doc
         .solution
@@ -71,7 +85,7 @@ fn strip(app: &mut TangentApp, ui: &mut egui::Ui) {
             .map(|(f, y)| [f as f64, *y as f64])
             .collect()
     };
-    let frame = app.playback.frame;
+    let frame = state.playback().frame;
     let mut clicked_frame = None;
     let h = ((ui.available_height() - 8.0) / 2.0).clamp(56.0, 160.0);
     let link = egui::Id::unique("strip_x");
@@ -116,7 +130,7 @@ fn strip(app: &mut TangentApp, ui: &mut egui::Ui) {
         }
     }
     if let Some(f) = clicked_frame {
-        app.playback.frame = f.min(app.playback.frames.saturating_sub(1));
-        app.playback.playing = false;
+        out.push(Command::Seek(f));
+        out.push(Command::Play(false));
     }
 }

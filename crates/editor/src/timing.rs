@@ -3,6 +3,23 @@
 
 use std::time::Instant;
 
+/// The editor's frame-time figures (ms), kept for the UI benchmark and the status bar.
+#[derive(Clone, Debug, Default)]
+pub struct FrameTiming {
+    /// eframe's `cpu_usage` of recent frames: wall time of a frame from the start of
+    /// `App::ui` to the end of painting, without waiting for vsync.
+    pub frame_cpu_ms: Vec<f32>,
+    /// The same, only frames drawn while the solver ran.
+    pub frame_cpu_solving_ms: Vec<f32>,
+    /// UI-thread CPU time per frame cycle (thread clock), frames drawn while solving.
+    pub ui_thread_solving_ms: Vec<f32>,
+    /// CPU time of the UI thread in [`eframe::App::ui`] (our code, egui's layout, recording
+    /// and submitting the 3D views), frames drawn while the solver ran.
+    pub app_ui_solving_ms: Vec<f32>,
+    /// The thread clock at the start of the last frame (s).
+    pub(crate) last_frame_start_cpu: Option<f64>,
+}
+
 /// Keep at most the last 100 000 figures.
 pub(super) fn push_capped(v: &mut Vec<f32>, x: f32) {
     if v.len() >= 100_000 {

@@ -1,18 +1,22 @@
 //! The two 3D views, side by side: the source on the left, the target (copy or solved) on the
 //! right. Each renders with the wgpu [`SceneRenderer`] into its own texture, shown as an egui
-//! image; the orbit camera, sensor picking and the distance labels are handled here.
+//! image. Camera moves and clicks go out as commands; the views own only what the pointer is
+//! over (the hovered sensor, the view a dropped body goes to).
 
+use super::command::{CameraChange, Command};
 use super::document::Side;
+use super::files::short_name;
 use super::frame::SideFrame;
 use super::overlays::{MeshStyle, RayFilter};
 use super::session::TargetShow;
-use super::state::TangentApp;
+use super::state::{EditorState, Work};
 use glam::{Vec2, Vec3};
 use tangent_core::perception::pairs::PairSet;
 use tangent_core::perception::sensors::SensorSet;
 use tangent_core::rig::{Character, ProfileBone};
 use tangent_render::gpu::{
-    CharacterDraw, CharacterGpu, ColorMode, GpuContext, SceneRenderer, ViewDraw, ViewTarget,
+    CharacterDraw, CharacterGpu, ColorMode, GpuContext, GpuError, SceneRenderer, ViewDraw,
+    ViewTarget,
 };
 use tangent_render::raster;
 use tangent_render::raster::{Camera, Line};
@@ -31,7 +35,7 @@ pub struct Gpu {
 impl Gpu {
     /// Our renderer on eframe's device, or why it cannot run there (GPU skinning reads a
     /// storage buffer in the vertex shader, which some GL adapters lack).
-    pub fn new(render_state: egui_wgpu::RenderState) -> Result<Gpu, String> {
+    pub fn new(render_state: egui_wgpu::RenderState) -> Result<Gpu, GpuError> {
         let caps = render_state.adapter.get_downlevel_capabilities();
         if !caps.flags.contains(wgpu::DownlevelFlags::VERTEX_STORAGE)
             || render_state
@@ -40,10 +44,9 @@ impl Gpu {
                 .max_storage_buffers_per_shader_stage
                 == 0
         {
-            return Err(format!(
-                "the graphics adapter ({}) has no storage buffers in vertex shaders: the 3D views are off",
-                render_state.adapter.get_info().name
-            ));
+            return Err(GpuError::NoVertexStorage {
+                adapter: render_state.adapter.get_info().name,
+            });
         }
         let ctx = GpuContext::new(
             render_state.device.clone(),
@@ -99,8 +102,8 @@ impl Gpu {
 }
 
 /// The overlay switches (shown in the View menu and the solver panel).
-pub fn overlay_toggles(app: &mut TangentApp, ui: &mut egui::Ui) {
-    let o = &mut app.overlays;
+pub fn overlay_toggles(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
+    let mut o = state.view().overlays.clone();
     ui.horizontal(|ui| {
         ui.label("Mesh");
         ui.selectable_value(&mut o.mesh, MeshStyle::Solid, "Solid");
@@ -123,13 +126,35 @@ pub fn overlay_toggles(app: &mut TangentApp, ui: &mut egui::Ui) {
         ui.horizontal(|ui| {
             ui.label("Rays of");
             ui.selectable_value(&mut o.ray_filter, RayFilter::All, "all bones");
-            let name = app
+            let name = state
+                .view()
                 .selected_bone
                 .map_or("the selected bone (click a sensor)".to_string(), |b| {
                     b.name().to_string()
                 });
             ui.selectable_value(&mut o.ray_filter, RayFilter::SelectedBone, name);
         });
+    }
+    if o != state.view().overlays {
+        out.push(Command::SetOverlays(o));
+    }
+}
+
+/// The views' own state: what the pointer is over.
+#[derive(Clone, Debug)]
+pub struct ViewportUi {
+    /// The sensor under the pointer (same index on both bodies).
+    pub hovered_sensor: Option<usize>,
+    /// The view under the pointer, where a single dropped body goes.
+    pub drop_side: Side,
+}
+
+impl Default for ViewportUi {
+    fn default() -> Self {
+        ViewportUi {
+            hovered_sensor: None,
+            drop_side: Side::Target,
+        }
     }
 }
 
@@ -142,10 +167,16 @@ struct ViewSpec<'a> {
     offset: Vec3,
 }
 
-pub fn ui(app: &mut TangentApp, ui: &mut egui::Ui) {
-    if app.doc.is_none() {
+pub fn ui(
+    state: &EditorState,
+    vui: &mut ViewportUi,
+    mut gpu: Option<&mut Gpu>,
+    ui: &mut egui::Ui,
+    out: &mut Vec<Command>,
+) {
+    if state.doc().is_none() {
         ui.centered_and_justified(|ui| {
-            if app.loading.is_some() {
+            if state.is_running(Work::Load) {
                 ui.spinner();
             } else {
                 ui.label(
@@ -165,38 +196,41 @@ pub fn ui(app: &mut TangentApp, ui: &mut egui::Ui) {
             egui::vec2(half, full.height()),
         ),
     ];
-    if app.overlays.follow {
-        follow_bodies(app);
-    }
     let header_h = 22.0;
     let mut hovered: Option<usize> = None;
     let mut clicked_bone: Option<ProfileBone> = None;
     for (k, rect) in rects.into_iter().enumerate() {
         let header = egui::Rect::from_min_size(rect.min, egui::vec2(rect.width(), header_h));
         let body = egui::Rect::from_min_max(rect.min + egui::vec2(0.0, header_h), rect.max);
-        view_header(app, ui, header, k);
+        view_header(state, ui, header, k, out);
         let resp = ui.interact(
             body,
             ui.scope_id().with(("view", k)),
             egui::Sense::click_and_drag(),
         );
         if resp.contains_pointer() {
-            app.drop_side = if k == 0 { Side::Source } else { Side::Target };
+            vui.drop_side = if k == 0 { Side::Source } else { Side::Target };
         }
-        camera_input(app, ui, &resp, k, body);
-        let (h, b) = draw_view(app, ui, body, k, &resp);
+        camera_input(ui, &resp, k, body, out);
+        let (h, b) = draw_view(state, vui, gpu.as_deref_mut(), ui, body, k, &resp);
         hovered = hovered.or(h);
         clicked_bone = clicked_bone.or(b);
     }
     ui.allocate_rect(full, egui::Sense::hover());
-    app.hovered_sensor = hovered;
+    vui.hovered_sensor = hovered;
     if let Some(b) = clicked_bone {
-        app.selected_bone = Some(b);
+        out.push(Command::SelectBone(b));
     }
 }
 
-fn view_header(app: &mut TangentApp, ui: &mut egui::Ui, rect: egui::Rect, k: usize) {
-    let Some(doc) = &app.doc else { return };
+fn view_header(
+    state: &EditorState,
+    ui: &mut egui::Ui,
+    rect: egui::Rect,
+    k: usize,
+    out: &mut Vec<Command>,
+) {
+    let Some(doc) = state.doc() else { return };
     let spec = &doc.loaded.spec;
     let has_solution = doc.solution.is_some();
     let mut child = ui.new_child(
@@ -228,13 +262,17 @@ fn view_header(app: &mut TangentApp, ui: &mut egui::Ui, rect: egui::Rect, k: usi
     } else {
         child.strong("Target");
         // The switch first, so a long name cannot push it out of view.
-        child.selectable_value(&mut app.target_show, TargetShow::Copy, "Copy (before)");
+        let mut show = state.view().target_show;
+        child.selectable_value(&mut show, TargetShow::Copy, "Copy (before)");
         child
             .add_enabled_ui(has_solution, |ui| {
-                ui.selectable_value(&mut app.target_show, TargetShow::Solved, "Solved (after)")
+                ui.selectable_value(&mut show, TargetShow::Solved, "Solved (after)")
             })
             .inner
             .on_disabled_hover_text("press Run first");
+        if show != state.view().target_show {
+            out.push(Command::ShowTarget(show));
+        }
         child.separator();
         child
             .add(egui::Label::new(short_name(&spec.target)).truncate())
@@ -242,25 +280,14 @@ fn view_header(app: &mut TangentApp, ui: &mut egui::Ui, rect: egui::Rect, k: usi
     }
 }
 
-/// A file's name without its folders (built-in names as they are).
-pub fn short_name(p: &std::path::Path) -> String {
-    let s = p.to_string_lossy();
-    if s.starts_with("builtin:") {
-        return s.to_string();
-    }
-    p.file_name()
-        .map_or_else(|| s.to_string(), |n| n.to_string_lossy().to_string())
-}
-
+/// Drag to orbit, right- or shift-drag to pan, wheel to zoom at the pointer, F to frame.
 fn camera_input(
-    app: &mut TangentApp,
     ui: &egui::Ui,
     resp: &egui::Response,
     k: usize,
     rect: egui::Rect,
+    out: &mut Vec<Command>,
 ) {
-    let k = if app.link_cameras { 0 } else { k };
-    let cam = &mut app.cameras[k];
     let (shift, scroll, f_key) = ui.input(|i| {
         (
             i.modifiers.shift,
@@ -268,110 +295,53 @@ fn camera_input(
             i.key_pressed(egui::Key::F),
         )
     });
+    let mut change = |change| out.push(Command::Camera { view: k, change });
     if resp.dragged_by(egui::PointerButton::Primary) && !shift {
         let d = resp.drag_delta();
-        cam.orbit(d.x, d.y);
+        change(CameraChange::Orbit { dx: d.x, dy: d.y });
     } else if resp.dragged_by(egui::PointerButton::Secondary)
         || resp.dragged_by(egui::PointerButton::Middle)
         || (resp.dragged_by(egui::PointerButton::Primary) && shift)
     {
         let d = resp.drag_delta();
-        cam.pan(d.x, d.y, rect.height());
+        change(CameraChange::Pan {
+            dx: d.x,
+            dy: d.y,
+            view_height: rect.height(),
+        });
     }
     if resp.hovered() && scroll != 0.0 {
-        match resp.hover_pos() {
-            Some(p) => {
-                let at = glam::Vec2::new(
-                    (p.x - rect.center().x) / (rect.width() * 0.5),
-                    -(p.y - rect.center().y) / (rect.height() * 0.5),
-                );
-                cam.zoom_at(scroll / 50.0, at, rect.width() / rect.height().max(1.0));
-            }
-            None => cam.zoom(scroll / 50.0),
-        }
+        let at = resp.hover_pos().map(|p| {
+            glam::Vec2::new(
+                (p.x - rect.center().x) / (rect.width() * 0.5),
+                -(p.y - rect.center().y) / (rect.height() * 0.5),
+            )
+        });
+        change(CameraChange::Zoom {
+            steps: scroll / 50.0,
+            at,
+            aspect: rect.width() / rect.height().max(1.0),
+        });
     }
     if resp.hovered() && f_key && !ui.ctx().egui_wants_keyboard_input() {
-        frame_bodies(app);
+        out.push(Command::FrameBodies);
     }
-    if app.link_cameras {
-        app.cameras[1] = app.cameras[0];
-    }
-}
-
-/// Keep each camera's target over its body's hips (height and distance kept).
-fn follow_bodies(app: &mut TangentApp) {
-    let Some(doc) = &app.doc else { return };
-    let s = &doc.loaded.scene;
-    let hips = [
-        (
-            s.source_map.get(tangent_core::rig::ProfileBone::Hips),
-            &app.source_frame,
-        ),
-        (
-            s.target_map.get(tangent_core::rig::ProfileBone::Hips),
-            &app.target_frame,
-        ),
-    ];
-    for (k, (joint, frame)) in hips.into_iter().enumerate() {
-        let Some(m) = joint.and_then(|j| frame.pose.get(j)) else {
-            continue;
-        };
-        let p = Vec3::from(m.translation) + doc.offsets[k];
-        let cam = &mut app.cameras[k];
-        cam.target.x = p.x;
-        cam.target.z = p.z;
-    }
-    if app.link_cameras {
-        app.cameras[1] = app.cameras[0];
-    }
-}
-
-/// Point both cameras at the bodies as they stand in the current frame.
-pub fn frame_bodies(app: &mut TangentApp) {
-    let Some(doc) = &app.doc else { return };
-    for (k, (frame, c)) in [
-        (&app.source_frame, &doc.loaded.scene.source),
-        (&app.target_frame, &doc.loaded.scene.target),
-    ]
-    .into_iter()
-    .enumerate()
-    {
-        let off = doc_offset(app, k);
-        let mut lo = Vec3::splat(f32::INFINITY);
-        let mut hi = Vec3::splat(f32::NEG_INFINITY);
-        for m in &frame.pose {
-            let p = Vec3::from(m.translation) + off;
-            lo = lo.min(p);
-            hi = hi.max(p);
-        }
-        let (rlo, rhi) = c.rest_bounds();
-        // Joints sit inside the skin: widen by the rest body's half-width.
-        let pad = Vec3::splat(((rhi.x - rlo.x).max(rhi.z - rlo.z) * 0.25).max(0.1));
-        lo = (lo - pad).min(Vec3::new(lo.x, 0.0, lo.z));
-        hi += pad;
-        app.cameras[k].frame(lo, hi);
-    }
-    if app.link_cameras {
-        app.cameras[1] = app.cameras[0];
-    }
-}
-
-/// The offset that stands body `k` (0 source, 1 target) on the grid at its first frame's root.
-fn doc_offset(app: &TangentApp, k: usize) -> Vec3 {
-    app.doc.as_ref().map_or(Vec3::ZERO, |d| d.offsets[k])
 }
 
 /// Render view `k` into `rect`; returns the hovered sensor and a clicked sensor's bone.
 fn draw_view(
-    app: &mut TangentApp,
+    state: &EditorState,
+    vui: &ViewportUi,
+    gpu: Option<&mut Gpu>,
     ui: &mut egui::Ui,
     rect: egui::Rect,
     k: usize,
     resp: &egui::Response,
 ) -> (Option<usize>, Option<ProfileBone>) {
-    let Some(doc) = &app.doc else {
+    let Some(doc) = state.doc() else {
         return (None, None);
     };
+    let overlays = &state.view().overlays;
     let scene = doc.loaded.scene.clone();
     let generation = doc.generation;
     let perception = &doc.loaded.perception;
@@ -381,22 +351,22 @@ fn draw_view(
             side: Side::Source,
             character: &scene.source,
             sensors: &prepared.source_sensors,
-            frame: &app.source_frame,
+            frame: &state.frames()[0],
             offset: doc.offsets[0],
         },
         _ => ViewSpec {
             side: Side::Target,
             character: &scene.target,
             sensors: &prepared.target_sensors,
-            frame: &app.target_frame,
+            frame: &state.frames()[1],
             offset: doc.offsets[1],
         },
     };
     let ppp = ui.ctx().pixels_per_point();
     let w = (rect.width() * ppp).round().max(1.0) as u32;
     let h = (rect.height() * ppp).round().max(1.0) as u32;
-    let camera = app.cameras[if app.link_cameras { 0 } else { k }].camera();
-    // The displayed frame is built on a job: until it matches this scene and perception
+    let camera = state.camera(k).camera();
+    // The displayed frame is built on the frame worker: until it matches this scene and perception
     // (just after a load or a change of sensor density) the view shows no body.
     let ready = view.frame.pose.len() == view.character.skeleton.len()
         && view.frame.sensors.len() == view.sensors.len()
@@ -411,10 +381,7 @@ fn draw_view(
         .hover_pos()
         .map(|p| Vec2::new((p.x - rect.min.x) * ppp, (p.y - rect.min.y) * ppp));
     let mut picked = None;
-    if let (Some(ptr), true) = (
-        pointer,
-        ready && (app.overlays.sensors || app.overlays.pairs),
-    ) {
+    if let (Some(ptr), true) = (pointer, ready && (overlays.sensors || overlays.pairs)) {
         let mut best = (10.0 * ppp) * (10.0 * ppp);
         for (s, sensor) in view.sensors.sensors.iter().enumerate() {
             if !sensor.valid {
@@ -430,7 +397,7 @@ fn draw_view(
         }
     }
     let highlight = picked
-        .or(app.hovered_sensor)
+        .or(vui.hovered_sensor)
         .filter(|s| ready && *s < view.sensors.len());
     let clicked_bone = if resp.clicked() {
         picked.map(|s| view.sensors.sensors[s].bone)
@@ -439,17 +406,17 @@ fn draw_view(
     };
 
     let lines = if ready {
-        overlay_lines(app, &view, &prepared.pairs, highlight)
+        overlay_lines(state, &view, &prepared.pairs, highlight)
     } else {
         Vec::new()
     };
-    let labels = if app.overlays.pairs {
+    let labels = if overlays.pairs {
         pair_labels(&view, &prepared.pairs, highlight, &camera, w, h)
     } else {
         Vec::new()
     };
 
-    let Some(gpu) = &mut app.gpu else {
+    let Some(gpu) = gpu else {
         ui.painter()
             .rect_filled(rect, 0.0, egui::Color32::from_gray(40));
         ui.painter().text(
@@ -484,7 +451,7 @@ fn draw_view(
         // The palette is sRGB-encoded; the renderer's uniform colour is linear.
         _ => ColorMode::Uniform(tangent_render::gpu::srgb_to_linear(view.frame.base_color)),
     };
-    let draws = match app.overlays.mesh {
+    let draws = match overlays.mesh {
         _ if !ready => vec![],
         MeshStyle::Hidden => vec![],
         style => vec![CharacterDraw {
@@ -502,7 +469,7 @@ fn draw_view(
         camera: &camera,
         characters: &draws,
         lines: &lines,
-        grid: app.overlays.grid,
+        grid: overlays.grid,
         background: [0.16, 0.17, 0.19],
     };
     if let Some((target, _)) = &mut gpu.views[k] {
@@ -541,7 +508,7 @@ fn draw_view(
             egui::Color32::WHITE,
         );
     }
-    if view.frame.penetrating > 0 && app.overlays.penetration {
+    if view.frame.penetrating > 0 && overlays.penetration {
         badge(
             &painter,
             rect.right_top() + egui::vec2(-8.0, 8.0),
@@ -569,15 +536,16 @@ fn badge(
 
 /// Skeleton, sensors, rays and the highlighted sensor's pairs, offset into the view.
 fn overlay_lines(
-    app: &TangentApp,
+    state: &EditorState,
     view: &ViewSpec,
     pairs: &PairSet,
     highlight: Option<usize>,
 ) -> Vec<Line> {
+    let overlays = &state.view().overlays;
     let mut lines = Vec::new();
     let off = view.offset;
     let f = view.frame;
-    if app.overlays.skeleton {
+    if overlays.skeleton {
         lines.extend(raster::skeleton_lines(
             &view.character.skeleton,
             &f.pose,
@@ -585,19 +553,19 @@ fn overlay_lines(
             [255, 230, 90],
         ));
     }
-    let map = app.doc.as_ref().map(|d| match view.side {
+    let map = state.doc().map(|d| match view.side {
         Side::Source => &d.loaded.scene.source_map,
         Side::Target => &d.loaded.scene.target_map,
     });
-    if app.overlays.rays {
+    if overlays.rays {
         let mut skin = vec![glam::Affine3A::IDENTITY; view.character.skeleton.len()];
         tangent_core::rig::fk::skin_matrices_into(&view.character.skeleton, &f.pose, &mut skin);
         for (s, sensor) in view.sensors.sensors.iter().enumerate() {
             if !sensor.valid {
                 continue;
             }
-            if app.overlays.ray_filter == RayFilter::SelectedBone
-                && Some(sensor.bone) != app.selected_bone
+            if overlays.ray_filter == RayFilter::SelectedBone
+                && Some(sensor.bone) != state.view().selected_bone
             {
                 continue;
             }
@@ -610,7 +578,7 @@ fn overlay_lines(
             lines.push(Line::new(origin + off, f.sensors[s] + off, c).with_width(1.0));
         }
     }
-    if app.overlays.sensors {
+    if overlays.sensors {
         for (s, sensor) in view.sensors.sensors.iter().enumerate() {
             if sensor.valid {
                 let p = f.sensors[s] + off;
@@ -622,9 +590,9 @@ fn overlay_lines(
             }
         }
     }
-    if let (true, Some(h)) = (app.overlays.pairs || app.overlays.sensors, highlight) {
+    if let (true, Some(h)) = (overlays.pairs || overlays.sensors, highlight) {
         let p = f.sensors[h] + off;
-        let shown = pairs.pairs.iter().filter(|_| app.overlays.pairs);
+        let shown = pairs.pairs.iter().filter(|_| overlays.pairs);
         for pair in shown.filter(|p| p.i as usize == h) {
             let q = f.sensors[pair.j as usize] + off;
             let d = p.distance(q);

@@ -27,7 +27,7 @@ use glam::{Affine3A, Mat4, Vec2, Vec3, Vec4};
 use image::RgbImage;
 use rayon::prelude::*;
 use std::path::Path;
-use tangent_core::io::FileError;
+use tangent_core::io::{FileError, FileErrorKind};
 use tangent_core::rig::{fk, skinning, Character, Skeleton};
 
 // ---------------------------------------------------------------------------------------------
@@ -899,14 +899,15 @@ pub fn skeleton_lines(
 /// half-written file). Creates the parent folder if needed.
 pub fn save_png(img: &RgbImage, path: &Path) -> Result<(), FileError> {
     if let Some(parent) = path.parent().filter(|p| !p.as_os_str().is_empty()) {
-        std::fs::create_dir_all(parent)
-            .map_err(|e| FileError::new(path, format!("cannot create folder: {e}")))?;
+        std::fs::create_dir_all(parent).map_err(|e| {
+            FileError::new(path, FileErrorKind::CreateFolder(std::sync::Arc::new(e)))
+        })?;
     }
     let mut bytes = Vec::new();
     img.write_to(
         &mut std::io::Cursor::new(&mut bytes),
         image::ImageFormat::Png,
     )
-    .map_err(|e| FileError::new(path, format!("cannot encode PNG: {e}")))?;
+    .map_err(|e| FileError::encode(path, "PNG", e))?;
     tangent_core::io::write_atomic(path, &bytes)
 }

@@ -11,25 +11,23 @@ use std::path::Path;
 pub fn save_bone_map(map: &BoneMap, skeleton: &Skeleton, path: &Path) -> Result<(), FileError> {
     let file = map.to_file(skeleton);
     let text = if is_json(path) {
-        serde_json::to_string_pretty(&file).map_err(|e| FileError::new(path, e.to_string()))?
+        serde_json::to_string_pretty(&file).map_err(|e| FileError::encode(path, "JSON", e))?
     } else {
         ron::ser::to_string_pretty(&file, ron::ser::PrettyConfig::default())
-            .map_err(|e| FileError::new(path, e.to_string()))?
+            .map_err(|e| FileError::encode(path, "RON", e))?
     };
     write_atomic(path, (text + "\n").as_bytes())
 }
 
 /// Read a map written by [`save_bone_map`] (or by hand) and resolve it against `skeleton`.
 pub fn load_bone_map(skeleton: &Skeleton, path: &Path) -> Result<BoneMap, FileError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
+    let text = std::fs::read_to_string(path).map_err(|e| FileError::read(path, e))?;
     let file: BoneMapFile = if is_json(path) {
-        serde_json::from_str(&text)
-            .map_err(|e| FileError::new(path, format!("JSON parse error: {e}")))?
+        serde_json::from_str(&text).map_err(|e| FileError::syntax(path, "JSON parse error", e))?
     } else {
-        ron::from_str(&text).map_err(|e| FileError::new(path, format!("RON parse error: {e}")))?
+        ron::from_str(&text).map_err(|e| FileError::syntax(path, "RON parse error", e))?
     };
-    BoneMap::from_file(skeleton, &file).map_err(|m| FileError::new(path, m))
+    BoneMap::from_file(skeleton, &file).map_err(|e| FileError::new(path, e))
 }
 
 fn is_json(path: &Path) -> bool {

@@ -3,7 +3,7 @@
 //! They live in the project's `assets/` (made by `tools/make_bodies.py` and `tangent author`);
 //! see `assets/LICENSES.md`.
 
-use super::FileError;
+use super::{FileError, FileErrorKind};
 use std::path::{Path, PathBuf};
 
 /// The prefix that names a built-in asset.
@@ -99,23 +99,19 @@ pub fn resolve(path: &Path) -> Result<PathBuf, FileError> {
             } else {
                 Err(FileError::new(
                     path,
-                    format!(
-                        "built-in asset missing at {} (rebuild the assets)",
-                        full.display()
-                    ),
+                    FileErrorKind::BuiltinMissing { at: full },
                 ))
             }
         }
         None => Err(FileError::new(
             path,
-            format!(
-                "no such built-in; known: {}",
-                BUILTINS
+            FileErrorKind::NoSuchBuiltin {
+                known: BUILTINS
                     .iter()
                     .map(|b| format!("{PREFIX}{}", b.0))
                     .collect::<Vec<_>>()
-                    .join(", ")
-            ),
+                    .join(", "),
+            },
         )),
     }
 }

@@ -18,7 +18,7 @@
 //!   and mark it in [`Clip::animated_translation`]. How they combine with `OFFSET` is set by
 //!   [`PositionMode`]; the default decides per joint from the first frame.
 
-use super::FileError;
+use super::{FileError, ImportError};
 use crate::rig::{Character, Clip, Skeleton, Transform};
 use glam::{Quat, Vec3};
 use std::path::Path;
@@ -67,8 +67,7 @@ struct BvhJoint {
 
 /// Read and parse a BVH file; the character and clip take the file stem as their name.
 pub fn load_bvh(path: &Path) -> Result<(Character, Clip), FileError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| FileError::new(path, format!("cannot read BVH file: {e}")))?;
+    let text = std::fs::read_to_string(path).map_err(|e| FileError::read(path, e))?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -106,7 +105,7 @@ pub fn parse_bvh_with_options(
     name: &str,
     options: BvhOptions,
 ) -> Result<(Character, Clip), FileError> {
-    let err = |msg: String| FileError::new(path, msg);
+    let err = |e: ImportError| FileError::new(path, e);
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).peekable();
 
     // ---- HIERARCHY ----
@@ -126,40 +125,46 @@ pub fn parse_bvh_with_options(
             continue;
         }
         if frame == frames {
-            return Err(err(format!(
+            return Err(err(bad(format!(
                 "line {ln}: more frame lines than the {frames} declared by 'Frames:'"
-            )));
+            ))));
         }
         let start = values.len();
         for tok in line.split_ascii_whitespace() {
-            let v: f32 = tok
-                .parse()
-                .map_err(|_| err(format!("line {ln}: frame {frame}: '{tok}' is not a number")))?;
+            let v: f32 = tok.parse().map_err(|_| {
+                err(bad(format!(
+                    "line {ln}: frame {frame}: '{tok}' is not a number"
+                )))
+            })?;
             if !v.is_finite() {
-                return Err(err(format!(
+                return Err(err(bad(format!(
                     "line {ln}: frame {frame}: non-finite value '{tok}'"
-                )));
+                ))));
             }
             values.push(v);
         }
         let found = values.len() - start;
         if found != value_count {
-            return Err(err(format!(
+            return Err(err(bad(format!(
                 "line {ln}: frame {frame} has the wrong number of values: expected {value_count} (one per channel), found {found}"
-            )));
+            ))));
         }
         frame += 1;
     }
     if frame < frames {
-        return Err(err(format!(
+        return Err(err(bad(format!(
             "file truncated: 'Frames:' declares {frames} frames but only {frame} frame lines are present (last line {last_line})"
-        )));
+        ))));
     }
 
     // ---- units ----
     let scale = match options.scale {
         Some(s) if s.is_finite() && s > 0.0 => s,
-        Some(s) => return Err(err(format!("scale {s} is not a positive number"))),
+        Some(s) => {
+            return Err(err(ImportError::Unsupported(format!(
+                "scale {s} is not a positive number"
+            ))))
+        }
         None => guess_scale(&joints),
     };
 
@@ -244,8 +249,8 @@ pub fn parse_bvh_with_options(
         animated_translation,
     };
 
-    skeleton.validate().map_err(err)?;
-    clip.validate(n).map_err(err)?;
+    skeleton.validate().map_err(|e| err(e.into()))?;
+    clip.validate(n).map_err(|e| err(e.into()))?;
 
     let character = Character {
         name: name.to_string(),
@@ -303,12 +308,17 @@ fn next_tokens<'a>(
     None
 }
 
-fn parse_f32(tok: &str, ln: usize, what: &str) -> Result<f32, String> {
+/// A file that breaks the BVH format: the message says where and how.
+fn bad(message: impl Into<String>) -> ImportError {
+    ImportError::Malformed(message.into())
+}
+
+fn parse_f32(tok: &str, ln: usize, what: &str) -> Result<f32, ImportError> {
     let v: f32 = tok
         .parse()
-        .map_err(|_| format!("line {ln}: {what}: '{tok}' is not a number"))?;
+        .map_err(|_| bad(format!("line {ln}: {what}: '{tok}' is not a number")))?;
     if !v.is_finite() {
-        return Err(format!("line {ln}: {what}: non-finite value '{tok}'"));
+        return Err(bad(format!("line {ln}: {what}: non-finite value '{tok}'")));
     }
     Ok(v)
 }
@@ -317,11 +327,11 @@ fn parse_f32(tok: &str, ln: usize, what: &str) -> Result<f32, String> {
 /// before a `MOTION` line (left for the caller) or at the end of the text.
 fn parse_hierarchy<'a>(
     lines: &mut std::iter::Peekable<impl Iterator<Item = (usize, &'a str)>>,
-) -> Result<Vec<BvhJoint>, String> {
+) -> Result<Vec<BvhJoint>, ImportError> {
     // Skip leading blank lines, expect HIERARCHY.
     let (ln, toks) = loop {
         match lines.peek() {
-            None => return Err("empty file: expected 'HIERARCHY'".into()),
+            None => return Err(bad("empty file: expected 'HIERARCHY'")),
             Some((_, l)) if l.trim().is_empty() => {
                 lines.next();
             }
@@ -332,10 +342,10 @@ fn parse_hierarchy<'a>(
         }
     };
     if toks[0] != "HIERARCHY" {
-        return Err(format!(
+        return Err(bad(format!(
             "line {ln}: expected 'HIERARCHY', found '{}' (not a BVH file?)",
             toks[0]
-        ));
+        )));
     }
     let mut rest_toks: Vec<&str> = toks[1..].to_vec();
     let mut rest_ln = ln;
@@ -367,10 +377,10 @@ fn parse_hierarchy<'a>(
                 Some(t) => t,
                 None => {
                     if !stack.is_empty() || pending.is_some() {
-                        return Err(format!(
+                        return Err(bad(format!(
                             "file truncated: end of file inside the HIERARCHY after line {last_ln} ({} unclosed '{{')",
                             stack.len() + pending.is_some() as usize
-                        ));
+                        )));
                     }
                     break;
                 }
@@ -384,17 +394,17 @@ fn parse_hierarchy<'a>(
             match tok {
                 "ROOT" | "JOINT" => {
                     if pending.is_some() {
-                        return Err(format!("line {ln}: expected '{{' before '{tok}'"));
+                        return Err(bad(format!("line {ln}: expected '{{' before '{tok}'")));
                     }
                     if tok == "ROOT" && !stack.is_empty() {
-                        return Err(format!(
+                        return Err(bad(format!(
                             "line {ln}: ROOT inside another joint (unbalanced braces?)"
-                        ));
+                        )));
                     }
                     if tok == "JOINT" && stack.is_empty() {
-                        return Err(format!(
+                        return Err(bad(format!(
                             "line {ln}: JOINT outside any ROOT (unbalanced braces?)"
-                        ));
+                        )));
                     }
                     // The name is the rest of the line, except a trailing '{'.
                     let mut end = toks.len();
@@ -402,13 +412,13 @@ fn parse_hierarchy<'a>(
                         end -= 1;
                     }
                     if end <= i + 1 {
-                        return Err(format!("line {ln}: {tok} without a name"));
+                        return Err(bad(format!("line {ln}: {tok} without a name")));
                     }
                     let name = toks[i + 1..end].join(" ");
                     let parent = stack.last().copied();
                     if let Some(p) = parent {
                         if joints[p].end_site {
-                            return Err(format!("line {ln}: JOINT inside an End Site"));
+                            return Err(bad(format!("line {ln}: JOINT inside an End Site")));
                         }
                     }
                     joints.push(BvhJoint {
@@ -424,18 +434,18 @@ fn parse_hierarchy<'a>(
                 }
                 "End" => {
                     if toks.get(i + 1) != Some(&"Site") {
-                        return Err(format!("line {ln}: expected 'End Site'"));
+                        return Err(bad(format!("line {ln}: expected 'End Site'")));
                     }
                     if pending.is_some() {
-                        return Err(format!("line {ln}: expected '{{' before 'End Site'"));
+                        return Err(bad(format!("line {ln}: expected '{{' before 'End Site'")));
                     }
                     let Some(&p) = stack.last() else {
-                        return Err(format!(
+                        return Err(bad(format!(
                             "line {ln}: End Site outside any joint (unbalanced braces?)"
-                        ));
+                        )));
                     };
                     if joints[p].end_site {
-                        return Err(format!("line {ln}: End Site inside an End Site"));
+                        return Err(bad(format!("line {ln}: End Site inside an End Site")));
                     }
                     joints.push(BvhJoint {
                         name: format!("{}_End", joints[p].name),
@@ -450,31 +460,33 @@ fn parse_hierarchy<'a>(
                 }
                 "{" => {
                     let Some(j) = pending.take() else {
-                        return Err(format!(
+                        return Err(bad(format!(
                             "line {ln}: unbalanced braces: '{{' without a ROOT, JOINT or End Site"
-                        ));
+                        )));
                     };
                     stack.push(j);
                     i += 1;
                 }
                 "}" => {
                     if pending.is_some() {
-                        return Err(format!("line {ln}: expected '{{', found '}}'"));
+                        return Err(bad(format!("line {ln}: expected '{{', found '}}'")));
                     }
                     if stack.pop().is_none() {
-                        return Err(format!("line {ln}: unbalanced braces: '}}' without '{{'"));
+                        return Err(bad(format!(
+                            "line {ln}: unbalanced braces: '}}' without '{{'"
+                        )));
                     }
                     i += 1;
                 }
                 "OFFSET" => {
                     let Some(&j) = stack.last() else {
-                        return Err(format!("line {ln}: OFFSET outside any joint block"));
+                        return Err(bad(format!("line {ln}: OFFSET outside any joint block")));
                     };
                     if toks.len() < i + 4 {
-                        return Err(format!(
+                        return Err(bad(format!(
                             "line {ln}: OFFSET needs 3 numbers, found {}",
                             toks.len() - i - 1
-                        ));
+                        )));
                     }
                     let x = parse_f32(toks[i + 1], ln, "OFFSET")?;
                     let y = parse_f32(toks[i + 2], ln, "OFFSET")?;
@@ -484,35 +496,37 @@ fn parse_hierarchy<'a>(
                 }
                 "CHANNELS" => {
                     let Some(&j) = stack.last() else {
-                        return Err(format!("line {ln}: CHANNELS outside any joint block"));
+                        return Err(bad(format!("line {ln}: CHANNELS outside any joint block")));
                     };
                     if joints[j].end_site {
-                        return Err(format!("line {ln}: CHANNELS in an End Site"));
+                        return Err(bad(format!("line {ln}: CHANNELS in an End Site")));
                     }
                     if !joints[j].channels.is_empty() {
-                        return Err(format!(
+                        return Err(bad(format!(
                             "line {ln}: second CHANNELS line for joint '{}'",
                             joints[j].name
-                        ));
+                        )));
                     }
                     let Some(count_tok) = toks.get(i + 1) else {
-                        return Err(format!("line {ln}: CHANNELS without a count"));
+                        return Err(bad(format!("line {ln}: CHANNELS without a count")));
                     };
                     let count: usize = count_tok.parse().map_err(|_| {
-                        format!("line {ln}: channel count '{count_tok}' is not a whole number")
+                        bad(format!(
+                            "line {ln}: channel count '{count_tok}' is not a whole number"
+                        ))
                     })?;
                     if count != 3 && count != 6 {
-                        return Err(format!(
+                        return Err(bad(format!(
                             "line {ln}: unsupported channel count {count} for joint '{}' (expected 3 or 6)",
                             joints[j].name
-                        ));
+                        )));
                     }
                     let names = &toks[(i + 2).min(toks.len())..];
                     if names.len() < count {
-                        return Err(format!(
+                        return Err(bad(format!(
                             "line {ln}: CHANNELS declares {count} channels but names {}",
                             names.len()
-                        ));
+                        )));
                     }
                     let mut chans = Vec::with_capacity(count);
                     for &c in &names[..count] {
@@ -524,13 +538,13 @@ fn parse_hierarchy<'a>(
                             "yrotation" => Channel::Rot(1),
                             "zrotation" => Channel::Rot(2),
                             _ => {
-                                return Err(format!(
+                                return Err(bad(format!(
                                     "line {ln}: unknown channel '{c}' (expected Xposition, Yposition, Zposition, Xrotation, Yrotation or Zrotation)"
-                                ))
+                                )))
                             }
                         };
                         if chans.contains(&ch) {
-                            return Err(format!("line {ln}: channel '{c}' listed twice"));
+                            return Err(bad(format!("line {ln}: channel '{c}' listed twice")));
                         }
                         chans.push(ch);
                     }
@@ -540,20 +554,22 @@ fn parse_hierarchy<'a>(
                     i += 2 + count;
                 }
                 "MOTION" => {
-                    return Err(format!(
+                    return Err(bad(format!(
                         "line {ln}: MOTION inside the HIERARCHY: unbalanced braces ({} unclosed '{{')",
                         stack.len() + pending.is_some() as usize
-                    ));
+                    )));
                 }
                 other => {
-                    return Err(format!("line {ln}: unexpected '{other}' in the HIERARCHY"));
+                    return Err(bad(format!(
+                        "line {ln}: unexpected '{other}' in the HIERARCHY"
+                    )));
                 }
             }
         }
     }
 
     if joints.is_empty() {
-        return Err("empty hierarchy: no ROOT joint before MOTION".into());
+        return Err(bad("empty hierarchy: no ROOT joint before MOTION"));
     }
     Ok(joints)
 }
@@ -561,50 +577,58 @@ fn parse_hierarchy<'a>(
 /// Read `MOTION`, `Frames: n` and `Frame Time: t`; returns (frames, frame time, line).
 fn parse_motion_header<'a>(
     lines: &mut std::iter::Peekable<impl Iterator<Item = (usize, &'a str)>>,
-) -> Result<(usize, f64, usize), String> {
+) -> Result<(usize, f64, usize), ImportError> {
     let Some((ln, toks)) = next_tokens(lines) else {
-        return Err("missing MOTION section (file ends after the HIERARCHY)".into());
+        return Err(bad(
+            "missing MOTION section (file ends after the HIERARCHY)",
+        ));
     };
     if toks[0] != "MOTION" {
-        return Err(format!(
+        return Err(bad(format!(
             "line {ln}: expected MOTION, found '{}' (missing MOTION section?)",
             toks[0]
-        ));
+        )));
     }
     let Some((ln, toks)) = next_tokens(lines) else {
-        return Err(format!(
+        return Err(bad(format!(
             "file truncated after MOTION (line {ln}): expected 'Frames:'"
-        ));
+        )));
     };
     let frames_tok = match toks.as_slice() {
         ["Frames:", n] => *n,
         ["Frames", ":", n] => *n,
         [t, n] if t.eq_ignore_ascii_case("frames:") => *n,
-        _ => return Err(format!("line {ln}: expected 'Frames: <count>'")),
+        _ => return Err(bad(format!("line {ln}: expected 'Frames: <count>'"))),
     };
-    let frames: usize = frames_tok
-        .parse()
-        .map_err(|_| format!("line {ln}: frame count '{frames_tok}' is not a whole number"))?;
+    let frames: usize = frames_tok.parse().map_err(|_| {
+        bad(format!(
+            "line {ln}: frame count '{frames_tok}' is not a whole number"
+        ))
+    })?;
     if frames == 0 {
-        return Err(format!("line {ln}: 'Frames: 0': the file holds no frames"));
+        return Err(bad(format!(
+            "line {ln}: 'Frames: 0': the file holds no frames"
+        )));
     }
     let Some((ln, toks)) = next_tokens(lines) else {
-        return Err(format!(
+        return Err(bad(format!(
             "file truncated after 'Frames:' (line {ln}): expected 'Frame Time:'"
-        ));
+        )));
     };
     let time_tok = match toks.as_slice() {
         ["Frame", "Time:", t] => *t,
         ["Frame", "Time", ":", t] => *t,
-        _ => return Err(format!("line {ln}: expected 'Frame Time: <seconds>'")),
+        _ => return Err(bad(format!("line {ln}: expected 'Frame Time: <seconds>'"))),
     };
-    let frame_time: f64 = time_tok
-        .parse()
-        .map_err(|_| format!("line {ln}: frame time '{time_tok}' is not a number"))?;
+    let frame_time: f64 = time_tok.parse().map_err(|_| {
+        bad(format!(
+            "line {ln}: frame time '{time_tok}' is not a number"
+        ))
+    })?;
     if !frame_time.is_finite() || frame_time <= 0.0 {
-        return Err(format!(
+        return Err(bad(format!(
             "line {ln}: frame time must be positive, found {time_tok}"
-        ));
+        )));
     }
     Ok((frames, frame_time, ln))
 }

@@ -18,7 +18,7 @@
 //! [`export_glb`] writes it to disk safely: it refuses to overwrite any of the input files and
 //! writes a temporary file next to the output that it then renames over it.
 
-use super::FileError;
+use super::{ExportError, FileError, FileErrorKind};
 use crate::rig::mesh::MAX_INFLUENCES;
 use crate::rig::{Character, Clip, Material, SkinnedMesh};
 use glam::{Mat4, Quat, Vec3};
@@ -62,10 +62,9 @@ pub fn refuse_overwriting_inputs(out: &Path, inputs: &[&Path]) -> Result<(), Fil
         if same_file(out, input) {
             return Err(FileError::new(
                 out,
-                format!(
-                    "refusing to overwrite input {} (choose another output path)",
-                    input.display()
-                ),
+                FileErrorKind::WouldOverwriteInput {
+                    input: input.to_path_buf(),
+                },
             ));
         }
     }
@@ -109,9 +108,9 @@ fn normalized(p: &Path) -> PathBuf {
 }
 
 /// The GLB file for `character` and `clips`, in memory.
-pub fn glb_bytes(character: &Character, clips: &[Clip]) -> Result<Vec<u8>, String> {
+pub fn glb_bytes(character: &Character, clips: &[Clip]) -> Result<Vec<u8>, ExportError> {
     let (json, bin) = build(character, clips)?;
-    let json_bytes = serde_json::to_vec(&json).map_err(|e| format!("cannot encode JSON: {e}"))?;
+    let json_bytes = serde_json::to_vec(&json).map_err(|e| ExportError::Json(e.to_string()))?;
     Ok(assemble_glb(json_bytes, bin))
 }
 
@@ -209,11 +208,11 @@ fn u32_bytes(values: &[u32]) -> Vec<u8> {
     values.iter().flat_map(|v| v.to_le_bytes()).collect()
 }
 
-fn build(character: &Character, clips: &[Clip]) -> Result<(Value, Vec<u8>), String> {
+fn build(character: &Character, clips: &[Clip]) -> Result<(Value, Vec<u8>), ExportError> {
     let skeleton = &character.skeleton;
     skeleton
         .validate()
-        .map_err(|e| format!("cannot export: {e}"))?;
+        .map_err(|e| ExportError::Invalid(e.to_string()))?;
     let joint_count = skeleton.len();
     let mut bin = Bin::default();
 
@@ -222,10 +221,10 @@ fn build(character: &Character, clips: &[Clip]) -> Result<(Value, Vec<u8>), Stri
     for j in 0..joint_count {
         let t = &skeleton.rest_local[j];
         let r = normalize_quat(t.rotation).ok_or_else(|| {
-            format!(
-                "cannot export: joint '{}' has a zero rest rotation",
+            ExportError::Invalid(format!(
+                "joint '{}' has a zero rest rotation",
                 skeleton.names[j]
-            )
+            ))
         })?;
         let mut node = json!({
             "name": skeleton.names[j],
@@ -252,7 +251,9 @@ fn build(character: &Character, clips: &[Clip]) -> Result<(Value, Vec<u8>), Stri
             .flat_map(|m| Mat4::from(*m).to_cols_array())
             .collect();
         if ibm.iter().any(|v| !v.is_finite()) {
-            return Err("cannot export: non-finite inverse bind matrix".into());
+            return Err(ExportError::Invalid(
+                "non-finite inverse bind matrix".into(),
+            ));
         }
         let acc = bin.floats(&ibm, joint_count, "MAT4", None);
         let mut skin = json!({
@@ -382,7 +383,7 @@ fn material_json(
     bin: &mut Bin,
     images: &mut Vec<Value>,
     textures: &mut Vec<Value>,
-) -> Result<Value, String> {
+) -> Result<Value, ExportError> {
     let unit = |v: f32| {
         if v.is_finite() {
             v.clamp(0.0, 1.0)
@@ -400,16 +401,16 @@ fn material_json(
             "image/png" => "image/png",
             "image/jpeg" | "image/jpg" => "image/jpeg",
             other => {
-                return Err(format!(
-                    "cannot export: material {index} has a base colour texture of type '{other}' \
+                return Err(ExportError::Unsupported(format!(
+                    "material {index} has a base colour texture of type '{other}' \
                      (glTF embeds only image/png and image/jpeg)"
-                ))
+                )))
             }
         };
         if tex.bytes.is_empty() {
-            return Err(format!(
-                "cannot export: material {index} has an empty base colour texture"
-            ));
+            return Err(ExportError::Invalid(format!(
+                "material {index} has an empty base colour texture"
+            )));
         }
         let view = bin.view(&tex.bytes, None);
         images.push(json!({ "bufferView": view, "mimeType": mime }));
@@ -434,7 +435,7 @@ fn primitive_json(
     material_count: usize,
     needs_uv: bool,
     bin: &mut Bin,
-) -> Result<Value, String> {
+) -> Result<Value, ExportError> {
     let n = mesh.positions.len();
     let what = if mesh.name.is_empty() {
         format!("mesh {mesh_index}")
@@ -442,25 +443,27 @@ fn primitive_json(
         format!("mesh '{}'", mesh.name)
     };
     if n > u32::MAX as usize {
-        return Err(format!("cannot export: {what} has too many vertices"));
+        return Err(ExportError::Unsupported(format!(
+            "{what} has too many vertices"
+        )));
     }
     if let Some(v) = mesh.positions.iter().position(|p| !p.is_finite()) {
-        return Err(format!(
-            "cannot export: {what} has a non-finite position at vertex {v}"
-        ));
+        return Err(ExportError::Invalid(format!(
+            "{what} has a non-finite position at vertex {v}"
+        )));
     }
     for (t, tri) in mesh.triangles.iter().enumerate() {
         if tri.iter().any(|&i| i as usize >= n) {
-            return Err(format!(
-                "cannot export: {what} triangle {t} refers to a vertex past its {n} vertices"
-            ));
+            return Err(ExportError::Invalid(format!(
+                "{what} triangle {t} refers to a vertex past its {n} vertices"
+            )));
         }
     }
     if let Some(m) = mesh.material {
         if m >= material_count {
-            return Err(format!(
-                "cannot export: {what} uses material {m}, the character has {material_count}"
-            ));
+            return Err(ExportError::Invalid(format!(
+                "{what} uses material {m}, the character has {material_count}"
+            )));
         }
     }
 
@@ -501,10 +504,10 @@ fn primitive_json(
                 .collect(),
         ),
         Some(uv) if !uv.is_empty() => {
-            return Err(format!(
-                "cannot export: {what} has {} texture coordinates for {n} vertices",
+            return Err(ExportError::Invalid(format!(
+                "{what} has {} texture coordinates for {n} vertices",
                 uv.len()
-            ))
+            )))
         }
         _ if needs_uv => Some(vec![0.0; 2 * n]),
         _ => None,
@@ -517,18 +520,22 @@ fn primitive_json(
     // JOINTS_n / WEIGHTS_n.
     if joint_count > 0 {
         if mesh.joints.len() != n || mesh.weights.len() != n {
-            return Err(format!(
-                "cannot export: {what} has {} joint and {} weight sets for {n} vertices",
+            return Err(ExportError::Invalid(format!(
+                "{what} has {} joint and {} weight sets for {n} vertices",
                 mesh.joints.len(),
                 mesh.weights.len()
-            ));
+            )));
         }
         let mut joints = Vec::with_capacity(n);
         let mut weights = Vec::with_capacity(n);
         let mut most = 1;
         for v in 0..n {
             let (j, w, used) = clean_influences(&mesh.joints[v], &mesh.weights[v], joint_count)
-                .map_err(|e| format!("cannot export: {what} vertex {v}: {e}"))?;
+                .map_err(|JointOutOfRange(j)| {
+                    ExportError::Invalid(format!(
+                        "{what} vertex {v}: joint index {j} is out of range (the skeleton has {joint_count} joints)"
+                    ))
+                })?;
             most = most.max(used);
             joints.push(j);
             weights.push(w);
@@ -635,7 +642,7 @@ fn clean_influences(
     joints: &[u16; MAX_INFLUENCES],
     weights: &[f32; MAX_INFLUENCES],
     joint_count: usize,
-) -> Result<([u16; MAX_INFLUENCES], [f32; MAX_INFLUENCES], usize), String> {
+) -> Result<([u16; MAX_INFLUENCES], [f32; MAX_INFLUENCES], usize), JointOutOfRange> {
     let mut list: Vec<(u16, f64)> = Vec::with_capacity(MAX_INFLUENCES);
     for k in 0..MAX_INFLUENCES {
         let w = weights[k];
@@ -644,9 +651,7 @@ fn clean_influences(
         }
         let j = joints[k];
         if j as usize >= joint_count {
-            return Err(format!(
-                "joint index {j} is out of range (the skeleton has {joint_count} joints)"
-            ));
+            return Err(JointOutOfRange(j));
         }
         match list.iter_mut().find(|e| e.0 == j) {
             Some(e) => e.1 += w as f64,
@@ -682,6 +687,10 @@ fn clean_influences(
     Ok((out_j, out_w, used))
 }
 
+/// An influence on a joint the skeleton does not have.
+#[derive(Debug)]
+struct JointOutOfRange(u16);
+
 fn normalize_quat(q: Quat) -> Option<Quat> {
     let len = q.length();
     if len.is_finite() && len > 1e-12 {
@@ -695,11 +704,11 @@ fn animation_json(
     clip: &Clip,
     character: &Character,
     bin: &mut Bin,
-) -> Result<Option<Value>, String> {
+) -> Result<Option<Value>, ExportError> {
     let skeleton = &character.skeleton;
     let joint_count = skeleton.len();
     clip.validate(joint_count)
-        .map_err(|e| format!("cannot export clip '{}': {e}", clip.name))?;
+        .map_err(|e| ExportError::Invalid(format!("clip '{}': {e}", clip.name)))?;
     let frames = clip.frame_count();
     if frames == 0 || joint_count == 0 {
         return Ok(None);

@@ -2,7 +2,7 @@
 //! every animation resampled to frames. Nodes above the skeleton are baked into its roots, so
 //! the result is in metres, Y up, world space.
 
-use super::FileError;
+use super::{FileError, ImportError};
 use crate::rig::{
     mesh::{Material, TextureImage},
     Character, Clip, Skeleton, SkinnedMesh, Transform,
@@ -23,14 +23,13 @@ pub struct GltfAsset {
 
 /// Read a `.glb` or `.gltf` file.
 pub fn load_gltf(path: &Path) -> Result<GltfAsset, FileError> {
-    let bytes =
-        std::fs::read(path).map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
+    let bytes = std::fs::read(path).map_err(|e| FileError::read(path, e))?;
     parse_gltf(&bytes, path)
 }
 
 /// Parse glTF bytes; `path` names the file in errors and locates external buffers.
 pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
-    let err = |m: String| FileError::new(path, m);
+    let err = |m: String| FileError::new(path, ImportError::Malformed(m));
     let is_glb_name = path
         .extension()
         .map(|e| e.eq_ignore_ascii_case("glb"))
@@ -63,10 +62,10 @@ pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
     }
     let gltf = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| err(format!("invalid glTF: {e}")))?;
-    validate_json(gltf.document.as_json()).map_err(err)?;
+    validate_json(gltf.document.as_json()).map_err(|e| FileError::new(path, e))?;
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let buffers = load_buffers(&gltf, &dir, path)?;
-    check_accessors(&gltf.document, &buffers).map_err(err)?;
+    check_accessors(&gltf.document, &buffers).map_err(|e| FileError::new(path, e))?;
     Importer {
         doc: &gltf.document,
         buffers: &buffers,
@@ -79,7 +78,7 @@ pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
 
 /// The glTF schema checks (every index in range), except the POSITION min/max that many
 /// exporters leave out and that the importer does not need.
-fn validate_json(root: &gltf_json::Root) -> Result<(), String> {
+fn validate_json(root: &gltf_json::Root) -> Result<(), ImportError> {
     use gltf_json::validation::Validate;
     let mut errors = Vec::new();
     root.validate(root, gltf_json::Path::new, &mut |path, error| {
@@ -97,10 +96,10 @@ fn validate_json(root: &gltf_json::Root) -> Result<(), String> {
         } else {
             String::new()
         };
-        Err(format!(
+        Err(ImportError::Malformed(format!(
             "invalid glTF: {}{more}",
             errors[..errors.len().min(3)].join("; ")
-        ))
+        )))
     }
 }
 
@@ -110,7 +109,7 @@ fn load_buffers(gltf: &gltf::Gltf, dir: &Path, path: &Path) -> Result<Vec<Vec<u8
     for buffer in gltf.document.buffers() {
         let data = match buffer.source() {
             gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
-                FileError::new(
+                malformed(
                     path,
                     "buffer refers to a GLB binary chunk the file does not have",
                 )
@@ -118,7 +117,7 @@ fn load_buffers(gltf: &gltf::Gltf, dir: &Path, path: &Path) -> Result<Vec<Vec<u8
             gltf::buffer::Source::Uri(uri) => read_uri(uri, dir, path)?,
         };
         if data.len() < buffer.length() {
-            return Err(FileError::new(
+            return Err(malformed(
                 path,
                 format!(
                     "buffer {} is truncated: {} bytes declared, {} present",
@@ -139,10 +138,10 @@ fn read_uri(uri: &str, dir: &Path, path: &Path) -> Result<Vec<u8>, FileError> {
     if let Some(rest) = uri.strip_prefix("data:") {
         let (_, payload) = rest
             .split_once(";base64,")
-            .ok_or_else(|| FileError::new(path, "data URI is not base64"))?;
+            .ok_or_else(|| malformed(path, "data URI is not base64"))?;
         return base64::engine::general_purpose::STANDARD
             .decode(payload)
-            .map_err(|e| FileError::new(path, format!("bad base64 in data URI: {e}")));
+            .map_err(|e| malformed(path, format!("bad base64 in data URI: {e}")));
     }
     let decoded = percent_decode(uri);
     let rel = Path::new(&decoded);
@@ -154,23 +153,30 @@ fn read_uri(uri: &str, dir: &Path, path: &Path) -> Result<Vec<u8>, FileError> {
             .components()
             .any(|c| !matches!(c, Component::Normal(_) | Component::CurDir));
     if outside {
-        return Err(FileError::new(
-            path,
-            format!("refusing buffer URI '{uri}': it points outside the file's folder"),
-        ));
+        return Err(refused_uri(path, uri));
     }
     let full: PathBuf = dir.join(rel);
     let canon_dir = dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf());
     if let Ok(canon) = full.canonicalize() {
         if !canon.starts_with(&canon_dir) {
-            return Err(FileError::new(
-                path,
-                format!("refusing buffer URI '{uri}': it points outside the file's folder"),
-            ));
+            return Err(refused_uri(path, uri));
         }
     }
-    std::fs::read(&full)
-        .map_err(|e| FileError::new(path, format!("cannot read buffer '{uri}': {e}")))
+    std::fs::read(&full).map_err(|e| malformed(path, format!("cannot read buffer '{uri}': {e}")))
+}
+
+/// A file that breaks the glTF format.
+fn malformed(path: &Path, message: impl Into<String>) -> FileError {
+    FileError::new(path, ImportError::Malformed(message.into()))
+}
+
+fn refused_uri(path: &Path, uri: &str) -> FileError {
+    FileError::new(
+        path,
+        ImportError::Refused(format!(
+            "refusing buffer URI '{uri}': it points outside the file's folder"
+        )),
+    )
 }
 
 fn percent_decode(s: &str) -> String {
@@ -193,25 +199,25 @@ fn percent_decode(s: &str) -> String {
 
 /// Every accessor's bytes must lie inside its buffer view, and every view inside its buffer,
 /// so the readers below never index out of range.
-fn check_accessors(doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<(), String> {
+fn check_accessors(doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<(), ImportError> {
     for view in doc.views() {
         let end = view.offset().checked_add(view.length());
         let blen = buffers[view.buffer().index()].len();
         if end.is_none_or(|e| e > blen) {
-            return Err(format!(
+            return Err(ImportError::Malformed(format!(
                 "bufferView {} runs past the end of buffer {} ({} bytes)",
                 view.index(),
                 view.buffer().index(),
                 blen
-            ));
+            )));
         }
     }
     for acc in doc.accessors() {
         if acc.sparse().is_some() {
-            return Err(format!(
+            return Err(ImportError::Unsupported(format!(
                 "accessor {}: sparse accessors are not supported",
                 acc.index()
-            ));
+            )));
         }
         let Some(view) = acc.view() else { continue };
         let elem = acc.size();
@@ -224,12 +230,12 @@ fn check_accessors(doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<(), Stri
             .checked_add(stride.checked_mul(acc.count() - 1).unwrap_or(usize::MAX))
             .and_then(|x| x.checked_add(elem));
         if need.is_none_or(|n| n > view.length()) || stride < elem {
-            return Err(format!(
+            return Err(ImportError::Malformed(format!(
                 "accessor {} ({} elements) does not fit in bufferView {}",
                 acc.index(),
                 acc.count(),
                 view.index()
-            ));
+            )));
         }
     }
     Ok(())
@@ -248,8 +254,14 @@ fn node_local(node: &gltf::Node) -> Affine3A {
 }
 
 impl Importer<'_> {
+    /// The file breaks the glTF format.
     fn err(&self, m: impl Into<String>) -> FileError {
-        FileError::new(self.path, m)
+        malformed(self.path, m)
+    }
+
+    /// A valid glTF that Tangent does not take.
+    fn unsupported(&self, m: impl Into<String>) -> FileError {
+        FileError::new(self.path, ImportError::Unsupported(m.into()))
     }
 
     fn run(mut self) -> Result<GltfAsset, FileError> {
@@ -287,7 +299,7 @@ impl Importer<'_> {
         }
 
         if doc.skins().len() == 0 {
-            return Err(self.err(
+            return Err(self.unsupported(
                 "the file has no skin: Tangent needs a skinned character (a mesh bound to joints)",
             ));
         }
@@ -370,7 +382,7 @@ impl Importer<'_> {
                     .find(|a| uneven_scale(&locals[*a]).is_some())
                     .and_then(|a| nodes[a].name().map(|n| format!("'{n}'")))
                     .unwrap_or_else(|| "a node".into());
-                return Err(self.err(format!(
+                return Err(self.unsupported(format!(
                     "{culprit} above the skeleton scales unevenly or mirrors ({:.3}, {:.3}, {:.3}): Tangent bakes translation, rotation and uniform scale above the skeleton, not a stretch or a mirror; apply the scale in the exporter",
                     scale.x, scale.y, scale.z
                 )));
@@ -384,12 +396,14 @@ impl Importer<'_> {
         let mut skeleton = Skeleton::new(names, parents, rest_local);
         skeleton
             .validate()
-            .map_err(|m| self.err(format!("skeleton: {m}")))?;
+            .map_err(|e| FileError::new(self.path, ImportError::Skeleton(e)))?;
 
         let materials = self.materials()?;
         let meshes = self.meshes(&nodes, &parent, &world, &node_to_joint, &in_skeleton)?;
         if meshes.is_empty() {
-            return Err(self.err("the file has skins but no mesh with triangles bound to them"));
+            return Err(
+                self.unsupported("the file has skins but no mesh with triangles bound to them")
+            );
         }
         // Bind at the node rest pose: positions are world-space at rest.
         skeleton.inverse_bind = skeleton.global_rest.iter().map(|g| g.inverse()).collect();
@@ -435,8 +449,7 @@ impl Importer<'_> {
                                 Some((bytes, mime))
                             }
                             Err(e) => {
-                                self.warnings
-                                    .push(format!("texture skipped: {}", e.message));
+                                self.warnings.push(format!("texture skipped: {}", e.kind));
                                 None
                             }
                         }
@@ -816,7 +829,7 @@ impl Importer<'_> {
                 clip.animated_translation[j] = *a || skeleton.parents[j].is_none();
             }
             clip.validate(nj)
-                .map_err(|m| self.err(format!("animation '{aname}': {m}")))?;
+                .map_err(|e| self.err(format!("animation '{aname}': {e}")))?;
             clips.push(clip);
         }
         Ok(clips)
@@ -1017,6 +1030,7 @@ mod tests {
 
     #[test]
     fn uris_outside_the_folder_are_refused() {
+        use crate::io::FileErrorKind;
         let dir = std::env::temp_dir();
         for uri in [
             "../x.bin",
@@ -1026,7 +1040,10 @@ mod tests {
             "a/../../x.bin",
         ] {
             let e = read_uri(uri, &dir, Path::new("t.gltf")).unwrap_err();
-            assert!(e.message.contains("outside"), "{uri}: {}", e.message);
+            assert!(
+                matches!(&e.kind, FileErrorKind::Import(ImportError::Refused(m)) if m.contains("outside")),
+                "{uri}: {e}"
+            );
         }
     }
 }

@@ -1,6 +1,6 @@
 //! Opening whatever the user names: a skinned body or a motion, by file extension.
 
-use super::{builtin, bvh, gltf_import, FileError};
+use super::{builtin, bvh, gltf_import, AnimationError, FileError, ImportError};
 use crate::rig::{Character, Clip};
 use std::path::Path;
 
@@ -19,11 +19,18 @@ pub fn load_character(path: &Path) -> Result<gltf_import::GltfAsset, FileError> 
         "glb" | "gltf" => gltf_import::load_gltf(path),
         "bvh" => Err(FileError::new(
             path,
-            "a BVH has no mesh: give a skinned body (.glb/.gltf) here and the BVH as --motion",
+            ImportError::Unsupported(
+                "a BVH has no mesh: give a skinned body (.glb/.gltf) here and the BVH as --motion"
+                    .into(),
+            ),
         )),
         other => Err(FileError::new(
             path,
-            format!("unknown character format '.{other}': expected .glb or .gltf"),
+            ImportError::UnknownFormat {
+                role: "character",
+                extension: other.into(),
+                expected: ".glb or .gltf",
+            },
         )),
     }
 }
@@ -40,7 +47,8 @@ pub fn load_motion(path: &Path, animation: Option<&str>) -> Result<Motion, FileE
         }
         "glb" | "gltf" => {
             let asset = gltf_import::load_gltf(path)?;
-            let clip = pick_animation(&asset, animation).map_err(|m| FileError::new(path, m))?;
+            let clip = pick_animation(&asset, animation)
+                .map_err(|e| FileError::new(path, ImportError::Animation(e)))?;
             Ok(Motion {
                 performer: asset.character,
                 clip,
@@ -48,26 +56,31 @@ pub fn load_motion(path: &Path, animation: Option<&str>) -> Result<Motion, FileE
         }
         other => Err(FileError::new(
             path,
-            format!("unknown motion format '.{other}': expected .bvh, .glb or .gltf"),
+            ImportError::UnknownFormat {
+                role: "motion",
+                extension: other.into(),
+                expected: ".bvh, .glb or .gltf",
+            },
         )),
     }
 }
 
 /// The animation called `name`, or the first one.
-pub fn pick_animation(asset: &gltf_import::GltfAsset, name: Option<&str>) -> Result<Clip, String> {
-    let names: Vec<&str> = asset.clips.iter().map(|c| c.name.as_str()).collect();
+pub fn pick_animation(
+    asset: &gltf_import::GltfAsset,
+    name: Option<&str>,
+) -> Result<Clip, AnimationError> {
     match name {
         Some(n) => asset
             .clips
             .iter()
             .find(|c| c.name == n)
             .cloned()
-            .ok_or_else(|| format!("no animation named '{n}' (it has: {})", names.join(", "))),
-        None => asset
-            .clips
-            .first()
-            .cloned()
-            .ok_or_else(|| "the file has no animation: give a motion with --motion".to_string()),
+            .ok_or_else(|| AnimationError::NoSuchName {
+                name: n.into(),
+                known: asset.clips.iter().map(|c| c.name.clone()).collect(),
+            }),
+        None => asset.clips.first().cloned().ok_or(AnimationError::None),
     }
 }
 

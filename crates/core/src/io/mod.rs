@@ -8,7 +8,7 @@ pub mod glb_export;
 pub mod gltf_import;
 pub mod load;
 
-pub use error::FileError;
+pub use error::{AnimationError, ExportError, FileError, FileErrorKind, ImportError};
 
 /// Write `bytes` to a temporary file beside `path` (synced), then rename it over `path`, so a
 /// failed write never leaves a half-written file; on failure the temporary file is removed.
@@ -20,7 +20,7 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), FileErro
         .unwrap_or(std::path::Path::new("."));
     let name = path
         .file_name()
-        .ok_or_else(|| FileError::new(path, "output path has no file name"))?;
+        .ok_or_else(|| FileError::new(path, FileErrorKind::NoFileName))?;
     // Unique per process and per write, so parallel writes never share a temporary file.
     static COUNTER: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
     let unique = COUNTER.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
@@ -42,14 +42,20 @@ pub fn write_atomic(path: &std::path::Path, bytes: &[u8]) -> Result<(), FileErro
         let _ = std::fs::remove_file(&tmp);
         return Err(FileError::new(
             path,
-            format!("cannot write (temporary file {}): {e}", tmp.display()),
+            FileErrorKind::Write {
+                tmp,
+                error: std::sync::Arc::new(e),
+            },
         ));
     }
     std::fs::rename(&tmp, path).map_err(|e| {
         let _ = std::fs::remove_file(&tmp);
         FileError::new(
             path,
-            format!("cannot move {} into place: {e}", tmp.display()),
+            FileErrorKind::Rename {
+                tmp,
+                error: std::sync::Arc::new(e),
+            },
         )
     })
 }

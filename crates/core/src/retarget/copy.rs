@@ -15,7 +15,7 @@ use glam::{Affine3A, Quat, Vec3};
 use rayon::prelude::*;
 
 /// Why a copy could not be made.
-#[derive(Debug, thiserror::Error)]
+#[derive(Clone, Debug, thiserror::Error)]
 pub enum CopyError {
     #[error("the {which} character has no joint mapped to the hips: fix its bone map")]
     NoHips { which: &'static str },

@@ -5,6 +5,7 @@ use super::kinematics::{forward, Rig};
 use super::objective::{pair_flags, PairIndex, Problem, SolverSensor, SourcePair, Weights};
 use super::scene::Scene;
 use super::solver::SolveSettings;
+use crate::io::FileError;
 use crate::perception::measures::contact::arm_radius;
 use crate::perception::pairs::{select_pairs, BodyPart, PairSet};
 use crate::perception::sensors::{PosedSensors, SensorSet};
@@ -45,32 +46,28 @@ impl Default for RetargetSettings {
 
 impl RetargetSettings {
     /// Read a preset (RON, or JSON by extension).
-    pub fn load(path: &std::path::Path) -> Result<Self, crate::io::FileError> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| crate::io::FileError::new(path, format!("cannot read: {e}")))?;
+    pub fn load(path: &std::path::Path) -> Result<Self, FileError> {
+        let text = std::fs::read_to_string(path).map_err(|e| FileError::read(path, e))?;
         let json = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("json"));
         if json {
-            serde_json::from_str(&text)
-                .map_err(|e| crate::io::FileError::new(path, format!("bad settings: {e}")))
+            serde_json::from_str(&text).map_err(|e| FileError::syntax(path, "bad settings", e))
         } else {
-            ron::from_str(&text)
-                .map_err(|e| crate::io::FileError::new(path, format!("bad settings: {e}")))
+            ron::from_str(&text).map_err(|e| FileError::syntax(path, "bad settings", e))
         }
     }
 
     /// Write a preset (RON, or JSON by extension), atomically.
-    pub fn save(&self, path: &std::path::Path) -> Result<(), crate::io::FileError> {
+    pub fn save(&self, path: &std::path::Path) -> Result<(), FileError> {
         let json = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("json"));
         let text = if json {
-            serde_json::to_string_pretty(self)
-                .map_err(|e| crate::io::FileError::new(path, e.to_string()))?
+            serde_json::to_string_pretty(self).map_err(|e| FileError::encode(path, "JSON", e))?
         } else {
             ron::ser::to_string_pretty(self, ron::ser::PrettyConfig::default())
-                .map_err(|e| crate::io::FileError::new(path, e.to_string()))?
+                .map_err(|e| FileError::encode(path, "RON", e))?
         };
         crate::io::write_atomic(path, text.as_bytes())
     }
@@ -88,12 +85,28 @@ pub struct Prepared {
     pub pairs: PairSet,
 }
 
+/// Why a scene gives no problem to solve.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum ProblemError {
+    #[error("the {which} has no hips in its bone map: the solver moves the body from its hips")]
+    NoHips { which: &'static str },
+    #[error("the source clip has {source_frames} frames and the copy {copy_frames}")]
+    Lengths {
+        source_frames: usize,
+        copy_frames: usize,
+    },
+}
+
 /// The solver's rig of a skeleton: every mapped joint carries a rotation variable; the hips
-/// carry the translation.
-pub fn solver_rig(skeleton: &Skeleton, map: &BoneMap) -> Result<Rig, String> {
+/// carry the translation. `which` names the body in the error ("source", "target").
+pub fn solver_rig(
+    skeleton: &Skeleton,
+    map: &BoneMap,
+    which: &'static str,
+) -> Result<Rig, ProblemError> {
     let root = map
         .get(ProfileBone::Hips)
-        .ok_or("no hips in the bone map")?;
+        .ok_or(ProblemError::NoHips { which })?;
     let mut var_joints: Vec<usize> = ProfileBone::ALL
         .iter()
         .filter_map(|b| map.get(*b))
@@ -317,7 +330,7 @@ fn globals_clip(rig: &Rig, clip: &Clip) -> Vec<DAffine3> {
 }
 
 /// Build the problem for `scene` with `settings`.
-pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepared, String> {
+pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepared, ProblemError> {
     let ps = &settings.perception;
     let source_sensors = SensorSet::build(&scene.source, &scene.source_map, &ps.sensors);
     let target_sensors = SensorSet::build(&scene.target, &scene.target_map, &ps.sensors);
@@ -329,8 +342,8 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         &ps.pairs,
     );
 
-    let src_rig = solver_rig(&scene.source.skeleton, &scene.source_map)?;
-    let rig = solver_rig(&scene.target.skeleton, &scene.target_map)?;
+    let src_rig = solver_rig(&scene.source.skeleton, &scene.source_map, "source")?;
+    let rig = solver_rig(&scene.target.skeleton, &scene.target_map, "target")?;
     let src_sensors = solver_sensors(&scene.source, &source_sensors);
     let mut tgt_sensors = solver_sensors(&scene.target, &target_sensors);
     // Hand probes after the sensors (sensor indices stay as perception made them); observed by
@@ -357,7 +370,10 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
     }
     let frames = scene.copy.frame_count();
     if scene.source_clip.frame_count() != frames {
-        return Err("source clip and copy differ in length".into());
+        return Err(ProblemError::Lengths {
+            source_frames: scene.source_clip.frame_count(),
+            copy_frames: frames,
+        });
     }
     // The source's field with the solver's own sensor posing, so both sides agree.
     let (sp, sf) = pose_sensors_clip(&src_rig, &scene.source_clip, &src_sensors);

@@ -1,7 +1,7 @@
 //! A whole retarget as one value: scene and settings in, clips and report out. The CLI, the
 //! benchmarks and the editor call these.
 
-use super::problem::{apply_solution, build_problem, Prepared, RetargetSettings};
+use super::problem::{apply_solution, build_problem, Prepared, ProblemError, RetargetSettings};
 use super::report::{contact_pairs, measure_source, measure_target, Measures, SourceSide};
 use super::scene::{Facing, References, Scene};
 use super::solver::{solve, Progress, SolveResult};
@@ -142,7 +142,7 @@ pub fn solve_scene(
     settings: &RetargetSettings,
     cancel: &AtomicBool,
     on_progress: impl FnMut(Progress),
-) -> Result<(Clip, Prepared, SolveResult), String> {
+) -> Result<(Clip, Prepared, SolveResult), ProblemError> {
     let prepared = build_problem(scene, settings)?;
     let (clip, result) = solve_prepared(scene, &prepared, settings, cancel, on_progress);
     Ok((clip, prepared, result))

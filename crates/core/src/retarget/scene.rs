@@ -1,13 +1,13 @@
 //! A retargeting scene: source body wearing a motion, target body, and the skeletal copy.
 //! The CLI, the tests and the editor build it the same way.
 
-use super::copy::{copy_with_references, CopySide};
+use super::copy::{copy_with_references, CopyError, CopySide};
 use crate::io::gltf_import::GltfAsset;
 use crate::io::load::{self, Motion};
-use crate::io::FileError;
+use crate::io::{FileError, ImportError};
 use crate::perception::measures::Performance;
 use crate::rig::body_frame::{describe_direction, BodyFrame};
-use crate::rig::bone_map::BoneMapFile;
+use crate::rig::bone_map::{BoneMapError, BoneMapFile};
 use crate::rig::reference::ReferenceError;
 use crate::rig::{fk, BoneMap, Character, Clip, Reference, RestChoice};
 use serde::Serialize;
@@ -58,12 +58,16 @@ fn bone_map(
     file: &Option<PathBuf>,
     over: &Option<MapOverride>,
     path: &Path,
-) -> Result<BoneMap, FileError> {
+) -> Result<BoneMap, SceneError> {
     match (over, file) {
         (Some(MapOverride::Map(m)), _) => Ok(m.clone()),
-        (Some(MapOverride::ByName(f)), _) => BoneMap::from_file(skeleton, f)
-            .map_err(|e| FileError::new(path, format!("edited bone map: {e}"))),
-        (None, Some(f)) => crate::io::bone_map_file::load_bone_map(skeleton, f),
+        (Some(MapOverride::ByName(f)), _) => {
+            BoneMap::from_file(skeleton, f).map_err(|error| SceneError::EditedMap {
+                path: path.to_path_buf(),
+                error,
+            })
+        }
+        (None, Some(f)) => Ok(crate::io::bone_map_file::load_bone_map(skeleton, f)?),
         (None, None) => Ok(BoneMap::detect(skeleton)),
     }
 }
@@ -117,8 +121,39 @@ pub struct Scene {
     pub notes: Vec<String>,
 }
 
-fn copy_err(path: &Path, e: impl std::fmt::Display) -> FileError {
-    FileError::new(path, e.to_string())
+/// Why a scene could not be put together. Every case names the file at fault.
+#[derive(Clone, Debug, thiserror::Error)]
+pub enum SceneError {
+    /// A body, a motion or a bone map file could not be read.
+    #[error(transparent)]
+    File(#[from] FileError),
+    #[error("{}: edited bone map: {error}", path.display())]
+    EditedMap { path: PathBuf, error: BoneMapError },
+    #[error("{}: cannot find the standing reference pose: {error}; {advice}", path.display())]
+    Reference {
+        path: PathBuf,
+        error: ReferenceError,
+        advice: &'static str,
+    },
+    /// `context` says which copy failed ("cannot put this motion on the source: ").
+    #[error("{}: {context}{error}", path.display())]
+    Copy {
+        path: PathBuf,
+        context: &'static str,
+        error: CopyError,
+    },
+}
+
+impl SceneError {
+    /// The file the error is about.
+    pub fn path(&self) -> &Path {
+        match self {
+            SceneError::File(e) => &e.path,
+            SceneError::EditedMap { path, .. }
+            | SceneError::Reference { path, .. }
+            | SceneError::Copy { path, .. } => path,
+        }
+    }
 }
 
 /// The reference of one skeleton, or an error naming its file.
@@ -128,7 +163,7 @@ fn reference(
     clip: Option<&Clip>,
     choice: RestChoice,
     path: &Path,
-) -> Result<Reference, FileError> {
+) -> Result<Reference, SceneError> {
     Reference::build(&character.skeleton, map, clip, choice).map_err(|e| {
         let advice = match e {
             ReferenceError::Frame(_) => {
@@ -136,10 +171,11 @@ fn reference(
             }
             _ => "name a frame the clip has",
         };
-        FileError::new(
-            path,
-            format!("cannot find the standing reference pose: {e}; {advice}"),
-        )
+        SceneError::Reference {
+            path: path.to_path_buf(),
+            error: e,
+            advice,
+        }
     })
 }
 
@@ -181,12 +217,12 @@ fn facing_of(global: &[glam::Affine3A], map: &BoneMap) -> String {
 }
 
 impl Scene {
-    pub fn load(spec: &SceneSpec) -> Result<Scene, FileError> {
+    pub fn load(spec: &SceneSpec) -> Result<Scene, SceneError> {
         Scene::load_with(spec, &MapOverrides::default())
     }
 
     /// [`Scene::load`] with bone maps edited in memory.
-    pub fn load_with(spec: &SceneSpec, maps: &MapOverrides) -> Result<Scene, FileError> {
+    pub fn load_with(spec: &SceneSpec, maps: &MapOverrides) -> Result<Scene, SceneError> {
         let source = load::load_character(&spec.source)?;
         let motion = match &spec.motion {
             Some(m) => Some(load::load_motion(m, spec.animation.as_deref())?),
@@ -204,7 +240,7 @@ impl Scene {
         source_asset: &GltfAsset,
         motion: Option<&Motion>,
         target: &Character,
-    ) -> Result<Scene, FileError> {
+    ) -> Result<Scene, SceneError> {
         let source = source_asset.character.clone();
         let source_map = bone_map(
             &source.skeleton,
@@ -235,8 +271,10 @@ impl Scene {
                         reference: &source_ref,
                     },
                 )
-                .map_err(|e| {
-                    copy_err(mpath, format!("cannot put this motion on the source: {e}"))
+                .map_err(|error| SceneError::Copy {
+                    path: mpath.clone(),
+                    context: "cannot put this motion on the source: ",
+                    error,
                 })?;
                 let performer = Performer {
                     character: performer.clone(),
@@ -248,7 +286,7 @@ impl Scene {
             }
             _ => {
                 let clip = load::pick_animation(source_asset, spec.animation.as_deref())
-                    .map_err(|m| FileError::new(&spec.source, m))?;
+                    .map_err(|e| FileError::new(&spec.source, ImportError::Animation(e)))?;
                 let r = reference(&source, &source_map, Some(&clip), spec.rest, &spec.source)?;
                 (None, clip, r)
             }
@@ -275,7 +313,11 @@ impl Scene {
                 reference: &target_reference,
             },
         )
-        .map_err(|e| copy_err(&spec.target, e))?;
+        .map_err(|error| SceneError::Copy {
+            path: spec.target.clone(),
+            context: "",
+            error,
+        })?;
         let motion_name = |p: &Path| {
             p.file_name()
                 .map(|n| n.to_string_lossy().into_owned())

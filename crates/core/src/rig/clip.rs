@@ -95,34 +95,44 @@ impl Clip {
     }
 
     /// Check the clip fits a skeleton of `joint_count` joints and holds only finite numbers.
-    pub fn validate(&self, joint_count: usize) -> Result<(), String> {
+    pub fn validate(&self, joint_count: usize) -> Result<(), ClipError> {
         if self.joint_count != joint_count {
-            return Err(format!(
-                "clip has {} joints, skeleton has {joint_count}",
-                self.joint_count
-            ));
+            return Err(ClipError::JointCount {
+                clip: self.joint_count,
+                skeleton: joint_count,
+            });
         }
         if !(self.fps.is_finite() && self.fps > 0.0) {
-            return Err(format!("clip frame rate {} is not positive", self.fps));
+            return Err(ClipError::FrameRate(self.fps));
         }
         if self.rotations.len() != self.translations.len()
             || self.rotations.len() % joint_count.max(1) != 0
             || self.animated_translation.len() != joint_count
         {
-            return Err("clip arrays have inconsistent lengths".into());
+            return Err(ClipError::Lengths);
         }
+        let frame = |i: usize| i / joint_count.max(1);
         if let Some(i) = self.rotations.iter().position(|q| !q.is_finite()) {
-            return Err(format!(
-                "non-finite rotation at frame {}",
-                i / joint_count.max(1)
-            ));
+            return Err(ClipError::NonFiniteRotation { frame: frame(i) });
         }
         if let Some(i) = self.translations.iter().position(|t| !t.is_finite()) {
-            return Err(format!(
-                "non-finite translation at frame {}",
-                i / joint_count.max(1)
-            ));
+            return Err(ClipError::NonFiniteTranslation { frame: frame(i) });
         }
         Ok(())
     }
+}
+
+/// A clip that does not fit its skeleton or holds numbers that are not finite.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum ClipError {
+    #[error("clip has {clip} joints, skeleton has {skeleton}")]
+    JointCount { clip: usize, skeleton: usize },
+    #[error("clip frame rate {0} is not positive")]
+    FrameRate(f32),
+    #[error("clip arrays have inconsistent lengths")]
+    Lengths,
+    #[error("non-finite rotation at frame {frame}")]
+    NonFiniteRotation { frame: usize },
+    #[error("non-finite translation at frame {frame}")]
+    NonFiniteTranslation { frame: usize },
 }

@@ -92,32 +92,43 @@ impl Skeleton {
     }
 
     /// Check the invariants every importer must uphold.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), SkeletonError> {
         let n = self.names.len();
         if self.parents.len() != n
             || self.rest_local.len() != n
             || self.inverse_bind.len() != n
             || self.global_rest.len() != n
         {
-            return Err("skeleton arrays have different lengths".into());
+            return Err(SkeletonError::Lengths);
         }
         for (j, p) in self.parents.iter().enumerate() {
-            if let Some(p) = p {
-                if *p >= j {
-                    return Err(format!(
-                        "joint {j} has parent {p}, not in topological order"
-                    ));
+            if let Some(p) = *p {
+                if p >= j {
+                    return Err(SkeletonError::NotTopological {
+                        joint: j,
+                        parent: p,
+                    });
                 }
             }
         }
         for (j, t) in self.rest_local.iter().enumerate() {
             if !(t.translation.is_finite() && t.rotation.is_finite() && t.scale.is_finite()) {
-                return Err(format!(
-                    "joint '{}' has a non-finite rest transform",
-                    self.names[j]
-                ));
+                return Err(SkeletonError::NonFiniteRest {
+                    joint: self.names[j].clone(),
+                });
             }
         }
         Ok(())
     }
+}
+
+/// A skeleton that breaks the invariants [`Skeleton::validate`] checks.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum SkeletonError {
+    #[error("skeleton arrays have different lengths")]
+    Lengths,
+    #[error("joint {joint} has parent {parent}, not in topological order")]
+    NotTopological { joint: usize, parent: usize },
+    #[error("joint '{joint}' has a non-finite rest transform")]
+    NonFiniteRest { joint: String },
 }

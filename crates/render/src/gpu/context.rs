@@ -17,7 +17,7 @@ impl GpuContext {
     /// pictures do not depend on the machine's GPU; falls back to any other adapter that can
     /// read storage buffers in vertex shaders (GPU skinning needs it). `Err` says why there is
     /// none. Backends come from `WGPU_BACKEND` when it is set (default: Vulkan, Metal, DX12).
-    pub fn headless() -> Result<GpuContext, String> {
+    pub fn headless() -> Result<GpuContext, super::GpuError> {
         let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
         desc.backends = wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY);
         let backends = desc.backends;
@@ -32,9 +32,9 @@ impl GpuContext {
                 })
                 .collect();
         if adapters.is_empty() {
-            return Err(format!(
-                "no wgpu adapter with vertex storage buffers (backends {backends:?})"
-            ));
+            return Err(super::GpuError::NoAdapter {
+                backends: format!("{backends:?}"),
+            });
         }
         adapters.sort_by_key(|a| match a.get_info().device_type {
             wgpu::DeviceType::Cpu => 0,
@@ -49,7 +49,11 @@ impl GpuContext {
             required_limits: wgpu::Limits::default(),
             ..Default::default()
         }))
-        .map_err(|e| format!("cannot open {} ({:?}): {e}", info.name, info.backend))?;
+        .map_err(|e| super::GpuError::NoDevice {
+            adapter: info.name.clone(),
+            backend: format!("{:?}", info.backend),
+            message: e.to_string(),
+        })?;
         // Pictures are few: antialias them even on a software rasteriser.
         Ok(GpuContext::new(device, queue, info.name).with_msaa_samples(4))
     }

@@ -5,7 +5,7 @@
 //! ```no_run
 //! # use tangent_render::gpu::*;
 //! # use tangent_render::raster::Camera;
-//! # fn demo(character: &tangent_core::rig::Character, pose: &[glam::Affine3A], camera: &Camera) -> Result<(), String> {
+//! # fn demo(character: &tangent_core::rig::Character, pose: &[glam::Affine3A], camera: &Camera) -> Result<(), tangent_render::gpu::GpuError> {
 //! let ctx = GpuContext::headless()?;
 //! let mut renderer = SceneRenderer::new(&ctx);
 //! let mut body = CharacterGpu::new(&ctx, &renderer, character);
@@ -29,12 +29,14 @@
 
 pub mod character;
 pub mod context;
+pub mod error;
 pub mod renderer;
 pub mod row;
 pub mod target;
 
 pub use character::CharacterGpu;
 pub use context::GpuContext;
+pub use error::GpuError;
 pub use renderer::{
     render_image, srgb_to_linear, CharacterDraw, ColorMode, SceneRenderer, Style, ViewDraw,
 };

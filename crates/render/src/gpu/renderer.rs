@@ -655,7 +655,7 @@ pub fn render_image(
     draw: &ViewDraw,
     width: u32,
     height: u32,
-) -> Result<image::RgbImage, String> {
+) -> Result<image::RgbImage, super::GpuError> {
     let mut target = ViewTarget::new(ctx, width, height);
     renderer.render(ctx, &mut target, draw);
     let rgba = target.read_rgba(ctx)?;

@@ -38,7 +38,7 @@ impl RowRenderer {
         opts: &RowOptions,
         width: u32,
         height: u32,
-    ) -> Result<RgbImage, String> {
+    ) -> Result<RgbImage, super::GpuError> {
         let layout = layout_row(items, frame, opts, width, height);
         let same = self.bodies.len() == layout.items.len()
             && self

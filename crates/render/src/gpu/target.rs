@@ -168,7 +168,8 @@ impl ViewTarget {
 
     /// Copy the colour texture back as an RGBA image (sRGB bytes, top row first), waiting for
     /// the GPU to finish what was submitted. Handles the 256-byte row alignment of copies.
-    pub fn read_rgba(&self, ctx: &GpuContext) -> Result<image::RgbaImage, String> {
+    pub fn read_rgba(&self, ctx: &GpuContext) -> Result<image::RgbaImage, super::GpuError> {
+        let readback = |e: &dyn std::fmt::Display| super::GpuError::Readback(e.to_string());
         let (w, h) = self.size;
         let row = w as usize * 4;
         let align = wgpu::COPY_BYTES_PER_ROW_ALIGNMENT as usize;
@@ -210,21 +211,21 @@ impl ViewTarget {
                 submission_index: Some(submission),
                 timeout: Some(READ_TIMEOUT),
             })
-            .map_err(|e| format!("waiting for the GPU: {e}"))?;
+            .map_err(|e| super::GpuError::Readback(format!("waiting for the GPU: {e}")))?;
         recv.recv()
-            .map_err(|e| format!("reading the view back: {e}"))?
-            .map_err(|e| format!("reading the view back: {e}"))?;
+            .map_err(|e| readback(&e))?
+            .map_err(|e| readback(&e))?;
         let mut pixels = Vec::with_capacity(row * h as usize);
         {
             let data = buffer
                 .slice(..)
                 .get_mapped_range()
-                .map_err(|e| format!("reading the view back: {e}"))?;
+                .map_err(|e| readback(&e))?;
             for r in data.chunks_exact(padded) {
                 pixels.extend_from_slice(&r[..row]);
             }
         }
         buffer.unmap();
-        image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| "readback size mismatch".into())
+        image::RgbaImage::from_raw(w, h, pixels).ok_or_else(|| readback(&"size mismatch"))
     }
 }

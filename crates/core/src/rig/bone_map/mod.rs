@@ -297,7 +297,7 @@ impl BoneMap {
     }
 
     /// Resolve a stored map against a skeleton. Errors name the offending entry.
-    pub fn from_file(skeleton: &Skeleton, file: &BoneMapFile) -> Result<BoneMap, String> {
+    pub fn from_file(skeleton: &Skeleton, file: &BoneMapFile) -> Result<BoneMap, BoneMapError> {
         let mut map = BoneMap::empty();
         map.convention = if file.convention.is_empty() {
             "file".into()
@@ -305,26 +305,45 @@ impl BoneMap {
             file.convention.clone()
         };
         for (bone, joint) in &file.bones {
-            let b = ProfileBone::from_name(bone).ok_or_else(|| {
-                let names: Vec<&str> = ProfileBone::ALL.iter().map(|b| b.name()).collect();
-                format!(
-                    "unknown profile bone '{bone}' (known: {})",
-                    names.join(", ")
-                )
-            })?;
+            let b = ProfileBone::from_name(bone)
+                .ok_or_else(|| BoneMapError::UnknownBone(bone.clone()))?;
             let j = skeleton
                 .find(joint)
-                .ok_or_else(|| format!("{bone}: joint '{joint}' is not in the skeleton"))?;
+                .ok_or_else(|| BoneMapError::NoSuchJoint {
+                    bone: bone.clone(),
+                    joint: joint.clone(),
+                })?;
             if let Some(other) = map.bone_of_joint(j) {
-                return Err(format!(
-                    "joint '{joint}' is mapped to both {} and {bone}",
-                    other.name()
-                ));
+                return Err(BoneMapError::JointTwice {
+                    joint: joint.clone(),
+                    first: other,
+                    second: b,
+                });
             }
             map.set(b, Some(j));
         }
         Ok(map)
     }
+}
+
+/// Why a stored bone map does not fit a skeleton.
+#[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
+pub enum BoneMapError {
+    #[error("unknown profile bone '{0}' (known: {names})", names = profile_names())]
+    UnknownBone(String),
+    #[error("{bone}: joint '{joint}' is not in the skeleton")]
+    NoSuchJoint { bone: String, joint: String },
+    #[error("joint '{joint}' is mapped to both {} and {}", first.name(), second.name())]
+    JointTwice {
+        joint: String,
+        first: ProfileBone,
+        second: ProfileBone,
+    },
+}
+
+fn profile_names() -> String {
+    let names: Vec<&str> = ProfileBone::ALL.iter().map(|b| b.name()).collect();
+    names.join(", ")
 }
 
 fn horizontal(v: Vec3) -> Vec3 {
