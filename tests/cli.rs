@@ -131,7 +131,7 @@ fn retarget_writes_glb_and_report_and_refuses_to_overwrite_an_input() {
     assert!(r["seconds"].as_f64().unwrap() > 0.0);
     assert!(out.is_file());
     // The output may not be an input.
-    let before = std::fs::read(&t).unwrap();
+    let before = std::fs::read(t).unwrap();
     fails_naming(
         &[
             "retarget", "--source", s, "--motion", m, "--target", t, "--out", t,

@@ -731,7 +731,7 @@ pub fn write_motions(
         let path = out.join(format!("{name}.glb"));
         tangent_core::io::glb_export::export_glb(
             &body.character,
-            &[a.clip.clone()],
+            std::slice::from_ref(&a.clip),
             &path,
             &[body_path],
         )?;

@@ -147,12 +147,9 @@ pub fn run(shared: &Path, mut each: impl FnMut(CorpusCase)) -> Result<(), FileEr
     let bodies = bodies(shared)?;
     let body_assets: Vec<Result<GltfAsset, FileError>> =
         bodies.iter().map(|b| load::load_character(b)).collect();
-    // The wearers and motions, loaded once each.
-    let mut cache: Vec<(
-        PathBuf,
-        Option<String>,
-        Result<(GltfAsset, Option<Motion>), FileError>,
-    )> = Vec::new();
+    // The wearers and motions, loaded once each: (file, animation, wearer and motion).
+    type Loaded = Result<(GltfAsset, Option<Motion>), FileError>;
+    let mut cache: Vec<(PathBuf, Option<String>, Loaded)> = Vec::new();
     for m in motions {
         let key = (m.file.clone(), m.animation.clone());
         if !cache.iter().any(|c| (c.0.clone(), c.1.clone()) == key) {

@@ -49,25 +49,40 @@ type Row = (
     String,
     bool,
     Option<Fidelity>,
-    Vec<Result<Option<Fidelity>, String>>,
+    Vec<Result<Option<Fidelity>, Unmeasured>>,
 );
+
+/// Why a case has no fidelity: its scene did not load, or its result file is missing or
+/// holds no animation.
+#[derive(Debug, thiserror::Error)]
+enum Unmeasured {
+    #[error(transparent)]
+    Scene(#[from] tangent_core::retarget::scene::SceneError),
+    #[error(transparent)]
+    Result(#[from] tangent_core::io::FileError),
+    #[error("{}: no animation", .0.display())]
+    NoAnimation(std::path::PathBuf),
+}
 
 /// The fidelity of one case's result: Tangent's copy, or the result file for it.
 fn measure(
     case: &CorpusCase,
     results: Option<&Path>,
-) -> Result<(Option<Fidelity>, Option<Fidelity>), String> {
-    let scene = case.scene.as_ref().map_err(|e| e.to_string())?;
+) -> Result<(Option<Fidelity>, Option<Fidelity>), Unmeasured> {
+    let scene = case
+        .scene
+        .as_ref()
+        .map_err(|e| Unmeasured::Scene(e.clone()))?;
     match results {
-        None => case.fidelity().ok_or_else(|| "no scene".to_string()),
+        // The scene loaded, so the copy's fidelity is there.
+        None => Ok(case.fidelity().unwrap_or((None, None))),
         Some(dir) => {
             let file = result_file(dir, &case.motion.name, &corpus::body_name(&case.body));
-            let asset =
-                tangent_core::io::gltf_import::load_gltf(&file).map_err(|e| e.to_string())?;
+            let asset = tangent_core::io::gltf_import::load_gltf(&file)?;
             let clip = asset
                 .clips
                 .first()
-                .ok_or_else(|| format!("{}: no animation", file.display()))?
+                .ok_or_else(|| Unmeasured::NoAnimation(file.clone()))?
                 .by_joint_name(&asset.character.skeleton, &scene.target.skeleton);
             let p = scene.performance();
             Ok((None, fidelity(&p, &scene.target_performance(&clip))))

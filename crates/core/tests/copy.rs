@@ -19,7 +19,7 @@ fn copy_onto_the_same_skeleton_reproduces_the_motion() {
     let hips = map.get(ProfileBone::Hips).unwrap();
     for f in 0..3 {
         let r = clip.rotations_at_mut(f);
-        r[la] = r[la] * Quat::from_rotation_y(0.3 * f as f32);
+        r[la] *= Quat::from_rotation_y(0.3 * f as f32);
         r[hips] = Quat::from_rotation_y(0.2 * f as f32);
         clip.translations_at_mut(f)[hips] += Vec3::new(0.1 * f as f32, -0.05 * f as f32, 0.0);
     }
@@ -149,7 +149,7 @@ fn bvh_text(joints: &[(&str, Option<usize>, [f32; 3])]) -> String {
 fn scene_with_motion(
     text: &str,
     name: &str,
-) -> Result<tangent_core::retarget::scene::Scene, String> {
+) -> Result<tangent_core::retarget::scene::Scene, tangent_core::retarget::scene::SceneError> {
     let dir = tempfile::tempdir().unwrap();
     let file = dir.path().join(name);
     std::fs::write(&file, text).unwrap();
@@ -159,7 +159,6 @@ fn scene_with_motion(
         target: "builtin:heavy".into(),
         ..Default::default()
     })
-    .map_err(|e| e.to_string())
 }
 
 #[test]
@@ -175,6 +174,11 @@ fn a_skeleton_that_is_no_humanoid_gets_an_error_saying_what_was_expected() {
         })
         .collect();
     let e = scene_with_motion(&bvh_text(&chain), "snake.bvh").unwrap_err();
+    assert!(
+        matches!(&e, tangent_core::retarget::scene::SceneError::Reference { path, .. } if path.ends_with("snake.bvh")),
+        "{e:?}"
+    );
+    let e = e.to_string();
     assert!(e.contains("snake.bvh"), "{e}");
     assert!(e.contains("expected a humanoid skeleton"), "{e}");
     assert!(e.contains("bone map"), "{e}");

@@ -101,7 +101,7 @@ fn a_limb_wrung_about_its_own_axis_keeps_its_direction_and_is_flagged() {
         for f in 0..wrung.frame_count() {
             let r = &mut wrung.rotations_at_mut(f)[j];
             // The thigh runs along −Y in its own space at rest.
-            *r = *r * Quat::from_axis_angle(-Vec3::Y, 155f32.to_radians());
+            *r *= Quat::from_axis_angle(-Vec3::Y, 155f32.to_radians());
         }
     }
     let f = measure(&s, &map, &clip, &wrung);
@@ -129,7 +129,7 @@ fn a_forearm_turned_by_a_known_angle_shows_that_twist() {
     let j = map.get(ProfileBone::LeftForearm).unwrap();
     for f in 0..pronated.frame_count() {
         let r = &mut pronated.rotations_at_mut(f)[j];
-        *r = *r * Quat::from_rotation_x(40f32.to_radians());
+        *r *= Quat::from_rotation_x(40f32.to_radians());
     }
     let f = measure(&s, &map, &clip, &pronated);
     let t = f.per_bone["left_forearm"].twist.unwrap();

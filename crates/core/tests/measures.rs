@@ -426,7 +426,7 @@ fn pose_change_and_end_effector_error_on_known_numbers() {
     // 40° on one of the 22 mapped joints in half the frames: mean 40·2/(22·4) degrees.
     for f in 0..2 {
         let r = b.rotations_at_mut(f);
-        r[la] = r[la] * Quat::from_rotation_x(40f32.to_radians());
+        r[la] *= Quat::from_rotation_x(40f32.to_radians());
     }
     let d = pose_change_deg(&s, &map, &a, &b);
     let want = 40.0 * 2.0 / (22.0 * 4.0);

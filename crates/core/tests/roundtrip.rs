@@ -60,8 +60,7 @@ fn synthetic_clip_survives_export_and_import() {
     for f in 0..12 {
         for j in 0..s.len() {
             let r = clip.rotations_at_mut(f);
-            r[j] = r[j]
-                * Quat::from_euler(glam::EulerRot::XYZ, 0.05 * f as f32, -0.03 * j as f32, 0.02);
+            r[j] *= Quat::from_euler(glam::EulerRot::XYZ, 0.05 * f as f32, -0.03 * j as f32, 0.02);
         }
         clip.translations_at_mut(f)[0] += Vec3::new(0.01 * f as f32, 0.0, 0.02);
     }

@@ -68,7 +68,7 @@ pub fn load(
         (&mut maps.target, &scene.target_map),
     ] {
         if let Some(MapOverride::ByName(_)) = over {
-            *over = Some(MapOverride::Map(map.clone()));
+            *over = Some(MapOverride::Map(Box::new(map.clone())));
         }
     }
     let perception = perceive(&scene, [&source_parts, &target_parts], &settings)?;

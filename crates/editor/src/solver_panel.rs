@@ -276,7 +276,8 @@ fn slider<N>(
 fn weights_ui(w: &mut Weights, ui: &mut egui::Ui) {
     let d = Weights::default();
     // 0 switches a term off; the log slider's lowest value stands for it.
-    let rows: [(&str, fn(&mut Weights) -> &mut f64, f64); 7] = [
+    type Field = fn(&mut Weights) -> &mut f64;
+    let rows: [(&str, Field, f64); 7] = [
         ("DMI", |w| &mut w.dmi, d.dmi),
         ("End effectors", |w| &mut w.end_effector, d.end_effector),
         ("Closeness", |w| &mut w.closeness, d.closeness),

@@ -845,7 +845,7 @@ impl EditorState {
                 Side::Target => &mut self.maps.target,
             };
             if let Some(d) = draft.filter(|d| d != doc.side(side).1) {
-                *slot = Some(MapOverride::Map(d));
+                *slot = Some(MapOverride::Map(Box::new(d)));
             }
         }
         self.start_load();

@@ -20,7 +20,11 @@ pub fn part_colour(b: ProfileBone) -> [u8; 3] {
         Some(Head) => [200.0, 90.0, 230.0],
         None => [200.0, 200.0, 200.0],
     };
-    let k = if b.index() % 2 == 0 { 1.0 } else { 0.6 };
+    let k = if b.index().is_multiple_of(2) {
+        1.0
+    } else {
+        0.6
+    };
     base.map(|c| (c * k) as u8)
 }
 

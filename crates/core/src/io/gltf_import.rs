@@ -53,10 +53,10 @@ pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
             "not a GLB file: wrong magic {:?} (expected \"glTF\")",
             String::from_utf8_lossy(&bytes[..4])
         )));
-    } else if !bytes
+    } else if bytes
         .iter()
         .find(|b| !b.is_ascii_whitespace())
-        .is_some_and(|b| *b == b'{')
+        .is_none_or(|b| *b != b'{')
     {
         return Err(err("not a glTF file: neither GLB nor JSON".into()));
     }
@@ -227,7 +227,7 @@ fn check_accessors(doc: &gltf::Document, buffers: &[Vec<u8>]) -> Result<(), Impo
         }
         let need = acc
             .offset()
-            .checked_add(stride.checked_mul(acc.count() - 1).unwrap_or(usize::MAX))
+            .checked_add(stride.saturating_mul(acc.count() - 1))
             .and_then(|x| x.checked_add(elem));
         if need.is_none_or(|n| n > view.length()) || stride < elem {
             return Err(ImportError::Malformed(format!(
@@ -665,7 +665,7 @@ impl Importer<'_> {
                         }
                     }
                 }
-                if normals.is_none() || mesh_out.normals.iter().any(|n| *n == Vec3::ZERO) {
+                if normals.is_none() || mesh_out.normals.contains(&Vec3::ZERO) {
                     mesh_out.normals = smooth_normals(&mesh_out.positions, &mesh_out.triangles);
                 }
                 if mesh_out.positions.iter().any(|p| !p.is_finite()) {
@@ -803,14 +803,8 @@ impl Importer<'_> {
                         local_t[t.joint] = Vec3::new(v[0], v[1], v[2]);
                     }
                 }
-                let rot = clip.rotations_at_mut(f);
-                for j in 0..nj {
-                    rot[j] = local_r[j];
-                }
-                let tr = clip.translations_at_mut(f);
-                for j in 0..nj {
-                    tr[j] = local_t[j];
-                }
+                clip.rotations_at_mut(f)[..nj].copy_from_slice(&local_r[..nj]);
+                clip.translations_at_mut(f)[..nj].copy_from_slice(&local_t[..nj]);
                 for j in 0..nj {
                     if skeleton.parents[j].is_none() {
                         let m = above[j]

@@ -120,7 +120,7 @@ pub fn solver_rig(
             .iter()
             .map(|t| t.scale.as_dvec3())
             .collect(),
-        skeleton.inverse_bind.iter().map(|m| affine64(m)).collect(),
+        skeleton.inverse_bind.iter().map(affine64).collect(),
         var_joints,
         root,
     ))

@@ -45,8 +45,9 @@ pub struct MapOverrides {
 /// One character's map, as the editor holds it.
 #[derive(Clone, Debug, PartialEq)]
 pub enum MapOverride {
-    /// Joint indices into that character's skeleton.
-    Map(BoneMap),
+    /// Joint indices into that character's skeleton (boxed: a map is large beside a file's
+    /// few names).
+    Map(Box<BoneMap>),
     /// Joint names (a saved session), resolved against the skeleton once it is loaded.
     ByName(BoneMapFile),
 }
@@ -60,7 +61,7 @@ fn bone_map(
     path: &Path,
 ) -> Result<BoneMap, SceneError> {
     match (over, file) {
-        (Some(MapOverride::Map(m)), _) => Ok(m.clone()),
+        (Some(MapOverride::Map(m)), _) => Ok((**m).clone()),
         (Some(MapOverride::ByName(f)), _) => {
             BoneMap::from_file(skeleton, f).map_err(|error| SceneError::EditedMap {
                 path: path.to_path_buf(),

@@ -22,11 +22,10 @@ pub struct Clip {
 
 impl Clip {
     pub fn frame_count(&self) -> usize {
-        if self.joint_count == 0 {
-            0
-        } else {
-            self.rotations.len() / self.joint_count
-        }
+        self.rotations
+            .len()
+            .checked_div(self.joint_count)
+            .unwrap_or(0)
     }
 
     /// Length in seconds from the first to the last frame.
@@ -106,7 +105,7 @@ impl Clip {
             return Err(ClipError::FrameRate(self.fps));
         }
         if self.rotations.len() != self.translations.len()
-            || self.rotations.len() % joint_count.max(1) != 0
+            || !self.rotations.len().is_multiple_of(joint_count.max(1))
             || self.animated_translation.len() != joint_count
         {
             return Err(ClipError::Lengths);

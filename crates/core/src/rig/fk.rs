@@ -103,14 +103,16 @@ mod tests {
         global_pose_into(&s, &rot, &tr, &mut g);
         let mut skin = [Affine3A::IDENTITY; 3];
         skin_matrices_into(&s, &g, &mut skin);
-        let mut mesh = SkinnedMesh::default();
-        mesh.positions = vec![Vec3::new(0.0, 2.0, 0.0), Vec3::new(0.0, 1.5, 0.0)];
-        mesh.normals = vec![Vec3::X, Vec3::X];
-        mesh.joints = vec![[1, 2, 0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0, 0, 0]];
-        mesh.weights = vec![
-            [0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-            [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
-        ];
+        let mesh = SkinnedMesh {
+            positions: vec![Vec3::new(0.0, 2.0, 0.0), Vec3::new(0.0, 1.5, 0.0)],
+            normals: vec![Vec3::X, Vec3::X],
+            joints: vec![[1, 2, 0, 0, 0, 0, 0, 0], [1, 0, 0, 0, 0, 0, 0, 0]],
+            weights: vec![
+                [0.5, 0.5, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+                [1.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0],
+            ],
+            ..Default::default()
+        };
         let mut out = vec![Vec3::ZERO; 2];
         skinning::skin_positions_into(&mesh, &skin, &mut out);
         // Under a alone, (0,2,0) goes to (−1,1,0); under b (which moved with a) also (−1,1,0).
