@@ -165,8 +165,15 @@ fn winding_number_of_a_closed_box_is_one_inside_and_zero_outside() {
         assert!((exact - want).abs() < 1e-3, "exact {exact} at {q}");
     }
     // The tree's far-field error is largest at the centre, where every face is a cluster at
-    // 2.5–3 radii; it is far below the 0.5 threshold, and shrinks with β.
-    for (beta, tol) in [(2.5f32, 0.03f32), (4.0, 0.005)] {
+    // 2.5–3 radii; it is far below the 0.5 threshold, and shrinks with β. The first β is the
+    // one the penetration measure uses.
+    let default_beta =
+        tangent_core::perception::measures::penetration::PenetrationSettings::default().beta;
+    assert_eq!(
+        default_beta, 2.0,
+        "the bounds below are for the default β = 2"
+    );
+    for (beta, tol) in [(default_beta, 0.03f32), (2.5, 0.02), (4.0, 0.005)] {
         let tree = WindingTree::build(&p, &t, beta);
         let worst = points
             .iter()

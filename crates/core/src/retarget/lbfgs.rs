@@ -1,5 +1,7 @@
-//! Limited-memory BFGS with a backtracking line search on the Armijo and curvature
-//! conditions. All buffers are allocated once in [`Lbfgs::new`]; an iteration allocates
+//! Limited-memory BFGS with a backtracking line search on the Armijo (sufficient decrease)
+//! condition. The Wolfe curvature condition is not checked; instead a correction pair is kept
+//! only when its curvature `sᵀy` is positive, which keeps the inverse Hessian approximation
+//! positive definite. All buffers are allocated once in [`Lbfgs::new`]; an iteration allocates
 //! nothing. Deterministic: the same start and objective give the same iterates.
 
 /// Why a minimisation stopped.

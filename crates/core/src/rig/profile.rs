@@ -3,32 +3,55 @@
 
 use serde::{Deserialize, Serialize};
 
-/// A semantic bone of the humanoid profile. A bone is named by the joint at its start;
-/// it runs from that joint to the joint of its [`ProfileBone::child`].
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
-pub enum ProfileBone {
-    Hips,
-    Spine,
-    Chest,
-    UpperChest,
-    Neck,
-    Head,
-    LeftShoulder,
-    LeftUpperArm,
-    LeftForearm,
-    LeftHand,
-    RightShoulder,
-    RightUpperArm,
-    RightForearm,
-    RightHand,
-    LeftThigh,
-    LeftShin,
-    LeftFoot,
-    LeftToe,
-    RightThigh,
-    RightShin,
-    RightFoot,
-    RightToe,
+/// The enum, [`ProfileBone::ALL`], [`ProfileBone::COUNT`] and the names, from one list.
+macro_rules! profile_bones {
+    ($($bone:ident => $name:literal),+ $(,)?) => {
+        /// A semantic bone of the humanoid profile. A bone is named by the joint at its start;
+        /// it runs from that joint to the joint of its [`ProfileBone::child`].
+        #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord, Serialize, Deserialize)]
+        pub enum ProfileBone {
+            $($bone),+
+        }
+
+        impl ProfileBone {
+            /// How many profile bones there are.
+            pub const COUNT: usize = [$($name),+].len();
+            /// Every profile bone, in index order.
+            pub const ALL: [ProfileBone; ProfileBone::COUNT] = [$(ProfileBone::$bone),+];
+
+            /// The bone's name in bone map files and reports (`left_upper_arm`).
+            pub fn name(self) -> &'static str {
+                match self {
+                    $(ProfileBone::$bone => $name),+
+                }
+            }
+        }
+    };
+}
+
+profile_bones! {
+    Hips => "hips",
+    Spine => "spine",
+    Chest => "chest",
+    UpperChest => "upper_chest",
+    Neck => "neck",
+    Head => "head",
+    LeftShoulder => "left_shoulder",
+    LeftUpperArm => "left_upper_arm",
+    LeftForearm => "left_forearm",
+    LeftHand => "left_hand",
+    RightShoulder => "right_shoulder",
+    RightUpperArm => "right_upper_arm",
+    RightForearm => "right_forearm",
+    RightHand => "right_hand",
+    LeftThigh => "left_thigh",
+    LeftShin => "left_shin",
+    LeftFoot => "left_foot",
+    LeftToe => "left_toe",
+    RightThigh => "right_thigh",
+    RightShin => "right_shin",
+    RightFoot => "right_foot",
+    RightToe => "right_toe",
 }
 
 /// Left, right or the middle of the body.
@@ -42,61 +65,8 @@ pub enum Side {
 use ProfileBone::*;
 
 impl ProfileBone {
-    pub const COUNT: usize = 22;
-    pub const ALL: [ProfileBone; 22] = [
-        Hips,
-        Spine,
-        Chest,
-        UpperChest,
-        Neck,
-        Head,
-        LeftShoulder,
-        LeftUpperArm,
-        LeftForearm,
-        LeftHand,
-        RightShoulder,
-        RightUpperArm,
-        RightForearm,
-        RightHand,
-        LeftThigh,
-        LeftShin,
-        LeftFoot,
-        LeftToe,
-        RightThigh,
-        RightShin,
-        RightFoot,
-        RightToe,
-    ];
-
     pub fn index(self) -> usize {
         self as usize
-    }
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Hips => "hips",
-            Spine => "spine",
-            Chest => "chest",
-            UpperChest => "upper_chest",
-            Neck => "neck",
-            Head => "head",
-            LeftShoulder => "left_shoulder",
-            LeftUpperArm => "left_upper_arm",
-            LeftForearm => "left_forearm",
-            LeftHand => "left_hand",
-            RightShoulder => "right_shoulder",
-            RightUpperArm => "right_upper_arm",
-            RightForearm => "right_forearm",
-            RightHand => "right_hand",
-            LeftThigh => "left_thigh",
-            LeftShin => "left_shin",
-            LeftFoot => "left_foot",
-            LeftToe => "left_toe",
-            RightThigh => "right_thigh",
-            RightShin => "right_shin",
-            RightFoot => "right_foot",
-            RightToe => "right_toe",
-        }
     }
 
     pub fn from_name(name: &str) -> Option<ProfileBone> {
@@ -199,5 +169,15 @@ mod tests {
             assert_eq!(ProfileBone::ALL[b.index()], b);
         }
         assert_eq!(LeftHand.mirror(), RightHand);
+    }
+
+    #[test]
+    fn the_list_is_the_paper_profile_of_22_bones_with_distinct_names() {
+        assert_eq!(ProfileBone::COUNT, 22);
+        assert_eq!(ProfileBone::ALL.len(), ProfileBone::COUNT);
+        let mut names: Vec<&str> = ProfileBone::ALL.iter().map(|b| b.name()).collect();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), ProfileBone::COUNT);
     }
 }

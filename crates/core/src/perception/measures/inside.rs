@@ -20,11 +20,13 @@
 //! # Speed
 //! The direct sum costs one solid angle per triangle per query. [`WindingTree`] follows Barill,
 //! Dickson, Schmidt, Levin, Jacobson, "Fast winding numbers for soups and clouds" (SIGGRAPH 2018)
-//! at first order: a node seen from farther than `β` times its radius contributes the dipole
-//! `N · (c − q) / |c − q|³` (area-weighted normal sum `N`, area-weighted centroid `c`); near nodes
+//! to second order: a node seen from farther than `β` times its radius contributes its Taylor
+//! expansion, the dipole `N·d/|d|³` (area-weighted normal sum `N`, `d` from the query to the
+//! area-weighted centroid) plus the second-moment term `tr(M)/|d|³ − 3 dᵀMd/|d|⁵`; near nodes
 //! are opened down to leaves, whose triangles are summed exactly (Van Oosterom–Strackee).
-//! With `β = 2.5` the error is below 0.01 at any point of the test meshes (see the tests), far
-//! under the 0.5 threshold.
+//! On the test box (`tests/measures.rs`, points through and around it, 1 mm from its faces)
+//! the worst error is 0.022 at the β = 2 the penetration measure uses, 0.012 at β = 2.5 and
+//! 0.003 at β = 4, each checked by the test; far under the 0.5 threshold.
 
 use glam::Vec3A;
 
