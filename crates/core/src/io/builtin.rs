@@ -77,8 +77,11 @@ pub fn assets_dir() -> PathBuf {
         return PathBuf::from(dir);
     }
     let crate_assets = PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../assets"));
-    if crate_assets.is_dir() {
-        return crate_assets;
+    // Canonical, so messages show `…/assets/…`, not `crates/core/../../assets/…`.
+    if let Ok(dir) = crate_assets.canonicalize() {
+        if dir.is_dir() {
+            return dir;
+        }
     }
     std::env::current_exe()
         .ok()
