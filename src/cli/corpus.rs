@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use tangent_core::io::builtin::{self, Kind};
 use tangent_core::io::gltf_import::GltfAsset;
 use tangent_core::io::load::{self, Motion};
-use tangent_core::io::FileError;
+use tangent_core::io::{FileError, FileErrorKind};
 use tangent_core::perception::measures::fidelity::Fidelity;
 use tangent_core::retarget::scene::{MapOverrides, Scene, SceneError, SceneSpec};
 
@@ -38,7 +38,7 @@ pub fn motions(shared: &Path) -> Result<Vec<CorpusMotion>, FileError> {
     for sub in ["motions", "motions/bandai"] {
         let dir = shared.join(sub);
         let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .map_err(|e| FileError::read(&dir, e))?
+            .map_err(|e| FileError::new(&dir, FileErrorKind::List(std::sync::Arc::new(e))))?
             .filter_map(|e| e.ok().map(|e| e.path()))
             .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")))
             .collect();
@@ -94,7 +94,7 @@ pub fn motions(shared: &Path) -> Result<Vec<CorpusMotion>, FileError> {
 pub fn bodies(shared: &Path) -> Result<Vec<PathBuf>, FileError> {
     let dir = shared.join("characters");
     let mut out: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| FileError::read(&dir, e))?
+        .map_err(|e| FileError::new(&dir, FileErrorKind::List(std::sync::Arc::new(e))))?
         .filter_map(|e| e.ok().map(|e| e.path()))
         .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("glb")))
         .collect();

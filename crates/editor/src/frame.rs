@@ -41,6 +41,8 @@ pub struct SideFrame {
 /// right.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameKey {
+    /// The load the frame belongs to.
+    pub generation: u64,
     pub frame: usize,
     pub clip_version: u64,
     pub show: TargetShow,
@@ -69,7 +71,7 @@ pub struct SideInput<'a> {
     pub base_color: [f32; 3],
 }
 
-/// Everything both sides' frames are built from, shared with the job that builds them.
+/// Everything both sides' frames are built from, shared with the frame worker.
 #[derive(Clone)]
 pub struct FrameInputs {
     pub scene: Arc<Scene>,

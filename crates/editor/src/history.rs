@@ -52,6 +52,14 @@ impl<T: Undoable> History<T> {
         }
     }
 
+    /// The editor changed the value on its own: make the same change to the value the open
+    /// gesture began with, so the step holds only what the user did.
+    pub fn rebase_open(&mut self, change: impl Fn(&mut T)) {
+        if let Some(before) = &mut self.open {
+            change(before);
+        }
+    }
+
     /// The user let go: the open gesture becomes a step, if it changed anything.
     pub fn end(&mut self, current: &T) {
         let Some(before) = self.open.take() else {
@@ -106,7 +114,6 @@ impl<T: Undoable> History<T> {
 
     /// A new scene: keep the steps, less what belonged to the old scene; steps left empty go.
     pub fn forget_scene(&mut self) {
-        self.open = None;
         for list in [&mut self.done, &mut self.undone] {
             for step in list.iter_mut() {
                 let after = step.after.clone();
@@ -208,6 +215,24 @@ mod tests {
         assert_eq!(v.a, 1);
         assert!(h.undo(&mut v));
         assert_eq!(v.a, 0);
+    }
+
+    #[test]
+    fn what_the_editor_changes_during_a_gesture_stays_out_of_the_step() {
+        let mut h = History::default();
+        let mut v = Pair { a: 0, b: 0 };
+        set_a(&mut h, &mut v, 5);
+        // While the user drags `a`, the editor moves `b` (the camera following the body).
+        v.b = 3;
+        h.rebase_open(|x| x.b = 3);
+        h.end(&v);
+        v.b = 4;
+        assert!(h.undo(&mut v));
+        assert_eq!(
+            v,
+            Pair { a: 0, b: 4 },
+            "undo leaves the editor's change alone"
+        );
     }
 
     #[test]

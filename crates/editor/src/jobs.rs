@@ -1,7 +1,8 @@
 //! Work off the UI thread. [`Jobs`] runs closures on threads of their own, at most one per
-//! kind (loading, building perception, measuring, exporting, a file dialog), and hands every
-//! result back through one [`Jobs::poll`], so the state applies them in one place and a thread
-//! that died is reported the same way whatever it was doing.
+//! kind (the state's loading, building perception, measuring, exporting; the window's file
+//! dialog has a `Jobs` of its own), and hands every result back through one [`Jobs::poll`], so
+//! results are applied in one place and a thread that died is reported the same way whatever
+//! it was doing.
 
 use std::sync::mpsc;
 use std::sync::Arc;
@@ -74,7 +75,10 @@ impl<K: Copy + PartialEq, T: Send + 'static> Jobs<K, T> {
         let spawned = std::thread::Builder::new()
             .name(format!("tangent-job: {label}"))
             .spawn(move || {
+                // Locals drop in reverse: the sender goes first, then the wake, so the poll the
+                // wake brings sees the result, or (after a panic) the job's end.
                 let _wake = wake;
+                let tx = tx;
                 let _ = tx.send(work());
             });
         // A thread that cannot start is a lost job: `poll` reports it.

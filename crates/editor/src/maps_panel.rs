@@ -6,7 +6,7 @@
 use super::command::Command;
 use super::document::Side;
 use super::files::Dialogs;
-use super::state::EditorState;
+use super::state::{EditorState, Work};
 use tangent_core::rig::bone_map::BoneMap;
 use tangent_core::rig::{ProfileBone, Skeleton};
 
@@ -33,11 +33,17 @@ pub fn window(
                 return;
             };
             // The actions first, so they stay in view above the long lists.
+            let loading = state.is_running(Work::Load);
             if ui
                 .add_enabled(
-                    state.maps_edited(),
+                    state.maps_edited() && !loading,
                     egui::Button::new("Apply maps (reload the scene)"),
                 )
+                .on_disabled_hover_text(if loading {
+                    "wait for the scene being loaded"
+                } else {
+                    "no map was changed"
+                })
                 .clicked()
             {
                 out.push(Command::ApplyMaps);

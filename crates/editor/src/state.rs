@@ -2,10 +2,12 @@
 //! from them, the settings, the bone maps being edited, the views, playback, the background
 //! work and the messages.
 //!
-//! It changes in three ways only: a [`Command`] through [`EditorState::handle`] (everything the
-//! user does, with undo recorded there), the clock through [`EditorState::tick`], and finished
-//! background work through [`EditorState::poll`]. The window (`app`) and the GPU-free tests
-//! drive it the same way; panels get it read-only.
+//! Everything the user does arrives as a [`Command`] through [`EditorState::handle`], which
+//! records undo. Besides that, the clock moves it ([`EditorState::tick`]: playback, the cameras
+//! following the body), finished background work lands through [`EditorState::poll`], and
+//! [`EditorState::end_frame`] closes the frame (the undo step when the user lets go, a
+//! perception rebuild, the frames to show). The window (`app`) and the GPU-free tests drive it
+//! the same way; panels get it read-only.
 
 use super::camera::OrbitCamera;
 use super::command::{CameraChange, Command};
@@ -164,7 +166,8 @@ pub enum Work {
 
 /// What background work delivers.
 enum Finished {
-    Loaded(Result<Box<Loaded>, EditorError>),
+    /// A scene, with what the load was asked to apply to it.
+    Loaded(Result<Box<Loaded>, EditorError>, Adopt),
     /// Perception for the scene of load `generation`.
     Perceived {
         generation: u64,
@@ -176,6 +179,13 @@ enum Finished {
         measures: Box<Measures>,
     },
     Exported(Result<PathBuf, FileError>),
+}
+
+/// What a load applies once its scene arrives.
+#[derive(Default)]
+struct Adopt {
+    /// A session being opened: its settings, views and frame.
+    session: Option<Box<Session>>,
 }
 
 type FrameWorker = LatestWorker<FrameKey, FrameInputs, (SideFrame, SideFrame)>;
@@ -200,11 +210,13 @@ pub struct EditorState {
     run_after_perceive: bool,
     /// Settings whose perception failed to build (not retried until they change).
     failed_perception: Option<RetargetSettings>,
+    /// The settings of the perception being built.
+    perceiving: Option<RetargetSettings>,
     perception_counter: usize,
-    /// A session being opened: applied when its scene has loaded, dropped if it fails.
-    pending_session: Option<Session>,
-    /// The frame to show once the next scene has loaded (a session's, or `--frame`).
-    pending_frame: Option<usize>,
+    /// Whether the frame worker was found dead (reported once).
+    worker_lost: bool,
+    /// The frame to show when the first scene arrives (`--frame`).
+    start_frame: Option<usize>,
     frames: [SideFrame; 2],
     frame_key: Option<FrameKey>,
     frame_pending: Option<FrameKey>,
@@ -249,9 +261,10 @@ impl EditorState {
             solver: None,
             run_after_perceive: false,
             failed_perception: None,
+            perceiving: None,
             perception_counter: 0,
-            pending_session: None,
-            pending_frame: opts.script.frame,
+            worker_lost: false,
+            start_frame: opts.script.frame,
             frames: Default::default(),
             frame_key: None,
             frame_pending: None,
@@ -275,7 +288,7 @@ impl EditorState {
             self.open_files(files, Side::Target);
         }
         if !self.jobs.is_running(Work::Load) {
-            self.start_load();
+            self.start_load(Adopt::default());
         }
     }
 
@@ -428,7 +441,11 @@ impl EditorState {
             None => (None, None),
         };
         Session {
-            scene: self.spec.clone(),
+            // The open scene (a load in flight may name other files).
+            scene: self
+                .doc
+                .as_ref()
+                .map_or_else(|| self.spec.clone(), |d| d.loaded.spec.clone()),
             source_map,
             target_map,
             settings: self.edits.settings.clone(),
@@ -453,12 +470,12 @@ impl EditorState {
                 self.spec.motion = Some(path.clone());
                 self.spec.animation = None;
                 self.add_recent(&path);
-                self.start_load();
+                self.start_load(Adopt::default());
             }
             Command::SetRest(choice) => {
                 if self.spec.rest != choice {
                     self.spec.rest = choice;
-                    self.start_load();
+                    self.start_load(Adopt::default());
                 }
             }
             Command::LoadSession(path) => self.load_session(&path),
@@ -602,9 +619,17 @@ impl EditorState {
         self.update_frames();
     }
 
+    /// A change the user makes: undo records it.
     fn edit(&mut self, change: impl FnOnce(&mut Edits)) {
         self.history.begin(&self.edits);
         change(&mut self.edits);
+    }
+
+    /// A change the editor makes on its own (framing a new scene, following the body, a new
+    /// scene's maps): never an undo step, and kept out of the gesture the user has open.
+    fn set_by_editor(&mut self, change: impl Fn(&mut Edits)) {
+        change(&mut self.edits);
+        self.history.rebase_open(change);
     }
 
     fn info(&mut self, text: impl Into<String>) {
@@ -656,17 +681,18 @@ impl EditorState {
                 for p in paths {
                     self.add_recent(p);
                 }
-                self.start_load();
+                self.start_load(Adopt::default());
             }
             Err(e) => self.error(e),
         }
     }
 
-    /// Load `self.spec` in the background; the current scene stays until it arrives.
-    fn start_load(&mut self) {
+    /// Load `self.spec` in the background; the current scene stays until it arrives, and a
+    /// newer load replaces this one (with what it would have applied).
+    fn start_load(&mut self, adopt: Adopt) {
         let spec = self.spec.clone();
         let maps = self.maps.clone();
-        let settings = match &self.pending_session {
+        let settings = match &adopt.session {
             Some(s) => s.settings.clone(),
             None => self.edits.settings.clone(),
         };
@@ -676,7 +702,7 @@ impl EditorState {
             files::short_name(&spec.target)
         );
         self.jobs.start(Work::Load, label, move || {
-            Finished::Loaded(document::load(spec, maps, settings).map(Box::new))
+            Finished::Loaded(document::load(spec, maps, settings).map(Box::new), adopt)
         });
     }
 
@@ -690,6 +716,7 @@ impl EditorState {
         ];
         let generation = doc.generation;
         let settings = self.edits.settings.clone();
+        self.perceiving = Some(settings.clone());
         self.jobs
             .start(Work::Perceive, "building sensors and pairs", move || {
                 Finished::Perceived {
@@ -778,6 +805,11 @@ impl EditorState {
             self.error(EditorError::NothingToExport);
             return;
         };
+        if self.jobs.is_running(Work::Export) {
+            // A second export would replace the first, whose result would then go unreported.
+            self.info("an export is still being written: try again when it is done");
+            return;
+        }
         let scene = doc.loaded.scene.clone();
         let clip = match (&doc.solution, self.view.target_show) {
             (Some(s), TargetShow::Solved) => s.clip.clone(),
@@ -829,15 +861,21 @@ impl EditorState {
             target: s.target_map.clone().map(MapOverride::ByName),
         };
         // Settings, overlays and cameras change only once the scene has loaded.
-        self.pending_session = Some(s);
         self.add_recent(path);
-        self.start_load();
+        self.start_load(Adopt {
+            session: Some(Box::new(s)),
+        });
     }
 
     /// Reload the scene with the maps as edited; a side whose draft is unchanged keeps the
     /// map it was loaded with.
     fn apply_maps(&mut self) {
         let Some(doc) = &self.doc else { return };
+        // The drafts number the joints of the open scene's skeletons: they apply to it only.
+        if self.jobs.is_running(Work::Load) || self.spec != doc.loaded.spec {
+            self.info("another scene is loading: apply the maps when it has arrived");
+            return;
+        }
         for side in [Side::Source, Side::Target] {
             let draft = self.edits.map_drafts[side as usize].clone();
             let slot = match side {
@@ -848,7 +886,7 @@ impl EditorState {
                 *slot = Some(MapOverride::Map(Box::new(d)));
             }
         }
-        self.start_load();
+        self.start_load(Adopt::default());
     }
 
     /// Write the map of `side` (as edited) to `path`.
@@ -866,8 +904,8 @@ impl EditorState {
 
     fn finished(&mut self, finished: Finished) {
         match finished {
-            Finished::Loaded(Ok(loaded)) => self.adopt(*loaded),
-            Finished::Loaded(Err(e)) => {
+            Finished::Loaded(Ok(loaded), adopt) => self.adopt(*loaded, adopt),
+            Finished::Loaded(Err(e), _) => {
                 self.error(e);
                 self.load_failed();
             }
@@ -882,6 +920,7 @@ impl EditorState {
                 }
                 match result {
                     Ok(p) => {
+                        self.perceiving = None;
                         if let Some(doc) = &mut self.doc {
                             doc.loaded.perception = *p;
                             self.perception_counter += 1;
@@ -926,21 +965,20 @@ impl EditorState {
 
     /// The scene on screen stays, and so do the files it came from.
     fn load_failed(&mut self) {
-        self.pending_session = None;
-        self.pending_frame = None;
         if let Some(doc) = &self.doc {
             self.spec = doc.loaded.spec.clone();
             self.maps = doc.loaded.maps.clone();
         }
     }
 
+    /// The settings the failed rebuild was for are not tried again until they change.
     fn perceive_failed(&mut self) {
         self.run_after_perceive = false;
-        self.failed_perception = Some(self.edits.settings.clone());
+        self.failed_perception = self.perceiving.take();
     }
 
     /// A scene arrived: it replaces the open one.
-    fn adopt(&mut self, loaded: Loaded) {
+    fn adopt(&mut self, loaded: Loaded, adopt: Adopt) {
         let frames = loaded.scene.copy.frame_count();
         let fps = loaded.scene.copy.fps;
         let name = files::short_name;
@@ -958,13 +996,15 @@ impl EditorState {
         // Work started for the previous scene no longer applies.
         self.jobs.forget(Work::Measure);
         self.jobs.forget(Work::Perceive);
+        self.perceiving = None;
         self.run_after_perceive = false;
         self.failed_perception = None;
         let version = self.doc.as_ref().map_or(0, |d| d.clip_version + 1);
         let generation = self.doc.as_ref().map_or(0, |d| d.generation + 1);
-        let session = self.pending_session.take();
+        let session = adopt.session;
         let s = &loaded.scene;
-        self.edits.map_drafts = [Some(s.source_map.clone()), Some(s.target_map.clone())];
+        let drafts = [Some(s.source_map.clone()), Some(s.target_map.clone())];
+        self.set_by_editor(|e| e.map_drafts = drafts.clone());
         // Map edits name joints of these bodies: they stay undoable while the bodies do.
         let same_bodies = self.doc.as_ref().is_some_and(|d| {
             d.loaded.spec.source == loaded.spec.source && d.loaded.spec.target == loaded.spec.target
@@ -989,17 +1029,19 @@ impl EditorState {
                     ),
                     |a, b| (a.0.min(b.0), a.1.max(b.1)),
                 );
-            for cam in &mut self.edits.cameras {
-                cam.frame(lo, hi);
-            }
+            self.set_by_editor(|e| {
+                for cam in &mut e.cameras {
+                    cam.frame(lo, hi);
+                }
+            });
         }
         self.playback.set_clip(frames, fps);
-        if let Some(f) = self.pending_frame.take() {
+        if let Some(f) = self.start_frame.take() {
             self.playback.frame = f.min(frames.saturating_sub(1));
         }
         // A new scene has no solution yet.
         self.view.target_show = TargetShow::Copy;
-        if let Some(s) = session {
+        if let Some(s) = session.map(|s| *s) {
             self.history.clear();
             self.edits.settings = s.settings;
             self.edits.cameras = s.cameras;
@@ -1100,13 +1142,26 @@ impl EditorState {
             penetration: self.view.overlays.penetration,
         };
         let key = FrameKey {
+            generation: doc.generation,
             frame: self.playback.frame,
             clip_version: doc.clip_version,
             show: self.view.target_show,
             layers,
             perception: self.perception_counter,
         };
-        if self.frame_key == Some(key) || self.frame_pending == Some(key) || self.worker.is_dead() {
+        // Asked for already, or shown and nothing else asked for since.
+        if self.frame_pending == Some(key)
+            || (self.frame_pending.is_none() && self.frame_key == Some(key))
+        {
+            return;
+        }
+        if self.worker.is_dead() {
+            if !self.worker_lost {
+                self.worker_lost = true;
+                self.error(EditorError::Lost {
+                    what: "the frame worker".into(),
+                });
+            }
             return;
         }
         let l = &doc.loaded;
@@ -1148,20 +1203,31 @@ impl EditorState {
                 self.frame_pending = None;
             }
         }
-        if self.worker.is_dead() && self.frame_pending.take().is_some() {
+        if self.worker.is_dead() && self.frame_pending.take().is_some() && !self.worker_lost {
+            self.worker_lost = true;
             self.error(EditorError::Lost {
                 what: "the frame worker".into(),
             });
         }
     }
 
+    /// The shown frames, if they were built for the open scene (just after a load they are
+    /// still the previous scene's).
+    fn current_frames(&self) -> Option<&[SideFrame; 2]> {
+        let doc = self.doc.as_ref()?;
+        self.frame_key
+            .is_some_and(|k| k.generation == doc.generation)
+            .then_some(&self.frames)
+    }
+
     /// Where each body stands in the shown frame, padded by its rest half-width (metres, in
     /// its view's space).
     fn body_boxes(&self) -> Option<[(glam::Vec3, glam::Vec3); 2]> {
+        let frames = self.current_frames()?;
         let doc = self.doc.as_ref()?;
         let s = &doc.loaded.scene;
         let mut out = [(glam::Vec3::ZERO, glam::Vec3::ZERO); 2];
-        for (k, (frame, c)) in [(&self.frames[0], &s.source), (&self.frames[1], &s.target)]
+        for (k, (frame, c)) in [(&frames[0], &s.source), (&frames[1], &s.target)]
             .into_iter()
             .enumerate()
         {
@@ -1185,24 +1251,31 @@ impl EditorState {
 
     /// Keep each camera's target over its body's hips (height and distance kept).
     fn follow_bodies(&mut self) {
-        let Some(doc) = &self.doc else { return };
+        let (Some(frames), Some(doc)) = (self.current_frames(), &self.doc) else {
+            return;
+        };
         let s = &doc.loaded.scene;
         let hips = [
-            (s.source_map.get(ProfileBone::Hips), &self.frames[0]),
-            (s.target_map.get(ProfileBone::Hips), &self.frames[1]),
+            (s.source_map.get(ProfileBone::Hips), &frames[0]),
+            (s.target_map.get(ProfileBone::Hips), &frames[1]),
         ];
+        let mut over: [Option<glam::Vec3>; 2] = [None, None];
         for (k, (joint, frame)) in hips.into_iter().enumerate() {
-            let Some(m) = joint.and_then(|j| frame.pose.get(j)) else {
-                continue;
-            };
-            let p = glam::Vec3::from(m.translation) + doc.offsets[k];
-            let cam = &mut self.edits.cameras[k];
-            cam.target.x = p.x;
-            cam.target.z = p.z;
+            over[k] = joint
+                .and_then(|j| frame.pose.get(j))
+                .map(|m| glam::Vec3::from(m.translation) + doc.offsets[k]);
         }
-        if self.edits.link_cameras {
-            self.edits.cameras[1] = self.edits.cameras[0];
-        }
+        self.set_by_editor(|e| {
+            for (cam, p) in e.cameras.iter_mut().zip(over) {
+                if let Some(p) = p {
+                    cam.target.x = p.x;
+                    cam.target.z = p.z;
+                }
+            }
+            if e.link_cameras {
+                e.cameras[1] = e.cameras[0];
+            }
+        });
     }
 }
 

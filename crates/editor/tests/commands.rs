@@ -266,13 +266,24 @@ fn playback_runs_and_exports_through_commands() {
     let back = tangent_core::io::gltf_import::load_gltf(&out).unwrap();
     assert_eq!(back.clips[0].frame_count(), solved_frames);
 
-    // An export over one of the scene's inputs is refused, as a typed error.
-    let input = tangent_core::io::builtin::resolve(std::path::Path::new(
+    // An export over one of the scene's inputs is refused, as a typed error: a copy of the
+    // target in a temporary folder is the input here, so a broken guard harms no asset.
+    let heavy = tangent_core::io::builtin::resolve(std::path::Path::new(
         tangent_core::io::builtin::DEFAULT_TARGET,
     ))
     .unwrap();
-    apply(&mut s, Command::Export(input));
+    let input = dir.path().join("heavy.glb");
+    std::fs::copy(&heavy, &input).unwrap();
+    let before = std::fs::read(&input).unwrap();
+    apply(&mut s, Command::OpenBody(Side::Target, input.clone()));
+    settle(&mut s, "the target's copy");
+    apply(&mut s, Command::Export(input.clone()));
     settle(&mut s, "the refused export");
+    assert_eq!(
+        std::fs::read(&input).unwrap(),
+        before,
+        "the input is untouched"
+    );
     assert!(
         matches!(
             last_error(&s),
@@ -392,6 +403,41 @@ fn bone_map_edits_undo_apply_save_and_live_in_a_session() {
     assert!(!s.link_cameras());
     assert_eq!(s.settings().weights.dmi, 7.5);
     assert!(!s.can_undo(), "a session starts a new history");
+
+    // A session's settings come with its own load: a load started after it replaces both.
+    let c = with(&s, |x| x.weights.dmi = 2.0);
+    apply(&mut s, c);
+    let session2 = dir.path().join("second.tangent.ron");
+    apply(&mut s, Command::SaveSession(session2.clone()));
+    let c = with(&s, |x| x.weights.dmi = 3.0);
+    apply(&mut s, c);
+    apply(&mut s, Command::LoadSession(session2));
+    apply(&mut s, Command::OpenMotion("builtin:hips".into()));
+    // Maps edited for the open scene do not go to a scene still loading.
+    apply(
+        &mut s,
+        Command::SetMapJoint {
+            side: Side::Target,
+            bone: ProfileBone::RightToe,
+            joint: None,
+        },
+    );
+    apply(&mut s, Command::ApplyMaps);
+    assert!(s.messages().last().unwrap().text().contains("loading"));
+    settle(&mut s, "the motion opened after the session");
+    let doc = s.doc().unwrap();
+    assert_eq!(doc.loaded.spec.motion, Some(PathBuf::from("builtin:hips")));
+    assert_eq!(
+        s.settings().weights.dmi,
+        3.0,
+        "the replaced session's settings are not applied"
+    );
+    assert!(doc
+        .loaded
+        .scene
+        .target_map
+        .get(ProfileBone::RightToe)
+        .is_some());
 }
 
 #[test]
@@ -442,10 +488,10 @@ fn bad_files_keep_the_scene_and_their_errors_stay_typed() {
     assert!(matches!(last_error(&s), EditorError::NotOpenable { .. }));
     assert!(!s.is_running(Work::Load));
 
-    // A `.ron` that is neither a session nor a preset.
+    // A `.ron` opened as a session that is not one.
     let junk = dir.path().join("junk.ron");
     std::fs::write(&junk, "(scene: 3").unwrap();
-    apply(&mut s, Command::LoadSession(junk));
+    apply(&mut s, Command::LoadSession(junk.clone()));
     assert!(
         matches!(
             last_error(&s),
@@ -456,6 +502,36 @@ fn bad_files_keep_the_scene_and_their_errors_stay_typed() {
         ),
         "{:?}",
         texts(&s)
+    );
+
+    // Opened like any file, a `.ron` that is neither session nor preset says it is no session;
+    // a preset sets the settings.
+    apply(
+        &mut s,
+        Command::Open {
+            paths: vec![junk],
+            single_body: Side::Target,
+        },
+    );
+    assert!(last_error(&s).to_string().contains("not a Tangent session"));
+    let preset = dir.path().join("preset.ron");
+    let mut p = RetargetSettings::default();
+    p.weights.contact = 11.0;
+    p.save(&preset).unwrap();
+    apply(
+        &mut s,
+        Command::Open {
+            paths: vec![preset],
+            single_body: Side::Target,
+        },
+    );
+    assert_eq!(s.settings().weights.contact, 11.0);
+    assert!(!s.is_running(Work::Load), "a preset loads no scene");
+    apply(&mut s, Command::Undo);
+    assert_eq!(
+        s.settings().weights.contact,
+        RetargetSettings::default().weights.contact,
+        "a preset is one undo step"
     );
 
     // A motion replaces the source's; the reference is chosen from the Motion menu.

@@ -66,6 +66,8 @@ impl FileError {
 pub enum FileErrorKind {
     #[error("cannot read: {0}")]
     Read(Arc<std::io::Error>),
+    #[error("cannot list the folder: {0}")]
+    List(Arc<std::io::Error>),
     #[error("{what}: {message}")]
     Syntax { what: &'static str, message: String },
     #[error("output path has no file name")]
@@ -118,7 +120,7 @@ pub enum ImportError {
         extension: String,
         expected: &'static str,
     },
-    #[error("skeleton: {0}")]
+    #[error(transparent)]
     Skeleton(SkeletonError),
     #[error(transparent)]
     Clip(#[from] ClipError),

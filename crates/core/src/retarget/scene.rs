@@ -61,7 +61,13 @@ fn bone_map(
     path: &Path,
 ) -> Result<BoneMap, SceneError> {
     match (over, file) {
-        (Some(MapOverride::Map(m)), _) => Ok((**m).clone()),
+        (Some(MapOverride::Map(m)), _) => match m.fits(skeleton) {
+            Ok(()) => Ok((**m).clone()),
+            Err(error) => Err(SceneError::EditedMap {
+                path: path.to_path_buf(),
+                error,
+            }),
+        },
         (Some(MapOverride::ByName(f)), _) => {
             BoneMap::from_file(skeleton, f).map_err(|error| SceneError::EditedMap {
                 path: path.to_path_buf(),

@@ -125,7 +125,7 @@ impl Skeleton {
 /// A skeleton that breaks the invariants [`Skeleton::validate`] checks.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum SkeletonError {
-    #[error("skeleton arrays have different lengths")]
+    #[error("the skeleton's arrays have different lengths")]
     Lengths,
     #[error("joint {joint} has parent {parent}, not in topological order")]
     NotTopological { joint: usize, parent: usize },

@@ -296,6 +296,23 @@ impl BoneMap {
         }
     }
 
+    /// Every joint the map names is in `skeleton` (a map held in memory, as the editor's, may
+    /// have been made for another skeleton).
+    pub fn fits(&self, skeleton: &Skeleton) -> Result<(), BoneMapError> {
+        for bone in ProfileBone::ALL {
+            if let Some(j) = self.get(bone) {
+                if j >= skeleton.len() {
+                    return Err(BoneMapError::JointOutOfRange {
+                        bone,
+                        joint: j,
+                        joints: skeleton.len(),
+                    });
+                }
+            }
+        }
+        Ok(())
+    }
+
     /// Resolve a stored map against a skeleton. Errors name the offending entry.
     pub fn from_file(skeleton: &Skeleton, file: &BoneMapFile) -> Result<BoneMap, BoneMapError> {
         let mut map = BoneMap::empty();
@@ -333,6 +350,12 @@ pub enum BoneMapError {
     UnknownBone(String),
     #[error("{bone}: joint '{joint}' is not in the skeleton")]
     NoSuchJoint { bone: String, joint: String },
+    #[error("{}: joint {joint} is past the skeleton's {joints} joints", bone.name())]
+    JointOutOfRange {
+        bone: ProfileBone,
+        joint: usize,
+        joints: usize,
+    },
     #[error("joint '{joint}' is mapped to both {} and {}", first.name(), second.name())]
     JointTwice {
         joint: String,
