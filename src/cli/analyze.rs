@@ -2,7 +2,7 @@
 
 use super::SceneArgs;
 use std::path::PathBuf;
-use tangent_core::retarget::problem::{build_problem, RetargetSettings};
+use tangent_core::retarget::problem::{build_problem, ProblemError, RetargetSettings};
 use tangent_core::retarget::run::{measure, Report};
 use tangent_core::retarget::scene::Scene;
 
@@ -97,7 +97,27 @@ fn print_fidelity(r: &Report, rows: &[(&str, &tangent_core::retarget::report::Me
     }
 }
 
+/// A problem that cannot be built, naming the settings preset when it is the settings that ask
+/// for too much.
+pub fn problem_error(e: ProblemError, settings: Option<&std::path::Path>) -> anyhow::Error {
+    match (settings, &e) {
+        (Some(p), ProblemError::Settings(_) | ProblemError::TooManyPairFrames { .. }) => {
+            anyhow::anyhow!("{}: {e}", p.display())
+        }
+        _ => anyhow::Error::msg(e),
+    }
+}
+
 pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
+    // Every output is checked against every input before any work starts.
+    let mut files = args.scene.outputs();
+    if let Some(s) = &args.settings {
+        files.input(s);
+    }
+    if let Some(r) = &args.report {
+        files.output("--report", r);
+    }
+    files.check()?;
     let settings = match &args.settings {
         Some(p) => RetargetSettings::load(p)?,
         None => RetargetSettings::default(),
@@ -105,7 +125,8 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&args.scene.spec())?;
     pb.set_message("sensors and pairs");
-    let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
+    let prepared =
+        build_problem(&scene, &settings).map_err(|e| problem_error(e, args.settings.as_deref()))?;
     pb.set_message("measuring");
     let report = measure(&scene, &prepared, None);
     pb.finish_and_clear();

@@ -41,6 +41,8 @@ pub fn key_frames(name: &str) -> (Vec<usize>, View, [f32; 2]) {
 }
 
 pub fn run(args: &AuthorArgs) -> anyhow::Result<()> {
+    // The one command that rebuilds the built-in assets.
+    tangent_core::io::output::allow_writing_assets();
     let reports = authoring::write_motions(&args.body, &args.out, &args.only)?;
     for r in &reports {
         println!(

@@ -59,6 +59,10 @@ pub struct BoneMapInfo {
     /// Profile bone → joint name (null when unmapped), in profile order.
     pub bones: Vec<(String, Option<String>)>,
     pub unmapped: Vec<String>,
+    /// What `BoneMap::check` finds: errors (a copy through the map would be wrong, and
+    /// `retarget` refuses it) and warnings.
+    pub errors: Vec<String>,
+    pub warnings: Vec<String>,
 }
 
 /// Gather the facts `inspect` prints.
@@ -75,6 +79,7 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
             (a.character, a.clips, a.warnings, "character")
         };
     let map = BoneMap::detect(&character.skeleton);
+    let findings = map.check(&character.skeleton);
     let s = &character.skeleton;
     let info = Inspection {
         file: file.display().to_string(),
@@ -122,6 +127,16 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
                 .unmapped()
                 .iter()
                 .map(|b| b.name().to_string())
+                .collect(),
+            errors: findings
+                .iter()
+                .filter(|f| f.severity == tangent_core::rig::bone_map::Severity::Error)
+                .map(|f| f.message.clone())
+                .collect(),
+            warnings: findings
+                .iter()
+                .filter(|f| f.severity != tangent_core::rig::bone_map::Severity::Error)
+                .map(|f| f.message.clone())
                 .collect(),
         },
         warnings,
@@ -175,6 +190,12 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
     if args.file.as_os_str() == "builtin" {
         return list_builtins(args.json);
     }
+    if let Some(out) = &args.write_map {
+        tangent_core::io::Outputs::new()
+            .input(&args.file)
+            .output("--write-map", out)
+            .check()?;
+    }
     let (info, character, map) = inspect(&args.file)?;
     if let Some(out) = &args.write_map {
         tangent_core::io::bone_map_file::save_bone_map(&map, &character.skeleton, out)?;
@@ -224,6 +245,12 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
             "  unmapped profile bones: {}",
             info.bone_map.unmapped.join(", ")
         );
+    }
+    for e in &info.bone_map.errors {
+        println!("  bone map error: {e}");
+    }
+    for w in &info.bone_map.warnings {
+        println!("  bone map warning: {w}");
     }
     for w in &info.warnings {
         println!("  warning: {w}");

@@ -77,6 +77,20 @@ use tangent_render::palette::{
 };
 
 pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
+    let side = tangent_core::limits::IMAGE_SIDE;
+    if args.width == 0 || args.height == 0 || args.width > side || args.height > side {
+        anyhow::bail!(
+            "--width {} --height {}: each must be 1 to {side} pixels ({})",
+            args.width,
+            args.height,
+            tangent_core::limits::HOW_TO_RAISE
+        );
+    }
+    let mut files = args.scene.outputs();
+    if let Some(s) = &args.settings {
+        files.input(s);
+    }
+    files.output("--out", &args.out).check()?;
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&args.scene.spec())?;
     let n = scene.copy.frame_count();
@@ -87,6 +101,14 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     } else {
         args.frames.clone()
     };
+    // One row per frame: the picture's height grows with the list.
+    const MAX_ROWS: usize = 64;
+    if frames.len() > MAX_ROWS {
+        anyhow::bail!(
+            "--frames lists {} frames; at most {MAX_ROWS} rows fit in one picture",
+            frames.len()
+        );
+    }
     if let Some(bad) = frames.iter().find(|f| **f >= n) {
         anyhow::bail!("frame {bad} is past the end of the clip ({n} frames)");
     }

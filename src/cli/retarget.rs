@@ -62,7 +62,20 @@ pub struct RetargetReport {
 pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let spec = args.scene.spec();
-    // Inputs (built-in names resolved to their files) are never overwritten.
+    // Every output is checked against every input (built-in names resolved to their files),
+    // every other output and the built-in assets before any work starts.
+    let mut files = args.scene.outputs();
+    if let Some(s) = &args.settings {
+        files.input(s);
+    }
+    files.output("--out", &args.out);
+    if let Some(r) = &args.report {
+        files.output("--report", r);
+    }
+    if let Some(d) = &args.dump_problem {
+        files.output("--dump-problem", d);
+    }
+    files.check()?;
     let mut input_paths = vec![
         builtin::resolve(&spec.source)?,
         builtin::resolve(&spec.target)?,
@@ -70,21 +83,15 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     if let Some(m) = &spec.motion {
         input_paths.push(builtin::resolve(m)?);
     }
-    if let Some(s) = &args.settings {
-        input_paths.push(s.clone());
-    }
     let inputs: Vec<&std::path::Path> = input_paths.iter().map(|p| p.as_path()).collect();
-    glb_export::refuse_overwriting_inputs(&args.out, &inputs)?;
     let settings = match &args.settings {
         Some(p) => RetargetSettings::load(p)?,
         None => RetargetSettings::default(),
     };
-    if let Some(d) = &args.dump_problem {
-        glb_export::refuse_overwriting_inputs(d, &inputs)?;
-    }
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&spec)?;
-    let prepared = build_problem(&scene, &settings).map_err(anyhow::Error::msg)?;
+    let prepared = build_problem(&scene, &settings)
+        .map_err(|e| super::analyze::problem_error(e, args.settings.as_deref()))?;
     if let Some(d) = &args.dump_problem {
         pb.set_message("writing the problem");
         let json = tangent_core::retarget::dump::problem_json(&prepared.problem, &settings)?;

@@ -22,13 +22,23 @@ pub struct SensorsArgs {
 }
 
 pub fn run(args: &SensorsArgs) -> anyhow::Result<()> {
-    let c = load::load_character(&args.file)?.character;
-    let map = BoneMap::detect(&c.skeleton);
+    if let Some(out) = &args.png {
+        tangent_core::io::Outputs::new()
+            .input(&args.file)
+            .output("--png", out)
+            .check()?;
+    }
+    // The density is checked before anything is loaded or allocated.
     let settings = SensorSettings {
         l_count: args.l,
         phi_count: args.phi,
         ..Default::default()
     };
+    settings
+        .validate()
+        .map_err(|e| anyhow::anyhow!("--l {} --phi {}: {e}", args.l, args.phi))?;
+    let c = load::load_character(&args.file)?.character;
+    let map = BoneMap::detect(&c.skeleton);
     let start = std::time::Instant::now();
     let set = SensorSet::build(&c, &map, &settings);
     let ms = start.elapsed().as_secs_f64() * 1e3;

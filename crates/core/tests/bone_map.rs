@@ -2,6 +2,7 @@
 
 use glam::{Quat, Vec3};
 use tangent_core::io::bone_map_file::{load_bone_map, save_bone_map};
+use tangent_core::rig::bone_map::{FindingKind, Severity};
 use tangent_core::rig::{BoneMap, ProfileBone, Skeleton, Transform};
 
 // ------------------------------------------------------------------ builders
@@ -131,11 +132,12 @@ fn as_refs(v: &[(ProfileBone, String)]) -> Vec<(ProfileBone, &str)> {
     v.iter().map(|(b, s)| (*b, s.as_str())).collect()
 }
 
-/// `check` warnings other than "... is unmapped".
+/// `check` findings other than "... is unmapped".
 fn problems(sk: &Skeleton, map: &BoneMap) -> Vec<String> {
     map.check(sk)
         .into_iter()
-        .filter(|w| !w.ends_with("is unmapped"))
+        .filter(|f| f.kind != FindingKind::Unmapped)
+        .map(|f| f.message)
         .collect()
 }
 
@@ -1077,24 +1079,127 @@ fn check_reports_swapped_sides_and_broken_chains() {
     map.set(RightHand, l);
     let w = map.check(&sk);
     assert!(
-        w.iter()
-            .any(|w| w.contains("left_hand") && w.contains("swapped")),
+        w.iter().any(|w| w.kind == FindingKind::SidesSwapped
+            && w.severity == Severity::Error
+            && w.message.contains("left_hand")
+            && w.message.contains("swapped")),
         "{w:?}"
     );
     assert!(
-        w.iter()
-            .any(|w| w.contains("chain broken") && w.contains("left_hand")),
+        w.iter().any(|w| w.kind == FindingKind::ChainBroken
+            && w.severity == Severity::Error
+            && w.message.contains("chain broken")
+            && w.message.contains("left_hand")),
         "{w:?}"
     );
 
     let mut map = BoneMap::detect(&sk);
     map.set(LeftForearm, map.get(LeftUpperArm));
+    let w = map.errors(&sk);
+    assert!(
+        w.iter()
+            .any(|w| w.kind == FindingKind::JointTwice && w.message.contains("plays both")),
+        "{w:?}"
+    );
+
+    // The hips on a toe: the spine and both thighs are no longer below the hips.
+    let mut map = BoneMap::detect(&sk);
+    map.set(LeftToe, None);
+    map.set(Hips, sk.find("mixamorig:LeftToeBase"));
+    let w = map.errors(&sk);
+    assert!(
+        w.iter().all(|w| w.kind == FindingKind::ChainBroken) && w.len() == 3,
+        "{w:?}"
+    );
+    assert_eq!(
+        w[0].message,
+        "chain broken: spine ('mixamorig:Spine') is not below hips ('mixamorig:LeftToeBase')"
+    );
+
+    // A joint past the skeleton (a map made for another one).
+    let mut map = BoneMap::detect(&sk);
+    map.set(Head, Some(sk.len() + 3));
     let w = map.check(&sk);
-    assert!(w.iter().any(|w| w.contains("plays both")), "{w:?}");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0].kind, FindingKind::JointOutOfRange);
+    assert!(w[0].is_error());
 
     let mut map = BoneMap::detect(&sk);
     map.set(LeftFoot, None);
-    assert_eq!(map.check(&sk), vec!["left_foot is unmapped".to_string()]);
+    let w = map.check(&sk);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert_eq!(w[0].message, "left_foot is unmapped");
+    assert_eq!(w[0].severity, Severity::Warning);
+    assert!(map.errors(&sk).is_empty());
+}
+
+#[test]
+fn swapped_sides_without_toes_to_face_by_are_only_a_warning() {
+    let sk = mixamo("mixamorig:");
+    let mut map = BoneMap::detect(&sk);
+    map.set(LeftToe, None);
+    map.set(RightToe, None);
+    let (l, r) = (map.get(LeftUpperArm), map.get(RightUpperArm));
+    map.set(LeftUpperArm, r);
+    map.set(RightUpperArm, l);
+    let swapped: Vec<_> = map
+        .check(&sk)
+        .into_iter()
+        .filter(|f| f.kind == FindingKind::SidesSwapped)
+        .collect();
+    assert!(!swapped.is_empty());
+    assert!(
+        swapped
+            .iter()
+            .all(|f| f.severity == Severity::Warning && f.message.contains("facing assumed +Z")),
+        "{swapped:?}"
+    );
+}
+
+/// Every body and motion skeleton of the shared data and the built-ins: the detected map has
+/// no error (scenes would refuse it).
+#[test]
+fn detected_maps_of_real_characters_and_motions_have_no_errors() {
+    let shared = tangent_testkit::workspace().join("../shared/data");
+    let mut files: Vec<std::path::PathBuf> = tangent_core::io::builtin::BUILTINS
+        .iter()
+        .map(|(name, ..)| format!("builtin:{name}").into())
+        .collect();
+    for sub in ["characters", "motions", "motions/bandai"] {
+        let Ok(entries) = std::fs::read_dir(shared.join(sub)) else {
+            eprintln!("skipping {sub}: {} not found", shared.display());
+            continue;
+        };
+        let mut found: Vec<_> = entries
+            .flatten()
+            .map(|e| e.path())
+            .filter(|p| {
+                p.extension()
+                    .is_some_and(|e| e == "glb" || e == "gltf" || e == "bvh")
+            })
+            .collect();
+        found.sort();
+        files.extend(found);
+    }
+    let mut bad = Vec::new();
+    for f in &files {
+        let skeleton = if f.extension().is_some_and(|e| e == "bvh") {
+            tangent_core::io::load::load_motion(f, None)
+                .unwrap()
+                .performer
+                .skeleton
+        } else {
+            tangent_core::io::load::load_character(f)
+                .unwrap()
+                .character
+                .skeleton
+        };
+        let errors = BoneMap::detect(&skeleton).errors(&skeleton);
+        if !errors.is_empty() {
+            bad.push(format!("{}: {errors:?}", f.display()));
+        }
+    }
+    assert!(bad.is_empty(), "{}", bad.join("\n"));
 }
 
 #[test]

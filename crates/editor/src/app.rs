@@ -123,6 +123,25 @@ impl TangentApp {
         });
     }
 
+    /// The latest error, until it is dismissed, in a dialog over the window as well as in the
+    /// status bar: a file that could not be opened says so where the artist is looking, and
+    /// the open document stays as it was behind it.
+    fn error_dialog(state: &EditorState, ctx: &egui::Context, out: &mut Vec<Command>) {
+        let Some(m) = state.status().filter(|m| m.is_error()) else {
+            return;
+        };
+        let response = egui::Modal::new(egui::Id::unique("error dialog")).show(ctx, |ui| {
+            ui.set_max_width(520.0);
+            ui.heading("Error");
+            ui.add(egui::Label::new(m.text()).wrap());
+            ui.add_space(6.0);
+            ui.button("Dismiss").clicked()
+        });
+        if response.inner || response.should_close() {
+            out.push(Command::DismissMessage);
+        }
+    }
+
     fn status_bar(&self, ui: &mut egui::Ui, out: &mut Vec<Command>) {
         let hide_timings = self.state.options().hide_timings;
         ui.horizontal(|ui| {
@@ -232,6 +251,7 @@ impl eframe::App for TangentApp {
         egui::CentralPanel::default().show(ui, |ui| {
             super::viewport::ui(state, &mut self.viewport, self.gpu.as_mut(), ui, &mut out)
         });
+        Self::error_dialog(state, &ctx, &mut out);
 
         for command in out {
             self.state.handle(command);

@@ -7,7 +7,7 @@ use super::command::Command;
 use super::document::Side;
 use super::files::Dialogs;
 use super::state::{EditorState, Work};
-use tangent_core::rig::bone_map::BoneMap;
+use tangent_core::rig::bone_map::{BoneMap, Severity};
 use tangent_core::rig::{ProfileBone, Skeleton};
 
 /// The window's own state.
@@ -69,8 +69,14 @@ pub fn window(
                                 dialogs.save_map(side);
                             }
                         });
-                        for problem in map.check(skeleton) {
-                            ui.colored_label(ui.visuals().warn_fg_color, problem);
+                        // Errors refuse the scene when the maps are applied; warnings
+                        // are noted.
+                        for finding in map.check(skeleton) {
+                            let (colour, tag) = match finding.severity {
+                                Severity::Error => (ui.visuals().error_fg_color, "error"),
+                                Severity::Warning => (ui.visuals().warn_fg_color, "warning"),
+                            };
+                            ui.colored_label(colour, format!("{tag}: {}", finding.message));
                         }
                         map_grid(ui, side, skeleton, map, out);
                     });

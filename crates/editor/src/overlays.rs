@@ -19,7 +19,7 @@ pub enum RayFilter {
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct Overlays {
     pub mesh: MeshStyle,
     pub skeleton: bool,

@@ -571,7 +571,7 @@ impl EditorState {
             Command::SetLooping(on) => self.playback.looping = on,
             Command::SetSpeed(speed) => {
                 if speed.is_finite() && speed > 0.0 {
-                    self.playback.speed = speed.clamp(0.01, 10.0);
+                    self.playback.set_speed(speed);
                 }
             }
             Command::Undo => {
@@ -1049,7 +1049,7 @@ impl EditorState {
             self.view.overlays = s.overlays;
             self.view.selected_bone = s.selected_bone;
             self.playback.frame = s.frame.min(frames.saturating_sub(1));
-            self.playback.speed = s.speed;
+            self.playback.set_speed(s.speed);
             self.playback.looping = s.looping;
         }
         let offsets = [(&s.source, &s.source_clip), (&s.target, &s.copy)].map(|(c, clip)| {

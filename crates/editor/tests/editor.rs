@@ -372,8 +372,13 @@ fn a_slider_drag_is_one_undo_step_and_errors_show_in_the_window() {
         std::path::PathBuf::from(tangent_core::io::builtin::DEFAULT_TARGET),
         "the previous scene stays"
     );
-    // Clicking the message dismisses it.
-    h.get_by_label(&text).click();
+    // It is shown in a dialog too; its button dismisses it from both.
+    assert_eq!(
+        h.query_all_by_label(&text).count(),
+        2,
+        "status bar and dialog"
+    );
+    h.get_by_label("Dismiss").click();
     h.run_steps(2);
     assert!(h.query_by_label(&text).is_none());
 
@@ -463,4 +468,64 @@ fn the_rest_reference_is_chosen_from_the_motion_menu() {
         |a| !a.state().busy() && kind(a) == Some(ReferenceKind::Frame(0)),
     );
     assert_eq!(h.state().state().spec().rest, RestChoice::Frame(0));
+}
+
+#[test]
+fn a_hostile_session_and_a_hostile_glb_are_refused_and_the_scene_stays() {
+    let Some(mut h) = opened() else { return };
+    let before = h.state().state().doc().unwrap().loaded.spec.clone();
+    let settings_before = h.state().state().settings().clone();
+    let dir = tempfile::tempdir().unwrap();
+    // A session whose playback speed is infinite and whose settings ask for a negative
+    // penetration weight; a GLB whose weights are UNSIGNED_INT (the glTF crate panicked on it).
+    let session = dir.path().join("hostile.tangent.ron");
+    std::fs::write(
+        &session,
+        "(scene: (source: \"builtin:slim\", target: \"builtin:heavy\"), speed: inf, settings: (weights: (penetration: -5.0)))",
+    )
+    .unwrap();
+    let (mut json, bin) = common::glb_split(
+        &std::fs::read(tangent_core::io::builtin::assets_dir().join("characters/child.glb"))
+            .unwrap(),
+    );
+    let w = json["meshes"][0]["primitives"][0]["attributes"]["WEIGHTS_0"]
+        .as_u64()
+        .unwrap() as usize;
+    json["accessors"][w]["componentType"] = serde_json::json!(5125);
+    let glb = common::glb_join(&json, &bin);
+    let bad_glb = dir.path().join("hostile.glb");
+    std::fs::write(&bad_glb, &glb).unwrap();
+
+    for (file, says) in [
+        (&session, "hostile.tangent.ron"),
+        (&bad_glb, "UNSIGNED_INT"),
+    ] {
+        h.input_mut()
+            .dropped_files
+            .push(std::sync::Arc::new(Dropped(file.clone())));
+        h.run_steps(2);
+        step_until(&mut h, "the refused file", 120, |a| !a.state().busy());
+        let text = h
+            .state()
+            .state()
+            .status()
+            .filter(|m| m.is_error())
+            .unwrap_or_else(|| panic!("no error for {}: {:?}", file.display(), messages(h.state())))
+            .text();
+        assert!(text.contains(says), "{text}");
+        assert!(h.query_by_label("Dismiss").is_some(), "a dialog shows it");
+        assert_eq!(
+            h.state().state().doc().unwrap().loaded.spec,
+            before,
+            "the scene stays"
+        );
+        assert_eq!(
+            h.state().state().settings(),
+            &settings_before,
+            "the settings stay"
+        );
+        h.get_by_label("Dismiss").click();
+        h.run_steps(2);
+        assert!(h.query_by_label("Dismiss").is_none());
+    }
 }

@@ -1,6 +1,7 @@
 //! Helpers the integration tests of every Tangent crate share: where `../shared/data` and the
 //! workspace are, a hand-built humanoid with known answers, joint-by-joint comparison of two
-//! clips, and the Khronos glTF validator. A dev-dependency only.
+//! clips, the Khronos glTF validator, and taking a GLB apart to edit its JSON. A dev-dependency
+//! only.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -164,4 +165,44 @@ pub fn gpu_context() -> Option<tangent_render::gpu::GpuContext> {
             None
         }
     }
+}
+
+/// The JSON and binary chunks of a GLB.
+pub fn glb_split(bytes: &[u8]) -> (serde_json::Value, Vec<u8>) {
+    let len = u32::from_le_bytes(bytes[12..16].try_into().unwrap()) as usize;
+    let json = serde_json::from_slice(&bytes[20..20 + len]).unwrap();
+    let rest = &bytes[20 + len..];
+    let bin = if rest.len() >= 8 {
+        let blen = u32::from_le_bytes(rest[0..4].try_into().unwrap()) as usize;
+        rest[8..8 + blen].to_vec()
+    } else {
+        Vec::new()
+    };
+    (json, bin)
+}
+
+/// A GLB from a JSON value and a binary chunk.
+pub fn glb_join(json: &serde_json::Value, bin: &[u8]) -> Vec<u8> {
+    let mut j = serde_json::to_vec(json).unwrap();
+    while !j.len().is_multiple_of(4) {
+        j.push(b' ');
+    }
+    let mut b = bin.to_vec();
+    while !b.len().is_multiple_of(4) {
+        b.push(0);
+    }
+    let total = 12 + 8 + j.len() + if b.is_empty() { 0 } else { 8 + b.len() };
+    let mut out = Vec::with_capacity(total);
+    out.extend_from_slice(b"glTF");
+    out.extend_from_slice(&2u32.to_le_bytes());
+    out.extend_from_slice(&(total as u32).to_le_bytes());
+    out.extend_from_slice(&(j.len() as u32).to_le_bytes());
+    out.extend_from_slice(b"JSON");
+    out.extend_from_slice(&j);
+    if !b.is_empty() {
+        out.extend_from_slice(&(b.len() as u32).to_le_bytes());
+        out.extend_from_slice(b"BIN\0");
+        out.extend_from_slice(&b);
+    }
+    out
 }

@@ -21,7 +21,7 @@ pub fn save_bone_map(map: &BoneMap, skeleton: &Skeleton, path: &Path) -> Result<
 
 /// Read a map written by [`save_bone_map`] (or by hand) and resolve it against `skeleton`.
 pub fn load_bone_map(skeleton: &Skeleton, path: &Path) -> Result<BoneMap, FileError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FileError::read(path, e))?;
+    let text = super::read::read_text_bounded(path, crate::limits::TEXT_FILE_BYTES)?;
     let file: BoneMapFile = if is_json(path) {
         serde_json::from_str(&text).map_err(|e| FileError::syntax(path, "JSON parse error", e))?
     } else {

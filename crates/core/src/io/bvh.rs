@@ -18,7 +18,8 @@
 //!   and mark it in [`Clip::animated_translation`]. How they combine with `OFFSET` is set by
 //!   [`PositionMode`]; the default decides per joint from the first frame.
 
-use super::{FileError, ImportError};
+use super::{read, FileError, ImportError};
+use crate::limits;
 use crate::rig::{Character, Clip, Skeleton, Transform};
 use glam::{Quat, Vec3};
 use std::path::Path;
@@ -67,7 +68,7 @@ struct BvhJoint {
 
 /// Read and parse a BVH file; the character and clip take the file stem as their name.
 pub fn load_bvh(path: &Path) -> Result<(Character, Clip), FileError> {
-    let text = std::fs::read_to_string(path).map_err(|e| FileError::read(path, e))?;
+    let text = read::read_text_bounded(path, limits::FILE_BYTES)?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
@@ -116,7 +117,26 @@ pub fn parse_bvh_with_options(
     let (frames, frame_time, _) = parse_motion_header(&mut lines).map_err(err)?;
 
     // ---- frame data ----
-    let mut values: Vec<f32> = Vec::with_capacity(frames * value_count);
+    // Bounded before anything is allocated: the declared count may be absurd (2^64 - 1), and
+    // even a possible one is reserved only as far as the text can hold (a value takes at least
+    // two bytes), so `Frames: 100000000` over ten lines costs nothing.
+    let n = joints.len();
+    let declared = frames
+        .checked_mul(value_count)
+        .filter(|v| *v <= limits::BVH_VALUES);
+    if frames > limits::FRAMES
+        || frames.saturating_mul(n) > limits::JOINT_FRAMES
+        || declared.is_none()
+    {
+        return Err(err(ImportError::over_limit(
+            format!("'Frames: {frames}' with {n} joints and {value_count} channels: frames"),
+            frames,
+            limits::FRAMES
+                .min(limits::JOINT_FRAMES / n.max(1))
+                .min(limits::BVH_VALUES / value_count.max(1)),
+        )));
+    }
+    let mut values: Vec<f32> = Vec::with_capacity(declared.unwrap_or(0).min(text.len() / 2));
     let mut frame = 0usize;
     let mut last_line = 0usize;
     for (ln, line) in lines.by_ref() {
@@ -169,7 +189,6 @@ pub fn parse_bvh_with_options(
     };
 
     // ---- skeleton ----
-    let n = joints.len();
     let names: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
     let parents: Vec<Option<usize>> = joints.iter().map(|j| j.parent).collect();
     let rest_local: Vec<Transform> = joints
@@ -421,6 +440,13 @@ fn parse_hierarchy<'a>(
                             return Err(bad(format!("line {ln}: JOINT inside an End Site")));
                         }
                     }
+                    if joints.len() >= limits::JOINTS {
+                        return Err(ImportError::over_limit(
+                            format!("line {ln}: joints and end sites"),
+                            format!("more than {}", limits::JOINTS),
+                            limits::JOINTS,
+                        ));
+                    }
                     joints.push(BvhJoint {
                         name,
                         parent,
@@ -446,6 +472,13 @@ fn parse_hierarchy<'a>(
                     };
                     if joints[p].end_site {
                         return Err(bad(format!("line {ln}: End Site inside an End Site")));
+                    }
+                    if joints.len() >= limits::JOINTS {
+                        return Err(ImportError::over_limit(
+                            format!("line {ln}: joints and end sites"),
+                            format!("more than {}", limits::JOINTS),
+                            limits::JOINTS,
+                        ));
                     }
                     joints.push(BvhJoint {
                         name: format!("{}_End", joints[p].name),
@@ -629,6 +662,20 @@ fn parse_motion_header<'a>(
         return Err(bad(format!(
             "line {ln}: frame time must be positive, found {time_tok}"
         )));
+    }
+    // 10,000 to 0.1 frames per second: anything else is not a take (and 1e-300 s would make
+    // the frame rate infinite).
+    if !(1e-4..=10.0).contains(&frame_time) {
+        return Err(bad(format!(
+            "line {ln}: frame time {time_tok} s is outside 0.0001 to 10 s"
+        )));
+    }
+    if frames as f64 * frame_time > limits::CLIP_SECONDS {
+        return Err(ImportError::over_limit(
+            format!("line {ln}: the take's length ({frames} frames of {time_tok} s), seconds"),
+            format!("{:.0}", frames as f64 * frame_time),
+            limits::CLIP_SECONDS,
+        ));
     }
     Ok((frames, frame_time, ln))
 }

@@ -86,6 +86,24 @@ pub enum FileErrorKind {
     CreateFolder(Arc<std::io::Error>),
     #[error("refusing to overwrite input {} (choose another output path)", input.display())]
     WouldOverwriteInput { input: PathBuf },
+    #[error("refusing to write into the built-in assets in {} (choose another output path)", assets.display())]
+    WouldOverwriteBuiltin { assets: PathBuf },
+    #[error("refusing to replace something that is not a regular file (a device, a FIFO, a folder or a link)")]
+    WouldReplaceNonRegular,
+    #[error("given as both {first} and {second}: each output needs its own path")]
+    OutputGivenTwice {
+        first: &'static str,
+        second: &'static str,
+    },
+    #[error("the folder {} does not exist", folder.display())]
+    NoSuchFolder { folder: PathBuf },
+    #[error("not a regular file (a device, a FIFO or a folder): Tangent reads only files")]
+    NotRegularFile,
+    #[error(
+        "the file is {bytes} bytes, over the limit of {limit} ({})",
+        crate::limits::HOW_TO_RAISE
+    )]
+    FileTooLarge { bytes: u64, limit: u64 },
     #[error("cannot encode {what}: {message}")]
     Encode { what: &'static str, message: String },
     #[error("no such built-in; known: {known}")]
@@ -98,6 +116,13 @@ pub enum FileErrorKind {
     Export(#[from] ExportError),
     #[error(transparent)]
     BoneMap(#[from] BoneMapError),
+    /// A settings preset or a session with a value out of range: `what` is "bad settings" or
+    /// "bad session"; the error names the field, the value and what is allowed.
+    #[error("{what}: {error}")]
+    Invalid {
+        what: &'static str,
+        error: crate::retarget::settings_check::SettingsError,
+    },
 }
 
 /// What a glTF or BVH file holds that Tangent cannot take.
@@ -120,12 +145,38 @@ pub enum ImportError {
         extension: String,
         expected: &'static str,
     },
+    /// More of something than Tangent takes ([`crate::limits`]), refused before it is
+    /// allocated.
+    #[error(
+        "{what}: {count} is over the limit of {limit} ({})",
+        crate::limits::HOW_TO_RAISE
+    )]
+    OverLimit {
+        what: String,
+        count: String,
+        limit: String,
+    },
     #[error(transparent)]
     Skeleton(SkeletonError),
     #[error(transparent)]
     Clip(#[from] ClipError),
     #[error(transparent)]
     Animation(#[from] AnimationError),
+}
+
+impl ImportError {
+    /// `what` has `count`, more than `limit`.
+    pub fn over_limit(
+        what: impl Into<String>,
+        count: impl std::fmt::Display,
+        limit: impl std::fmt::Display,
+    ) -> Self {
+        ImportError::OverLimit {
+            what: what.into(),
+            count: count.to_string(),
+            limit: limit.to_string(),
+        }
+    }
 }
 
 impl From<SkeletonError> for ImportError {

@@ -18,13 +18,12 @@
 //! [`export_glb`] writes it to disk safely: it refuses to overwrite any of the input files and
 //! writes a temporary file next to the output that it then renames over it.
 
-use super::{ExportError, FileError, FileErrorKind};
+use super::{ExportError, FileError};
 use crate::rig::mesh::MAX_INFLUENCES;
 use crate::rig::{Character, Clip, Material, SkinnedMesh};
 use glam::{Mat4, Quat, Vec3};
 use serde_json::{json, Map, Value};
-use std::fs;
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 const ARRAY_BUFFER: u32 = 34962;
 const ELEMENT_ARRAY_BUFFER: u32 = 34963;
@@ -56,56 +55,7 @@ pub fn export_glb(
     crate::io::write_atomic(out, &bytes)
 }
 
-/// An error when `out` names the same file as one of `inputs`: inputs are never overwritten.
-pub fn refuse_overwriting_inputs(out: &Path, inputs: &[&Path]) -> Result<(), FileError> {
-    for input in inputs {
-        if same_file(out, input) {
-            return Err(FileError::new(
-                out,
-                FileErrorKind::WouldOverwriteInput {
-                    input: input.to_path_buf(),
-                },
-            ));
-        }
-    }
-    Ok(())
-}
-
-/// Whether `a` and `b` name the same file: equal after canonicalisation (for a path that does
-/// not exist yet, its parent canonicalised plus its name), or the same inode.
-fn same_file(a: &Path, b: &Path) -> bool {
-    if let (Ok(ma), Ok(mb)) = (fs::metadata(a), fs::metadata(b)) {
-        #[cfg(unix)]
-        {
-            use std::os::unix::fs::MetadataExt;
-            if ma.dev() == mb.dev() && ma.ino() == mb.ino() {
-                return true;
-            }
-        }
-        #[cfg(not(unix))]
-        let _ = (ma, mb);
-    }
-    normalized(a) == normalized(b)
-}
-
-fn normalized(p: &Path) -> PathBuf {
-    if let Ok(c) = fs::canonicalize(p) {
-        return c;
-    }
-    let abs = if p.is_absolute() {
-        p.to_path_buf()
-    } else {
-        std::env::current_dir()
-            .map(|d| d.join(p))
-            .unwrap_or_else(|_| p.to_path_buf())
-    };
-    match (abs.parent(), abs.file_name()) {
-        (Some(parent), Some(name)) => fs::canonicalize(parent)
-            .map(|c| c.join(name))
-            .unwrap_or(abs.clone()),
-        _ => abs,
-    }
-}
+pub use super::output::refuse_overwriting_inputs;
 
 /// The GLB file for `character` and `clips`, in memory.
 pub fn glb_bytes(character: &Character, clips: &[Clip]) -> Result<Vec<u8>, ExportError> {

@@ -2,7 +2,8 @@
 //! every animation resampled to frames. Nodes above the skeleton are baked into its roots, so
 //! the result is in metres, Y up, world space.
 
-use super::{FileError, ImportError};
+use super::{gltf_check, guard, read, FileError, ImportError};
+use crate::limits;
 use crate::rig::{
     mesh::{Material, TextureImage},
     Character, Clip, Skeleton, SkinnedMesh, Transform,
@@ -21,14 +22,28 @@ pub struct GltfAsset {
     pub warnings: Vec<String>,
 }
 
-/// Read a `.glb` or `.gltf` file.
+/// Read a `.glb` or `.gltf` file (a regular file of at most [`limits::FILE_BYTES`]).
 pub fn load_gltf(path: &Path) -> Result<GltfAsset, FileError> {
-    let bytes = std::fs::read(path).map_err(|e| FileError::read(path, e))?;
+    let bytes = read::read_bounded(path, limits::FILE_BYTES)?;
     parse_gltf(&bytes, path)
 }
 
 /// Parse glTF bytes; `path` names the file in errors and locates external buffers.
+///
+/// Untrusted input: the JSON is checked for everything the importer and the `gltf` crate
+/// assume ([`gltf_check`]) before any data is read, sizes are held to [`limits`] before they
+/// are allocated, and a panic inside the `gltf` crate that those checks miss becomes an error
+/// naming the file ([`guard`]).
 pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
+    guard::catch(|| parse_gltf_unguarded(bytes, path)).unwrap_or_else(|panic| {
+        Err(malformed(
+            path,
+            format!("the glTF reader failed on this file ({panic}): it breaks the format in a way Tangent does not check"),
+        ))
+    })
+}
+
+fn parse_gltf_unguarded(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
     let err = |m: String| FileError::new(path, ImportError::Malformed(m));
     let is_glb_name = path
         .extension()
@@ -62,7 +77,16 @@ pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
     }
     let gltf = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| err(format!("invalid glTF: {e}")))?;
+    // Ours first: the `gltf` crate's own validation indexes without checking, too.
+    gltf_check::check_document(gltf.document.as_json()).map_err(|e| FileError::new(path, e))?;
     validate_json(gltf.document.as_json()).map_err(|e| FileError::new(path, e))?;
+    let nodes = gltf.document.nodes().len();
+    if nodes > limits::NODES {
+        return Err(FileError::new(
+            path,
+            ImportError::over_limit("nodes", nodes, limits::NODES),
+        ));
+    }
     let dir = path.parent().unwrap_or(Path::new(".")).to_path_buf();
     let buffers = load_buffers(&gltf, &dir, path)?;
     check_accessors(&gltf.document, &buffers).map_err(|e| FileError::new(path, e))?;
@@ -162,7 +186,9 @@ fn read_uri(uri: &str, dir: &Path, path: &Path) -> Result<Vec<u8>, FileError> {
             return Err(refused_uri(path, uri));
         }
     }
-    std::fs::read(&full).map_err(|e| malformed(path, format!("cannot read buffer '{uri}': {e}")))
+    // Only a regular file, bounded: a FIFO named by the URI would block for ever.
+    read::read_bounded(&full, limits::FILE_BYTES)
+        .map_err(|e| malformed(path, format!("cannot read '{uri}': {}", e.kind)))
 }
 
 /// A file that breaks the glTF format.
@@ -267,35 +293,42 @@ impl Importer<'_> {
     fn run(mut self) -> Result<GltfAsset, FileError> {
         let doc = self.doc;
         let n = doc.nodes().len();
+        let children: Vec<Vec<usize>> = doc
+            .nodes()
+            .map(|nd| nd.children().map(|c| c.index()).collect())
+            .collect();
         let mut parent: Vec<Option<usize>> = vec![None; n];
-        for node in doc.nodes() {
-            for c in node.children() {
-                if parent[c.index()].is_some() || c.index() == node.index() {
-                    return Err(self.err(format!("node {} has more than one parent", c.index())));
+        for (p, kids) in children.iter().enumerate() {
+            for &c in kids {
+                if parent[c].is_some() || c == p {
+                    return Err(self.err(format!("node {c} has more than one parent")));
                 }
-                parent[c.index()] = Some(node.index());
+                parent[c] = Some(p);
             }
         }
-        // A cycle would make the parent walk below loop: check every chain ends.
-        for start in 0..n {
-            let mut cur = parent[start];
-            let mut steps = 0;
-            while let Some(c) = cur {
-                steps += 1;
-                if steps > n {
-                    return Err(self.err("the node hierarchy has a cycle"));
-                }
-                cur = parent[c];
-            }
+        // Every walk below is linear in the nodes, and none recurses (a chain of 100,000 nodes
+        // must neither take minutes nor overflow the stack). Parents first: breadth first from
+        // the roots; a node never reached lies on a cycle.
+        let mut topo: Vec<usize> = (0..n).filter(|&i| parent[i].is_none()).collect();
+        let mut head = 0;
+        while head < topo.len() {
+            let c = topo[head];
+            head += 1;
+            topo.extend_from_slice(&children[c]);
+        }
+        if topo.len() < n {
+            return Err(self.err("the node hierarchy has a cycle"));
         }
         let locals: Vec<Affine3A> = doc.nodes().map(|nd| node_local(&nd)).collect();
-        let mut world = vec![Affine3A::IDENTITY; n];
-        let mut done = vec![false; n];
-        for i in 0..n {
-            compute_world(i, &parent, &locals, &mut world, &mut done);
-        }
         if locals.iter().any(|m| !m.is_finite()) {
             return Err(self.err("a node transform holds NaN or infinity"));
+        }
+        let mut world = vec![Affine3A::IDENTITY; n];
+        for &i in &topo {
+            world[i] = match parent[i] {
+                Some(p) => world[p] * locals[i],
+                None => locals[i],
+            };
         }
 
         if doc.skins().len() == 0 {
@@ -310,18 +343,20 @@ impl Importer<'_> {
             }
         }
         let mut joint_above = vec![false; n];
+        for &i in &topo {
+            if let Some(p) = parent[i] {
+                joint_above[i] = is_joint[p] || joint_above[p];
+            }
+        }
         let mut joint_below = vec![false; n];
         for i in 0..n {
-            let mut cur = parent[i];
-            while let Some(c) = cur {
-                if is_joint[c] {
-                    joint_above[i] = true;
-                }
-                cur = parent[c];
-            }
             if is_joint[i] {
                 let mut cur = Some(i);
+                // Stop at a node already marked: everything above it is marked too.
                 while let Some(c) = cur {
+                    if joint_below[c] && c != i {
+                        break;
+                    }
                     joint_below[c] = true;
                     cur = parent[c];
                 }
@@ -330,12 +365,30 @@ impl Importer<'_> {
         let in_skeleton: Vec<bool> = (0..n)
             .map(|i| is_joint[i] || (joint_below[i] && joint_above[i]))
             .collect();
+        // The nearest skeleton node strictly above each node.
+        let mut skeleton_above: Vec<Option<usize>> = vec![None; n];
+        for &i in &topo {
+            if let Some(p) = parent[i] {
+                skeleton_above[i] = if in_skeleton[p] {
+                    Some(p)
+                } else {
+                    skeleton_above[p]
+                };
+            }
+        }
+        let joint_count = in_skeleton.iter().filter(|b| **b).count();
+        if joint_count > limits::JOINTS {
+            return Err(FileError::new(
+                self.path,
+                ImportError::over_limit("joints in the skeleton", joint_count, limits::JOINTS),
+            ));
+        }
         // Topological order: depth first from each skeleton root, in file order.
-        let mut order = Vec::new();
+        let mut order = Vec::with_capacity(joint_count);
         let mut node_to_joint: Vec<Option<usize>> = vec![None; n];
         let mut stack: Vec<usize> = Vec::new();
         for i in 0..n {
-            let is_root = in_skeleton[i] && !ancestors(i, &parent).any(|a| in_skeleton[a]);
+            let is_root = in_skeleton[i] && skeleton_above[i].is_none();
             if !is_root {
                 continue;
             }
@@ -343,12 +396,7 @@ impl Importer<'_> {
             while let Some(c) = stack.pop() {
                 node_to_joint[c] = Some(order.len());
                 order.push(c);
-                let kids: Vec<usize> = doc
-                    .nodes()
-                    .nth(c)
-                    .map(|nd| nd.children().map(|k| k.index()).collect())
-                    .unwrap_or_default();
-                for k in kids.into_iter().rev() {
+                for &k in children[c].iter().rev() {
                     if in_skeleton[k] {
                         stack.push(k);
                     }
@@ -368,8 +416,7 @@ impl Importer<'_> {
                 .map(str::to_string)
                 .unwrap_or_else(|| format!("joint_{nd}"));
             names.push(name);
-            let p = ancestors(nd, &parent).find(|a| in_skeleton[*a]);
-            let jp = p.and_then(|p| node_to_joint[p]);
+            let jp = skeleton_above[nd].and_then(|p| node_to_joint[p]);
             parents.push(jp);
             let baked = match (jp, parent[nd]) {
                 (None, Some(pn)) => world[pn],
@@ -399,7 +446,13 @@ impl Importer<'_> {
             .map_err(|e| FileError::new(self.path, ImportError::Skeleton(e)))?;
 
         let materials = self.materials()?;
-        let meshes = self.meshes(&nodes, &parent, &world, &node_to_joint, &in_skeleton)?;
+        let meshes = self.meshes(
+            &nodes,
+            &world,
+            &node_to_joint,
+            &in_skeleton,
+            &skeleton_above,
+        )?;
         if meshes.is_empty() {
             return Err(
                 self.unsupported("the file has skins but no mesh with triangles bound to them")
@@ -473,14 +526,15 @@ impl Importer<'_> {
     fn meshes(
         &mut self,
         nodes: &[gltf::Node],
-        parent: &[Option<usize>],
         world: &[Affine3A],
         node_to_joint: &[Option<usize>],
         in_skeleton: &[bool],
+        skeleton_above: &[Option<usize>],
     ) -> Result<Vec<SkinnedMesh>, FileError> {
         let buffers = self.buffers;
         let get = |b: gltf::Buffer| Some(&buffers[b.index()][..]);
         let mut out = Vec::new();
+        let (mut total_vertices, mut total_triangles) = (0usize, 0usize);
         for node in nodes {
             let Some(mesh) = node.mesh() else { continue };
             let mesh_name = mesh
@@ -503,13 +557,38 @@ impl Importer<'_> {
                     let mut map = Vec::new();
                     let mut bind = Vec::new();
                     for (k, j) in skin.joints().enumerate() {
-                        let ji = node_to_joint[j.index()].expect("skin joints are in the skeleton");
-                        map.push(ji as u16);
+                        // Skin joints are in the skeleton, which holds at most
+                        // `limits::JOINTS` (< 65,536) joints.
+                        let ji = node_to_joint[j.index()]
+                            .and_then(|ji| u16::try_from(ji).ok())
+                            .ok_or_else(|| {
+                                self.err(format!(
+                                    "skin {}: joint {k} is not in the skeleton",
+                                    skin.index()
+                                ))
+                            })?;
+                        map.push(ji);
                         let ibm = Affine3A::from_mat4(ibms[k]);
                         if !ibm.is_finite() {
                             return Err(self.err(format!(
                                 "skin {}: inverse bind matrix {k} holds NaN or infinity",
                                 skin.index()
+                            )));
+                        }
+                        // A real inverse bind matrix undoes a joint's rest transform: a
+                        // rotation, a translation within the scene and a scale that is not
+                        // absurd (centimetre rigs give 100). Zero, or 1e30, binds the skin to
+                        // nothing.
+                        let det = ibm.matrix3.determinant().abs();
+                        if !(1e-12..=1e12).contains(&det)
+                            || ibm.translation.abs().max_element() > 1e6
+                        {
+                            return Err(self.err(format!(
+                                "skin {}: inverse bind matrix {k} (joint '{}') is singular or absurd (scale {:.3e}, translation {:.3e}): it cannot undo a rest pose",
+                                skin.index(),
+                                j.name().unwrap_or("unnamed"),
+                                det.cbrt(),
+                                ibm.translation.length()
                             )));
                         }
                         bind.push(world[j.index()] * ibm);
@@ -519,10 +598,12 @@ impl Importer<'_> {
                 None => None,
             };
             // Rigid binding for meshes without a skin (or primitives without weights).
-            let rigid_joint = std::iter::once(node.index())
-                .chain(ancestors(node.index(), parent))
-                .find(|a| in_skeleton[*a])
-                .and_then(|a| node_to_joint[a]);
+            let rigid_joint = if in_skeleton[node.index()] {
+                Some(node.index())
+            } else {
+                skeleton_above[node.index()]
+            }
+            .and_then(|a| node_to_joint[a]);
             for (pi, prim) in mesh.primitives().enumerate() {
                 let pname = if mesh.primitives().len() > 1 {
                     format!("{mesh_name}.{pi}")
@@ -546,11 +627,31 @@ impl Importer<'_> {
                     return Err(self.err(format!("{pname}: POSITION holds NaN or infinity")));
                 }
                 let nv = positions.len();
-                let normals: Option<Vec<Vec3>> =
-                    reader.read_normals().map(|it| it.map(Vec3::from).collect());
+                total_vertices += nv;
+                if total_vertices > limits::VERTICES {
+                    return Err(FileError::new(
+                        self.path,
+                        ImportError::over_limit("vertices", total_vertices, limits::VERTICES),
+                    ));
+                }
+                // Per-vertex attributes must have one value per position; otherwise they are
+                // dropped (normals are then recomputed), with a warning.
+                let mut per_vertex = |what: &str, len: usize| {
+                    if len != nv {
+                        self.warnings.push(format!(
+                            "{pname}: {what} has {len} values for {nv} vertices, ignored"
+                        ));
+                    }
+                    len == nv
+                };
+                let normals: Option<Vec<Vec3>> = reader
+                    .read_normals()
+                    .map(|it| it.map(Vec3::from).collect::<Vec<_>>())
+                    .filter(|n| per_vertex("NORMAL", n.len()));
                 let uvs: Option<Vec<Vec2>> = reader
                     .read_tex_coords(0)
-                    .map(|t| t.into_f32().map(Vec2::from).collect());
+                    .map(|t| t.into_f32().map(Vec2::from).collect::<Vec<_>>())
+                    .filter(|t| per_vertex("TEXCOORD_0", t.len()));
                 let indices: Vec<u32> = match reader.read_indices() {
                     Some(i) => i.into_u32().collect(),
                     None => (0..nv as u32).collect(),
@@ -565,6 +666,18 @@ impl Importer<'_> {
                     .map(|c| [c[0], c[1], c[2]])
                     .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
                     .collect();
+                if triangles.is_empty() {
+                    self.warnings
+                        .push(format!("{pname}: no triangles, skipped"));
+                    continue;
+                }
+                total_triangles += triangles.len();
+                if total_triangles > limits::TRIANGLES {
+                    return Err(FileError::new(
+                        self.path,
+                        ImportError::over_limit("triangles", total_triangles, limits::TRIANGLES),
+                    ));
+                }
                 // Influences per vertex in skin-joint space.
                 let mut raw: Vec<Vec<(u16, f32)>> = vec![Vec::new(); nv];
                 let mut has_weights = false;
@@ -774,7 +887,30 @@ impl Importer<'_> {
                 .map(|t| *t.times.last().unwrap())
                 .fold(f32::NEG_INFINITY, f32::max);
             let fps = detect_fps(tracks.iter().map(|t| t.times.as_slice()));
-            let frames = ((t1 - t0) * fps + 0.01).floor() as usize + 1;
+            // Bounded before the clip is allocated: keys at 1e9 s, or spanning ±3e38 (an
+            // infinite span, which `as usize` would turn into 0 frames), are refused.
+            let span = f64::from(t1) - f64::from(t0);
+            if !(span <= limits::CLIP_SECONDS) {
+                return Err(FileError::new(
+                    self.path,
+                    ImportError::over_limit(
+                        format!("animation '{aname}': its keys span (s)"),
+                        format!("{span:.3e}"),
+                        limits::CLIP_SECONDS,
+                    ),
+                ));
+            }
+            let frames = (span * f64::from(fps) + 0.01).floor() as usize + 1;
+            if frames > limits::FRAMES || frames.saturating_mul(nj) > limits::JOINT_FRAMES {
+                return Err(FileError::new(
+                    self.path,
+                    ImportError::over_limit(
+                        format!("animation '{aname}': frames × joints ({frames} × {nj})"),
+                        frames.saturating_mul(nj),
+                        limits::JOINT_FRAMES.min(limits::FRAMES.saturating_mul(nj)),
+                    ),
+                ));
+            }
             let mut clip = Clip::rest(skeleton, frames, fps, &aname);
             // The rest pose of roots has the nodes above baked in: undo it while sampling.
             let node_rest: Vec<Transform> = order
@@ -828,27 +964,6 @@ impl Importer<'_> {
         }
         Ok(clips)
     }
-}
-
-fn compute_world(
-    i: usize,
-    parent: &[Option<usize>],
-    locals: &[Affine3A],
-    world: &mut [Affine3A],
-    done: &mut [bool],
-) {
-    if done[i] {
-        return;
-    }
-    let w = match parent[i] {
-        Some(p) => {
-            compute_world(p, parent, locals, world, done);
-            world[p] * locals[i]
-        }
-        None => locals[i],
-    };
-    world[i] = w;
-    done[i] = true;
 }
 
 /// The scale along each axis of `m` when it is not one rotation times one uniform scale

@@ -56,7 +56,7 @@ impl BodyPart {
 
 /// Where sensors go: which bones, and how densely (METHOD.md §3).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct SensorSettings {
     /// The bones that carry sensors, in sensor order. Default: the paper's 18 body bones — all
     /// profile bones except the shoulders (their skin is the upper chest's and the upper
@@ -78,9 +78,9 @@ impl SensorSettings {
             .collect()
     }
 
-    /// Sensors per bone.
+    /// Sensors per bone (in `usize`: the `u32` product could wrap).
     pub fn per_bone(&self) -> usize {
-        (self.l_count * self.phi_count) as usize
+        self.l_count as usize * self.phi_count as usize
     }
 }
 
@@ -96,6 +96,7 @@ impl Default for SensorSettings {
 
 /// One part group: sensors on `observer` observe the sensors on each of `targets`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct PartGroup {
     pub observer: BodyPart,
     pub targets: Vec<BodyPart>,
@@ -103,7 +104,7 @@ pub struct PartGroup {
 
 /// Which sensor pairs the DMI field observes (METHOD.md §4).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct PairSettings {
     /// Part groups (paper default: each arm observes the other arm, the head and the torso;
     /// each leg the other leg and the torso).
@@ -148,9 +149,10 @@ impl Default for PairSettings {
     }
 }
 
-/// Every perception knob.
+/// Every perception knob. Unknown fields are refused (a misspelt field would otherwise be
+/// ignored); the ranges are checked by `validate` (`retarget::settings_check`).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct PerceptionSettings {
     pub sensors: SensorSettings,
     pub pairs: PairSettings,

@@ -10,6 +10,7 @@ pub mod problem;
 pub mod report;
 pub mod run;
 pub mod scene;
+pub mod settings_check;
 pub mod solver;
 pub mod spine_curve;
 #[cfg(test)]

@@ -101,7 +101,7 @@ impl Serialize for TermValues {
 /// Weight of every term; 0 switches a term off. Paper weights where it gives them
 /// (reconstruction 1, DMI 5, end effectors 1).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct Weights {
     /// DMI consistency: mean over pairs of `1 − cos(d_src, d_tgt)` (paper: 5).
     pub dmi: f64,

@@ -4,12 +4,13 @@
 use super::kinematics::{forward, Rig};
 use super::objective::{pair_flags, PairIndex, Problem, SolverSensor, SourcePair, Weights};
 use super::scene::Scene;
+use super::settings_check::SettingsError;
 use super::solver::SolveSettings;
-use crate::io::FileError;
+use crate::io::{FileError, FileErrorKind};
 use crate::perception::measures::contact::arm_radius;
 use crate::perception::pairs::{select_pairs, BodyPart, PairSet};
 use crate::perception::sensors::{PosedSensors, SensorSet};
-use crate::perception::settings::PerceptionSettings;
+use crate::perception::settings::{PairSettings, PerceptionSettings};
 use crate::rig::{BoneMap, Character, Clip, ProfileBone, Skeleton};
 use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
 use rayon::prelude::*;
@@ -17,8 +18,10 @@ use serde::{Deserialize, Serialize};
 use std::sync::Arc;
 
 /// Every knob of a retarget: perception, loss weights, solver. Saved and loaded as a preset.
+/// A field left out takes its default; an unknown field is refused (a misspelt one, or a
+/// session given as a preset), and [`RetargetSettings::validate`] gives every number a range.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct RetargetSettings {
     pub perception: PerceptionSettings,
     pub weights: Weights,
@@ -45,17 +48,38 @@ impl Default for RetargetSettings {
 }
 
 impl RetargetSettings {
-    /// Read a preset (RON, or JSON by extension).
+    /// Read a preset (RON, or JSON by extension) and check it ([`RetargetSettings::validate`]);
+    /// errors name the file, and the field at fault.
     pub fn load(path: &std::path::Path) -> Result<Self, FileError> {
-        let text = std::fs::read_to_string(path).map_err(|e| FileError::read(path, e))?;
+        let text = crate::io::read::read_text_bounded(path, crate::limits::TEXT_FILE_BYTES)?;
         let json = path
             .extension()
             .is_some_and(|e| e.eq_ignore_ascii_case("json"));
-        if json {
-            serde_json::from_str(&text).map_err(|e| FileError::syntax(path, "bad settings", e))
+        let parsed: Result<RetargetSettings, String> = if json {
+            serde_json::from_str(&text).map_err(|e| e.to_string())
         } else {
-            ron::from_str(&text).map_err(|e| FileError::syntax(path, "bad settings", e))
-        }
+            ron::from_str(&text).map_err(|e| e.to_string())
+        };
+        let settings = parsed.map_err(|e| {
+            // A session holds a `scene` (and settings inside it): say so.
+            let hint = if e.contains("`scene`") {
+                " (this looks like a session: open it in the editor, `tangent FILE`)"
+            } else {
+                ""
+            };
+            let e = super::settings_check::with_suggestion(e);
+            FileError::syntax(path, "bad settings", format!("{e}{hint}"))
+        })?;
+        settings.validate().map_err(|error| {
+            FileError::new(
+                path,
+                FileErrorKind::Invalid {
+                    what: "bad settings",
+                    error,
+                },
+            )
+        })?;
+        Ok(settings)
     }
 
     /// Write a preset (RON, or JSON by extension), atomically.
@@ -95,6 +119,12 @@ pub enum ProblemError {
         source_frames: usize,
         copy_frames: usize,
     },
+    /// Settings out of range (those given without a file: built in code or by the editor).
+    #[error("bad settings: {0}")]
+    Settings(SettingsError),
+    /// More pair-frames than [`crate::limits::PAIR_FRAMES`].
+    #[error("{pairs} pairs × {frames} frames = {pair_frames} pair-frames: allowed at most {max} (fewer targets per part, fewer sensors or a shorter clip; {how})", pair_frames = pairs.saturating_mul(*frames), max = crate::limits::PAIR_FRAMES, how = crate::limits::HOW_TO_RAISE)]
+    TooManyPairFrames { pairs: usize, frames: usize },
 }
 
 /// The solver's rig of a skeleton: every mapped joint carries a rotation variable; the hips
@@ -329,18 +359,59 @@ fn globals_clip(rig: &Rig, clip: &Clip) -> Vec<DAffine3> {
     out
 }
 
+/// How many pairs [`select_pairs`] chooses for these sensors, without choosing them: per group,
+/// each valid observer sensor takes `min(L, candidates)` targets of each target part.
+fn pair_count(source: &SensorSet, target_valid: &[bool], settings: &PairSettings) -> usize {
+    let members = |part: BodyPart| {
+        source
+            .sensors
+            .iter()
+            .enumerate()
+            .filter(|(k, s)| {
+                s.valid
+                    && target_valid.get(*k).copied().unwrap_or(false)
+                    && BodyPart::of(s.bone) == Some(part)
+            })
+            .count()
+    };
+    settings
+        .groups
+        .iter()
+        .map(|g| {
+            let per_observer: usize = g
+                .targets
+                .iter()
+                .map(|&t| {
+                    let candidates = members(t).saturating_sub(usize::from(t == g.observer));
+                    let (near, far) = settings.split(candidates);
+                    near + far
+                })
+                .sum();
+            members(g.observer).saturating_mul(per_observer)
+        })
+        .fold(0usize, usize::saturating_add)
+}
+
 /// Build the problem for `scene` with `settings`.
 pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepared, ProblemError> {
+    settings.validate().map_err(ProblemError::Settings)?;
     let ps = &settings.perception;
     let source_sensors = SensorSet::build(&scene.source, &scene.source_map, &ps.sensors);
     let target_sensors = SensorSet::build(&scene.target, &scene.target_map, &ps.sensors);
+    // The pair count is known before the pairs are chosen: refuse too many pair-frames before
+    // the selection's time and the field's memory are spent on them.
+    let target_valid = target_sensors.valid_mask();
+    let pair_count = pair_count(&source_sensors, &target_valid, &ps.pairs);
+    let pair_frames = pair_count.saturating_mul(scene.source_clip.frame_count());
+    if pair_frames > crate::limits::PAIR_FRAMES {
+        return Err(ProblemError::TooManyPairFrames {
+            pairs: pair_count,
+            frames: scene.source_clip.frame_count(),
+        });
+    }
     let posed = source_sensors.posed_clip(&scene.source, &scene.source_clip);
-    let pairs = select_pairs(
-        &source_sensors,
-        &posed,
-        Some(&target_sensors.valid_mask()),
-        &ps.pairs,
-    );
+    let pairs = select_pairs(&source_sensors, &posed, Some(&target_valid), &ps.pairs);
+    debug_assert_eq!(pairs.len(), pair_count, "pair_count follows select_pairs");
 
     let src_rig = solver_rig(&scene.source.skeleton, &scene.source_map, "source")?;
     let rig = solver_rig(&scene.target.skeleton, &scene.target_map, "target")?;

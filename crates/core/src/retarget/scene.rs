@@ -7,7 +7,7 @@ use crate::io::load::{self, Motion};
 use crate::io::{FileError, ImportError};
 use crate::perception::measures::Performance;
 use crate::rig::body_frame::{describe_direction, BodyFrame};
-use crate::rig::bone_map::{BoneMapError, BoneMapFile};
+use crate::rig::bone_map::{BoneMapError, BoneMapFile, Finding};
 use crate::rig::reference::ReferenceError;
 use crate::rig::{fk, BoneMap, Character, Clip, Reference, RestChoice};
 use serde::Serialize;
@@ -15,7 +15,7 @@ use std::path::{Path, PathBuf};
 
 /// What to load.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct SceneSpec {
     /// The skinned body whose motion is retargeted.
     pub source: PathBuf,
@@ -52,30 +52,197 @@ pub enum MapOverride {
     ByName(BoneMapFile),
 }
 
+/// Where a scene's bone map came from.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapOrigin {
+    /// Detected from the joint names or the topology.
+    Detected,
+    /// Read from a bone map file (`--source-map`, `--motion-map`, `--target-map`).
+    File,
+    /// Edited in memory (the editor's bone map panel, a session).
+    Edited,
+}
+
+/// Which character of a scene a bone map is for; `flag` is its command-line option.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MapRole {
+    Source,
+    Motion,
+    Target,
+}
+
+impl MapRole {
+    pub fn name(self) -> &'static str {
+        match self {
+            MapRole::Source => "source",
+            MapRole::Motion => "motion",
+            MapRole::Target => "target",
+        }
+    }
+
+    pub fn flag(self) -> &'static str {
+        match self {
+            MapRole::Source => "--source-map",
+            MapRole::Motion => "--motion-map",
+            MapRole::Target => "--target-map",
+        }
+    }
+}
+
 /// The bone map from `over` if given, else from `file` if given, else detected; `path` is the
-/// character's file, named in errors.
+/// character's file, named in errors. The map is checked ([`BoneMap::check`]): its errors
+/// refuse the scene, naming the map file (or the body, for a detected or edited map); its
+/// warnings go into `notes`.
 fn bone_map(
     skeleton: &crate::rig::Skeleton,
     file: &Option<PathBuf>,
     over: &Option<MapOverride>,
     path: &Path,
+    role: MapRole,
+    notes: &mut Vec<String>,
 ) -> Result<BoneMap, SceneError> {
-    match (over, file) {
+    let (map, origin) = match (over, file) {
         (Some(MapOverride::Map(m)), _) => match m.fits(skeleton) {
-            Ok(()) => Ok((**m).clone()),
-            Err(error) => Err(SceneError::EditedMap {
-                path: path.to_path_buf(),
-                error,
-            }),
+            Ok(()) => ((**m).clone(), MapOrigin::Edited),
+            Err(error) => {
+                return Err(SceneError::EditedMap {
+                    path: path.to_path_buf(),
+                    error,
+                })
+            }
         },
-        (Some(MapOverride::ByName(f)), _) => {
+        (Some(MapOverride::ByName(f)), _) => (
             BoneMap::from_file(skeleton, f).map_err(|error| SceneError::EditedMap {
                 path: path.to_path_buf(),
                 error,
-            })
+            })?,
+            MapOrigin::Edited,
+        ),
+        (None, Some(f)) => (
+            crate::io::bone_map_file::load_bone_map(skeleton, f)?,
+            MapOrigin::File,
+        ),
+        (None, None) => (BoneMap::detect(skeleton), MapOrigin::Detected),
+    };
+    let at_fault = match (origin, file) {
+        (MapOrigin::File, Some(f)) => f.clone(),
+        _ => path.to_path_buf(),
+    };
+    let (errors, warnings): (Vec<Finding>, Vec<Finding>) =
+        map.check(skeleton).into_iter().partition(Finding::is_error);
+    if !errors.is_empty() {
+        return Err(SceneError::Map {
+            path: at_fault,
+            body: path.to_path_buf(),
+            origin,
+            role,
+            findings: errors,
+        });
+    }
+    if !warnings.is_empty() {
+        let what = match origin {
+            MapOrigin::Detected => "detected bone map",
+            MapOrigin::File => "bone map",
+            MapOrigin::Edited => "edited bone map",
+        };
+        let list: Vec<&str> = warnings.iter().map(|w| w.message.as_str()).collect();
+        notes.push(format!(
+            "{}: {what}: {}",
+            file_name(&at_fault),
+            list.join("; ")
+        ));
+    }
+    Ok(map)
+}
+
+/// A path's file name, for notes.
+fn file_name(p: &Path) -> String {
+    p.file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_else(|| p.display().to_string())
+}
+
+/// The message of [`SceneError::Map`].
+fn map_message(
+    path: &Path,
+    body: &Path,
+    origin: MapOrigin,
+    role: MapRole,
+    findings: &[Finding],
+) -> String {
+    const SHOWN: usize = 3;
+    let list: Vec<&str> = findings
+        .iter()
+        .take(SHOWN)
+        .map(|f| f.message.as_str())
+        .collect();
+    let list = list.join("; ");
+    let more = findings.len().saturating_sub(SHOWN);
+    let more = if more > 0 {
+        format!(" (and {more} more)")
+    } else {
+        String::new()
+    };
+    match origin {
+        MapOrigin::File => format!(
+            "{}: bone map for the {} {}: {list}{more}; fix the map",
+            path.display(),
+            role.name(),
+            body.display()
+        ),
+        MapOrigin::Detected => format!(
+            "{}: detected bone map of the {}: {list}{more}; give a bone map ({}; `tangent inspect FILE --write-map MAP.ron` writes the detected one to edit)",
+            path.display(),
+            role.name(),
+            role.flag()
+        ),
+        MapOrigin::Edited => format!(
+            "{}: edited bone map of the {}: {list}{more}",
+            path.display(),
+            role.name()
+        ),
+    }
+}
+
+/// One side of a copy as the scene knows it: its file, its bone map file if given, its map.
+struct CopyFiles<'a> {
+    body: &'a Path,
+    map_file: Option<&'a Path>,
+    map: &'a BoneMap,
+}
+
+impl CopyFiles<'_> {
+    /// The file at fault when this side's map is: the map file if one was given.
+    fn map_at_fault(&self) -> PathBuf {
+        self.map_file.unwrap_or(self.body).to_path_buf()
+    }
+}
+
+/// A copy error naming the file of the side it is about: `from` is the side the clip is on,
+/// `to` the side it is copied onto (`CopyError`'s "source" and "target").
+fn copy_error(
+    error: CopyError,
+    from: CopyFiles,
+    to: CopyFiles,
+    context: &'static str,
+) -> SceneError {
+    let side = |which: &str| if which == "source" { &from } else { &to };
+    let path = match &error {
+        CopyError::NoHips { which } => side(which).map_at_fault(),
+        CopyError::Reference { which, .. } => side(which).body.to_path_buf(),
+        CopyError::ClipMismatch { .. } => from.body.to_path_buf(),
+        CopyError::TooFewShared(_) => {
+            if from.map.mapped_count() < to.map.mapped_count() {
+                from.map_at_fault()
+            } else {
+                to.map_at_fault()
+            }
         }
-        (None, Some(f)) => Ok(crate::io::bone_map_file::load_bone_map(skeleton, f)?),
-        (None, None) => Ok(BoneMap::detect(skeleton)),
+    };
+    SceneError::Copy {
+        path,
+        context,
+        error,
     }
 }
 
@@ -136,6 +303,16 @@ pub enum SceneError {
     File(#[from] FileError),
     #[error("{}: edited bone map: {error}", path.display())]
     EditedMap { path: PathBuf, error: BoneMapError },
+    /// A bone map a copy through which would be wrong ([`BoneMap::check`]'s errors); `path` is
+    /// the map file, or the body for a detected or edited map.
+    #[error("{}", map_message(path, body, *origin, *role, findings))]
+    Map {
+        path: PathBuf,
+        body: PathBuf,
+        origin: MapOrigin,
+        role: MapRole,
+        findings: Vec<Finding>,
+    },
     #[error("{}: cannot find the standing reference pose: {error}; {advice}", path.display())]
     Reference {
         path: PathBuf,
@@ -157,6 +334,7 @@ impl SceneError {
         match self {
             SceneError::File(e) => &e.path,
             SceneError::EditedMap { path, .. }
+            | SceneError::Map { path, .. }
             | SceneError::Reference { path, .. }
             | SceneError::Copy { path, .. } => path,
         }
@@ -249,17 +427,25 @@ impl Scene {
         target: &Character,
     ) -> Result<Scene, SceneError> {
         let source = source_asset.character.clone();
+        let mut notes = Vec::new();
         let source_map = bone_map(
             &source.skeleton,
             &spec.source_map,
             &maps.source,
             &spec.source,
+            MapRole::Source,
+            &mut notes,
         )?;
-        let mut notes = Vec::new();
         let (performer, source_clip, source_reference) = match (motion, &spec.motion) {
             (Some(Motion { performer, clip }), Some(mpath)) => {
-                let performer_map =
-                    bone_map(&performer.skeleton, &spec.motion_map, &maps.motion, mpath)?;
+                let performer_map = bone_map(
+                    &performer.skeleton,
+                    &spec.motion_map,
+                    &maps.motion,
+                    mpath,
+                    MapRole::Motion,
+                    &mut notes,
+                )?;
                 let performer_ref =
                     reference(performer, &performer_map, Some(clip), spec.rest, mpath)?;
                 let source_ref =
@@ -278,10 +464,21 @@ impl Scene {
                         reference: &source_ref,
                     },
                 )
-                .map_err(|error| SceneError::Copy {
-                    path: mpath.clone(),
-                    context: "cannot put this motion on the source: ",
-                    error,
+                .map_err(|error| {
+                    copy_error(
+                        error,
+                        CopyFiles {
+                            body: mpath,
+                            map_file: spec.motion_map.as_deref(),
+                            map: &performer_map,
+                        },
+                        CopyFiles {
+                            body: &spec.source,
+                            map_file: spec.source_map.as_deref(),
+                            map: &source_map,
+                        },
+                        "cannot put this motion on the source: ",
+                    )
                 })?;
                 let performer = Performer {
                     character: performer.clone(),
@@ -304,6 +501,8 @@ impl Scene {
             &spec.target_map,
             &maps.target,
             &spec.target,
+            MapRole::Target,
+            &mut notes,
         )?;
         let target_reference =
             reference(&target, &target_map, None, RestChoice::Auto, &spec.target)?;
@@ -320,10 +519,22 @@ impl Scene {
                 reference: &target_reference,
             },
         )
-        .map_err(|error| SceneError::Copy {
-            path: spec.target.clone(),
-            context: "",
-            error,
+        .map_err(|error| {
+            // An error about the source names the source (or its map), not the target.
+            copy_error(
+                error,
+                CopyFiles {
+                    body: &spec.source,
+                    map_file: spec.source_map.as_deref(),
+                    map: &source_map,
+                },
+                CopyFiles {
+                    body: &spec.target,
+                    map_file: spec.target_map.as_deref(),
+                    map: &target_map,
+                },
+                "",
+            )
         })?;
         let motion_name = |p: &Path| {
             p.file_name()
@@ -439,5 +650,140 @@ impl Scene {
             source: self.source_reference.describe(),
             target: self.target_reference.describe(),
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::rig::ProfileBone;
+
+    /// A bone map file for `body` with only `bones` of its detected map, written to `dir`.
+    fn partial_map(dir: &Path, body: &str, bones: &[ProfileBone]) -> PathBuf {
+        let skeleton = load::load_character(Path::new(body))
+            .unwrap()
+            .character
+            .skeleton;
+        let mut map = BoneMap::detect(&skeleton);
+        for b in ProfileBone::ALL {
+            if !bones.contains(&b) {
+                map.set(b, None);
+            }
+        }
+        let path = dir.join("partial.ron");
+        crate::io::bone_map_file::save_bone_map(&map, &skeleton, &path).unwrap();
+        path
+    }
+
+    /// The "an error about the source names the target": a source map too thin to
+    /// copy from is the source map's fault, not the target's.
+    #[test]
+    fn a_copy_error_about_the_source_names_the_source_map() {
+        use ProfileBone::*;
+        let dir = tempfile::tempdir().unwrap();
+        let map = partial_map(
+            dir.path(),
+            "builtin:clap",
+            &[Hips, Neck, LeftThigh, RightThigh],
+        );
+        let spec = SceneSpec {
+            source: "builtin:clap".into(),
+            target: "builtin:heavy".into(),
+            source_map: Some(map.clone()),
+            ..Default::default()
+        };
+        let e = Scene::load(&spec).unwrap_err();
+        assert!(
+            matches!(
+                &e,
+                SceneError::Copy {
+                    error: CopyError::TooFewShared(4),
+                    ..
+                }
+            ),
+            "{e:?}"
+        );
+        assert_eq!(e.path(), map.as_path());
+        let text = e.to_string();
+        assert!(text.starts_with(&map.display().to_string()), "{text}");
+        assert!(!text.contains("heavy"), "{text}");
+
+        // The same thin map on the target names the target's map.
+        let map = partial_map(
+            dir.path(),
+            "builtin:heavy",
+            &[Hips, Neck, LeftThigh, RightThigh],
+        );
+        let spec = SceneSpec {
+            source: "builtin:clap".into(),
+            target: "builtin:heavy".into(),
+            target_map: Some(map.clone()),
+            ..Default::default()
+        };
+        let e = Scene::load(&spec).unwrap_err();
+        assert_eq!(e.path(), map.as_path(), "{e}");
+    }
+
+    #[test]
+    fn map_errors_refuse_the_scene_and_warnings_become_notes() {
+        use ProfileBone::*;
+        // Detected maps of the built-in scene: no errors, and no warnings either.
+        let scene = Scene::load(&SceneSpec {
+            source: "builtin:slim".into(),
+            motion: Some("builtin:clap".into()),
+            target: "builtin:heavy".into(),
+            ..Default::default()
+        })
+        .unwrap();
+        assert!(
+            !scene.notes.iter().any(|n| n.contains("bone map")),
+            "{:?}",
+            scene.notes
+        );
+
+        // An edited map with the hands swapped: refused, naming the body.
+        let mut swapped = scene.target_map.clone();
+        swapped.set(LeftHand, scene.target_map.get(RightHand));
+        swapped.set(RightHand, scene.target_map.get(LeftHand));
+        let spec = SceneSpec {
+            source: "builtin:clap".into(),
+            target: "builtin:heavy".into(),
+            ..Default::default()
+        };
+        let maps = MapOverrides {
+            target: Some(MapOverride::Map(Box::new(swapped))),
+            ..Default::default()
+        };
+        let e = Scene::load_with(&spec, &maps).unwrap_err();
+        assert!(
+            matches!(&e, SceneError::Map { origin: MapOrigin::Edited, role: MapRole::Target, findings, .. }
+                if findings.iter().all(|f| f.is_error())),
+            "{e:?}"
+        );
+        assert_eq!(e.path(), Path::new("builtin:heavy"));
+        let text = e.to_string();
+        assert!(
+            text.starts_with("builtin:heavy: edited bone map of the target: "),
+            "{text}"
+        );
+        assert!(text.contains("left and right are swapped"), "{text}");
+
+        // An edited map without the left foot: loads, with a note.
+        let mut footless = scene.target_map.clone();
+        footless.set(LeftFoot, None);
+        footless.set(LeftToe, None);
+        let maps = MapOverrides {
+            target: Some(MapOverride::Map(Box::new(footless))),
+            ..Default::default()
+        };
+        let scene = Scene::load_with(&spec, &maps).unwrap();
+        assert!(
+            scene
+                .notes
+                .iter()
+                .any(|n| n == "builtin:heavy: edited bone map: left_foot is unmapped"),
+            "{:?}",
+            scene.notes
+        );
     }
 }

@@ -11,7 +11,7 @@ use std::time::Instant;
 
 /// How long and how hard to solve.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(default)]
+#[serde(default, deny_unknown_fields)]
 pub struct SolveSettings {
     pub iterations: usize,
     /// Stop when the relative decrease of the objective per iteration falls below this.
@@ -81,9 +81,11 @@ pub fn solve(
     let mut last_terms = TermValues::default();
     let mut lbfgs = Lbfgs::new(
         x.len(),
+        // Settings are validated where they enter (`RetargetSettings::validate`); held to
+        // the limits here as well, so no caller can ask for unbounded memory or time.
         LbfgsSettings {
-            memory: settings.memory,
-            max_iterations: settings.iterations,
+            memory: settings.memory.clamp(1, crate::limits::LBFGS_MEMORY),
+            max_iterations: settings.iterations.min(crate::limits::ITERATIONS),
             tolerance: settings.tolerance,
             gradient_tolerance: 1e-10,
         },

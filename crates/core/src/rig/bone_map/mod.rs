@@ -34,8 +34,9 @@ pub struct BoneMap {
 }
 
 /// A bone map as stored on disk: profile bone names (`"left_hand"`) to joint names.
-/// JSON for `.json` files, RON otherwise.
+/// JSON for `.json` files, RON otherwise. Unknown fields are refused.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct BoneMapFile {
     #[serde(default)]
     pub convention: String,
@@ -141,18 +142,25 @@ impl BoneMap {
         }
     }
 
-    /// Warnings about a map: broken chains, a joint playing two bones, left and right
-    /// swapped against the rest pose (facing from the toes, else +Z), core bones unmapped.
-    pub fn check(&self, skeleton: &Skeleton) -> Vec<String> {
+    /// What is wrong with a map, worst first within each kind: [`Severity::Error`] where a copy
+    /// through it would be wrong (a joint past the skeleton, a joint playing two bones, a
+    /// chain broken such as the hips on a toe, left and right swapped against the rest pose's
+    /// facing from the toes), [`Severity::Warning`] otherwise (a core bone unmapped, a limb on
+    /// the other side while its mirror is unmapped, sides that look swapped when the facing is
+    /// not known). Scenes refuse a map with errors and note its warnings.
+    pub fn check(&self, skeleton: &Skeleton) -> Vec<Finding> {
         let mut out = Vec::new();
         let n = skeleton.len();
         let name = |j: usize| skeleton.names[j].as_str();
         for b in ProfileBone::ALL {
             if let Some(j) = self.get(b) {
                 if j >= n {
-                    out.push(format!(
-                        "{} is mapped to joint {j}, but the skeleton has {n} joints",
-                        b.name()
+                    out.push(Finding::error(
+                        FindingKind::JointOutOfRange,
+                        format!(
+                            "{} is mapped to joint {j}, but the skeleton has {n} joints",
+                            b.name()
+                        ),
                     ));
                 }
             }
@@ -165,11 +173,14 @@ impl BoneMap {
             for b in &ProfileBone::ALL[i + 1..] {
                 if let (Some(x), Some(y)) = (self.get(*a), self.get(*b)) {
                     if x == y {
-                        out.push(format!(
-                            "joint '{}' plays both {} and {}",
-                            name(x),
-                            a.name(),
-                            b.name()
+                        out.push(Finding::error(
+                            FindingKind::JointTwice,
+                            format!(
+                                "joint '{}' plays both {} and {}",
+                                name(x),
+                                a.name(),
+                                b.name()
+                            ),
                         ));
                     }
                 }
@@ -182,12 +193,15 @@ impl BoneMap {
             while let Some(p) = up {
                 if let Some(pj) = self.get(p) {
                     if pj == j || !skeleton.is_ancestor_or_self(pj, j) {
-                        out.push(format!(
-                            "chain broken: {} ('{}') is not below {} ('{}')",
-                            b.name(),
-                            name(j),
-                            p.name(),
-                            name(pj)
+                        out.push(Finding::error(
+                            FindingKind::ChainBroken,
+                            format!(
+                                "chain broken: {} ('{}') is not below {} ('{}')",
+                                b.name(),
+                                name(j),
+                                p.name(),
+                                name(pj)
+                            ),
                         ));
                     }
                     break;
@@ -196,7 +210,9 @@ impl BoneMap {
             }
         }
         // Sides, against the toes' facing: the body frame's facing comes from the labels
-        // themselves (left minus right), so it cannot tell they are swapped.
+        // themselves (left minus right), so it cannot tell they are swapped. Without a facing
+        // from the toes (+Z is assumed) a swap is only a warning.
+        let known = self.toe_facing_known(skeleton);
         let fwd = self.toe_facing(skeleton);
         let left = Vec3::Y.cross(fwd);
         let (min_y, max_y) = (0..n)
@@ -207,7 +223,11 @@ impl BoneMap {
             .get(Hips)
             .map(|h| skeleton.rest_position(h))
             .unwrap_or(Vec3::ZERO);
-        let facing = describe_dir(fwd);
+        let facing = if known {
+            format!("facing {} by the toes", describe_dir(fwd))
+        } else {
+            "facing assumed +Z: no toes give it".to_string()
+        };
         for b in ProfileBone::ALL {
             if b.side() != Side::Left {
                 continue;
@@ -216,34 +236,56 @@ impl BoneMap {
             let side_of = |j: usize| (skeleton.rest_position(j) - centre).dot(left);
             match (self.get(b), self.get(m)) {
                 (Some(l), Some(r)) if side_of(l) + tol < side_of(r) => {
-                    out.push(format!(
+                    let message = format!(
                         "{} ('{}') is to the character's right of {} ('{}') \
-                             (facing {facing}): left and right may be swapped",
+                         ({facing}): left and right are swapped",
                         b.name(),
                         name(l),
                         m.name(),
                         name(r)
-                    ));
+                    );
+                    out.push(if known {
+                        Finding::error(FindingKind::SidesSwapped, message)
+                    } else {
+                        Finding::warning(FindingKind::SidesSwapped, message)
+                    });
                 }
-                (Some(l), None) if side_of(l) < -tol => out.push(format!(
-                    "{} ('{}') is on the character's right side (facing {facing})",
-                    b.name(),
-                    name(l)
+                (Some(l), None) if side_of(l) < -tol => out.push(Finding::warning(
+                    FindingKind::WrongSide,
+                    format!(
+                        "{} ('{}') is on the character's right side ({facing})",
+                        b.name(),
+                        name(l)
+                    ),
                 )),
-                (None, Some(r)) if side_of(r) > tol => out.push(format!(
-                    "{} ('{}') is on the character's left side (facing {facing})",
-                    m.name(),
-                    name(r)
+                (None, Some(r)) if side_of(r) > tol => out.push(Finding::warning(
+                    FindingKind::WrongSide,
+                    format!(
+                        "{} ('{}') is on the character's left side ({facing})",
+                        m.name(),
+                        name(r)
+                    ),
                 )),
                 _ => {}
             }
         }
         for b in CORE {
             if self.get(b).is_none() {
-                out.push(format!("{} is unmapped", b.name()));
+                out.push(Finding::warning(
+                    FindingKind::Unmapped,
+                    format!("{} is unmapped", b.name()),
+                ));
             }
         }
         out
+    }
+
+    /// The findings of [`BoneMap::check`] that make the map wrong to copy through.
+    pub fn errors(&self, skeleton: &Skeleton) -> Vec<Finding> {
+        self.check(skeleton)
+            .into_iter()
+            .filter(Finding::is_error)
+            .collect()
     }
 
     /// The facing direction in the rest pose (horizontal, unit): from the hips, the
@@ -257,6 +299,29 @@ impl BoneMap {
             return h;
         }
         self.toe_facing(skeleton)
+    }
+
+    /// Whether the toes give the facing: both feet's foot→toe directions at rest mostly
+    /// horizontal and agreeing (a lying zero pose, or toes hanging down, give none).
+    fn toe_facing_known(&self, skeleton: &Skeleton) -> bool {
+        let mut dirs = Vec::new();
+        for (f, t) in [(LeftFoot, LeftToe), (RightFoot, RightToe)] {
+            if let (Some(f), Some(t)) = (self.get(f), self.get(t)) {
+                if f < skeleton.len() && t < skeleton.len() {
+                    let d = skeleton.rest_position(t) - skeleton.rest_position(f);
+                    let h = horizontal(d);
+                    if d.length() < 1e-6 || h.length() < 0.5 * d.length() {
+                        return false;
+                    }
+                    dirs.push(h.normalize());
+                }
+            }
+        }
+        match dirs.as_slice() {
+            [a, b] => a.dot(*b) > 0.5,
+            [_] => true,
+            _ => false,
+        }
     }
 
     /// The mapped feet's foot→toe direction at rest made horizontal, else +Z.
@@ -340,6 +405,71 @@ impl BoneMap {
             map.set(b, Some(j));
         }
         Ok(map)
+    }
+}
+
+/// How bad a finding of [`BoneMap::check`] is.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Severity {
+    /// Worth knowing; the copy is still right for what is mapped.
+    Warning,
+    /// A copy through the map would be wrong: scenes refuse it.
+    Error,
+}
+
+/// What a finding of [`BoneMap::check`] is about.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum FindingKind {
+    /// A joint index past the skeleton (a map made for another skeleton).
+    JointOutOfRange,
+    /// One joint plays two profile bones.
+    JointTwice,
+    /// A bone's joint is not below its profile parent's (the hips on a toe, a hand on the
+    /// other arm).
+    ChainBroken,
+    /// A left bone lies to the right of its mirror.
+    SidesSwapped,
+    /// A bone lies on the other side while its mirror is unmapped.
+    WrongSide,
+    /// A core bone no joint plays.
+    Unmapped,
+}
+
+/// One thing [`BoneMap::check`] found, in words (`message`, naming the bones and joints).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize)]
+pub struct Finding {
+    pub severity: Severity,
+    pub kind: FindingKind,
+    pub message: String,
+}
+
+impl Finding {
+    pub fn error(kind: FindingKind, message: String) -> Finding {
+        Finding {
+            severity: Severity::Error,
+            kind,
+            message,
+        }
+    }
+
+    pub fn warning(kind: FindingKind, message: String) -> Finding {
+        Finding {
+            severity: Severity::Warning,
+            kind,
+            message,
+        }
+    }
+
+    pub fn is_error(&self) -> bool {
+        self.severity == Severity::Error
+    }
+}
+
+impl std::fmt::Display for Finding {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
     }
 }
 

@@ -1,0 +1,252 @@
+//! Output paths that would destroy something: an input, another output, a built-in asset, a
+//! device, a link planted where the temporary file goes. Each is refused before any work
+//! starts, and the file it names is left exactly as it was.
+
+use super::common::{fails_naming, tangent};
+use std::path::{Path, PathBuf};
+
+/// A folder holding copies of the built-in slim and heavy bodies and the clap motion.
+fn scene_dir() -> (tempfile::TempDir, PathBuf, PathBuf, PathBuf) {
+    let dir = tempfile::tempdir().unwrap();
+    let assets = tangent_core::io::builtin::assets_dir();
+    let copy = |from: &str, to: &str| {
+        let p = dir.path().join(to);
+        std::fs::copy(assets.join(from), &p).unwrap();
+        p
+    };
+    let source = copy("characters/slim.glb", "slim.glb");
+    let target = copy("characters/heavy.glb", "heavy.glb");
+    let motion = copy("motions/clap.glb", "clap.glb");
+    (dir, source, target, motion)
+}
+
+/// `tangent ARGS` fails naming `file` and saying `what`, and every file in `kept` is unchanged.
+fn refused_and_kept(args: &[&str], file: &str, what: &[&str], kept: &[&Path]) {
+    let before: Vec<Vec<u8>> = kept.iter().map(|p| std::fs::read(p).unwrap()).collect();
+    fails_naming(args, file, what);
+    for (p, b) in kept.iter().zip(before) {
+        assert_eq!(std::fs::read(p).unwrap(), b, "{} changed", p.display());
+    }
+}
+
+fn s(p: &Path) -> String {
+    p.display().to_string()
+}
+
+#[test]
+fn no_output_may_name_an_input() {
+    let (dir, source, target, motion) = scene_dir();
+    let (src, tgt, mot) = (s(&source), s(&target), s(&motion));
+    let out = s(&dir.path().join("out.glb"));
+    let base = [
+        "retarget", "--source", &src, "--motion", &mot, "--target", &tgt, "--mode", "copy",
+    ];
+    let with = |extra: &[&str]| -> Vec<String> {
+        base.iter().chain(extra).map(|x| x.to_string()).collect()
+    };
+    let run = |extra: &[&str], file: &str, what: &[&str]| {
+        let args = with(extra);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        refused_and_kept(&args, file, what, &[&source, &target, &motion]);
+    };
+    // --report onto the target, --report equal to --out, --dump-problem onto the source.
+    run(
+        &["--out", &out, "--report", &tgt],
+        "heavy.glb",
+        &["refusing to overwrite input"],
+    );
+    run(
+        &["--out", &out, "--report", &out],
+        "out.glb",
+        &["--out", "--report"],
+    );
+    run(
+        &["--out", &out, "--dump-problem", &src],
+        "slim.glb",
+        &["refusing to overwrite input"],
+    );
+    assert!(
+        !dir.path().join("out.glb").exists(),
+        "the GLB was written before the refusal"
+    );
+    // A bone map given as both the target's map and the output.
+    let map = dir.path().join("map.ron");
+    let (o, _) = tangent(&["inspect", &tgt, "--write-map", &s(&map)]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let m = s(&map);
+    let args = with(&["--target-map", &m, "--out", &m]);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    refused_and_kept(&args, "map.ron", &["refusing to overwrite input"], &[&map]);
+}
+
+#[test]
+fn every_command_checks_its_outputs_against_its_inputs() {
+    let (_dir, source, target, motion) = scene_dir();
+    let (src, tgt, mot) = (s(&source), s(&target), s(&motion));
+    let kept = [source.as_path(), target.as_path(), motion.as_path()];
+    refused_and_kept(
+        &[
+            "render", "--source", &src, "--motion", &mot, "--target", &tgt, "--out", &tgt,
+        ],
+        "heavy.glb",
+        &["refusing to overwrite input"],
+        &kept,
+    );
+    refused_and_kept(
+        &[
+            "analyze", "--source", &src, "--motion", &mot, "--target", &tgt, "--report", &src,
+        ],
+        "slim.glb",
+        &["refusing to overwrite input"],
+        &kept,
+    );
+    refused_and_kept(
+        &["inspect", &tgt, "--write-map", &tgt],
+        "heavy.glb",
+        &["refusing to overwrite input"],
+        &kept,
+    );
+    refused_and_kept(
+        &["sensors", &tgt, "--png", &tgt],
+        "heavy.glb",
+        &["refusing to overwrite input"],
+        &kept,
+    );
+}
+
+#[test]
+fn the_built_in_assets_are_never_written() {
+    let assets = tangent_core::io::builtin::assets_dir();
+    let slim = assets.join("characters/slim.glb");
+    let new = assets.join("characters/new.glb");
+    let out = s(&slim);
+    refused_and_kept(
+        &[
+            "retarget",
+            "--source",
+            "builtin:slim",
+            "--motion",
+            "builtin:clap",
+            "--target",
+            "builtin:heavy",
+            "--mode",
+            "copy",
+            "--out",
+            &out,
+        ],
+        "slim.glb",
+        &["refusing"],
+        &[&slim],
+    );
+    fails_naming(
+        &[
+            "retarget",
+            "--source",
+            "builtin:slim",
+            "--motion",
+            "builtin:clap",
+            "--target",
+            "builtin:heavy",
+            "--mode",
+            "copy",
+            "--out",
+            &s(&new),
+        ],
+        "new.glb",
+        &["built-in assets"],
+    );
+    assert!(!new.exists());
+}
+
+#[test]
+fn devices_folders_and_links_are_never_replaced() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = |out: &str| -> Vec<String> {
+        [
+            "retarget",
+            "--source",
+            "builtin:slim",
+            "--motion",
+            "builtin:clap",
+            "--target",
+            "builtin:heavy",
+            "--mode",
+            "copy",
+            "--out",
+            out,
+        ]
+        .iter()
+        .map(|x| x.to_string())
+        .collect()
+    };
+    let fails = |out: &str, file: &str, what: &[&str]| {
+        let a = args(out);
+        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        fails_naming(&a, file, what);
+    };
+    // /dev/full was replaced by a regular file.
+    fails("/dev/full", "/dev/full", &["not a regular file"]);
+    assert!(!std::fs::metadata("/dev/full").unwrap().is_file());
+    // A folder, and a link to a file outside.
+    let sub = dir.path().join("sub.glb");
+    std::fs::create_dir(&sub).unwrap();
+    fails(&s(&sub), "sub.glb", &["not a regular file"]);
+    let outside = tempfile::tempdir().unwrap();
+    let victim = outside.path().join("victim.glb");
+    std::fs::write(&victim, b"keep").unwrap();
+    let link = dir.path().join("link.glb");
+    std::os::unix::fs::symlink(&victim, &link).unwrap();
+    fails(&s(&link), "link.glb", &["not a regular file"]);
+    assert_eq!(std::fs::read(&victim).unwrap(), b"keep");
+    // A missing folder: refused before the work, not after it.
+    let report = s(&dir.path().join("no/such/r.json"));
+    let out = s(&dir.path().join("out.glb"));
+    let mut a = args(&out);
+    a.extend(["--report".to_string(), report]);
+    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    fails_naming(&a, "r.json", &["does not exist"]);
+    assert!(
+        !dir.path().join("out.glb").exists(),
+        "the GLB was written before the refusal"
+    );
+}
+
+#[test]
+fn a_link_planted_at_the_old_temporary_name_changes_nothing() {
+    // The temporary name used to be `.NAME.tmp-PID-0`, opened with create + truncate: a link
+    // planted there sent the output outside the folder. The name is now random and created
+    // exclusively, so planted links are never followed: plant one for every PID near ours.
+    let dir = tempfile::tempdir().unwrap();
+    let outside = tempfile::tempdir().unwrap();
+    let victim = outside.path().join("victim");
+    std::fs::write(&victim, b"keep").unwrap();
+    let me = std::process::id();
+    for pid in me..me + 200 {
+        let _ =
+            std::os::unix::fs::symlink(&victim, dir.path().join(format!(".out.glb.tmp-{pid}-0")));
+    }
+    let out = s(&dir.path().join("out.glb"));
+    let (o, _) = tangent(&[
+        "retarget",
+        "--source",
+        "builtin:slim",
+        "--motion",
+        "builtin:clap",
+        "--target",
+        "builtin:heavy",
+        "--mode",
+        "copy",
+        "--out",
+        &out,
+    ]);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(std::fs::read(&victim).unwrap(), b"keep");
+    assert!(std::fs::read(&out).unwrap().starts_with(b"glTF"));
+    // And no temporary file is left.
+    let left: Vec<String> = std::fs::read_dir(dir.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .filter(|n| n.ends_with(".tmp"))
+        .collect();
+    assert!(left.is_empty(), "{left:?}");
+}
