@@ -9,6 +9,7 @@
 //!   the built-in and shared files.
 
 mod common;
+mod fuzz;
 mod outputs;
 mod parsers;
 mod settings;
