@@ -8,6 +8,7 @@ use tangent_render::raster::{Camera, Projection, DEFAULT_FOV_Y_DEG};
 /// Orbit around `target`: `yaw` about +Y (radians, 0 looks along −Z, at the character's front),
 /// `pitch` up from the horizon (radians), `distance` from the target (metres).
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct OrbitCamera {
     pub target: Vec3,
     pub yaw: f32,
