@@ -47,7 +47,32 @@ pub fn print_measures(r: &Report) {
             m.jitter
         );
     }
+    print_ground(&rows);
     print_fidelity(r, &rows);
+}
+
+/// The ground table: foot skating while the source plants a foot, and the lowest foot point.
+fn print_ground(rows: &[(&str, &tangent_core::retarget::report::Measures)]) {
+    println!(
+        "  ground: foot skating (cm/s, while the source plants the foot); lowest foot point (cm: p5, median, p95; floating and sinking against the copy)"
+    );
+    println!(
+        "  {:<8} {:>9} {:>7} {:>7} {:>7} {:>9} {:>8}",
+        "", "skating", "p5", "median", "p95", "floating", "sinking"
+    );
+    for (name, m) in rows {
+        let f = m.floor.as_ref();
+        println!(
+            "  {:<8} {:>9} {:>7} {:>7} {:>7} {:>9} {:>8}",
+            name,
+            opt(m.foot_skating_cm_s, 1),
+            opt(f.map(|f| f.p5_cm), 1),
+            opt(f.map(|f| f.median_cm), 1),
+            opt(f.map(|f| f.p95_cm), 1),
+            opt(f.and_then(|f| f.floating_cm), 2),
+            opt(f.and_then(|f| f.sinking_cm), 2),
+        );
+    }
 }
 
 /// The fidelity table: how each motion follows the performer, with the facing, the

@@ -3,6 +3,9 @@
 
 use crate::perception::measures::contact::{arm_radius, contact_error};
 use crate::perception::measures::fidelity::{fidelity, Fidelity, Performance};
+use crate::perception::measures::ground::{
+    foot_skating, lowest_foot_cm, planted_feet, Floor, PlantRule,
+};
 use crate::perception::measures::penetration::ArmParts;
 use crate::perception::measures::pose::{jitter, pose_change_deg};
 use crate::perception::pairs::PairSet;
@@ -20,6 +23,12 @@ pub struct Measures {
     pub pose_change_deg: Option<f32>,
     /// Mean joint acceleration (m/s²).
     pub jitter: f32,
+    /// Mean horizontal speed (cm/s) of the feet over the frames where the source's feet are
+    /// planted (`None` when none is).
+    pub foot_skating_cm_s: Option<f32>,
+    /// The lowest foot point's height over frames, and for a target motion its floating and
+    /// sinking against the copy's (0 for the copy itself; `None` without feet).
+    pub floor: Option<Floor>,
     /// How faithfully this motion follows the performer, bone by bone (`None` for the source
     /// when it plays its own animation: it is the performer).
     pub fidelity: Option<Fidelity>,
@@ -32,6 +41,8 @@ pub struct PerFrame {
     pub contact_error: Option<Vec<f32>>,
     /// Mean bone direction error against the performer (degrees).
     pub fidelity_deg: Option<Vec<f32>>,
+    /// Height of the lowest foot point (cm).
+    pub lowest_foot_cm: Vec<f32>,
 }
 
 /// The pairs the contact error counts: a hand sensor observing the torso, the head or the
@@ -65,21 +76,35 @@ pub struct SourceSide<'a> {
     pub clip: &'a Clip,
     pub posed: &'a PosedSensors,
     pub radius: f32,
+    /// Per frame, whether the source's left and right feet are planted ([`planted_feet`] with
+    /// the default [`PlantRule`]).
+    pub planted: Vec<[bool; 2]>,
+}
+
+impl SourceSide<'_> {
+    /// The feet the source plants, for [`SourceSide::planted`].
+    pub fn planted_of(character: &Character, map: &BoneMap, clip: &Clip) -> Vec<[bool; 2]> {
+        planted_feet(character, map, clip, PlantRule::default())
+    }
 }
 
 /// The source's own measures; `parts` is the source's [`ArmParts`].
 pub fn measure_source(src: &SourceSide, parts: &ArmParts) -> Measures {
     let pen = parts.clip(src.character, src.clip);
+    let lowest = lowest_foot_cm(src.character, src.map, src.clip);
     Measures {
         penetration_pct: pen.clip_pct,
         contact_error: None,
         pose_change_deg: None,
         jitter: jitter(&src.character.skeleton, src.map, src.clip),
+        foot_skating_cm_s: foot_skating(src.character, src.map, src.clip, &src.planted),
+        floor: Floor::of(&lowest, None),
         fidelity: None,
         per_frame: PerFrame {
             penetration_pct: pen.per_frame_pct,
             contact_error: None,
             fidelity_deg: None,
+            lowest_foot_cm: lowest,
         },
     }
 }
@@ -115,6 +140,8 @@ pub fn measure_target(
             )
         })
         .collect();
+    let lowest = lowest_foot_cm(target, target_map, clip);
+    let copy_lowest = lowest_foot_cm(target, target_map, copy);
     let total = contact_error(
         &src.posed.positions,
         &posed.positions,
@@ -129,11 +156,14 @@ pub fn measure_target(
         contact_error: Some(total),
         pose_change_deg: Some(pose_change_deg(&target.skeleton, target_map, copy, clip)),
         jitter: jitter(&target.skeleton, target_map, clip),
+        foot_skating_cm_s: foot_skating(target, target_map, clip, &src.planted),
+        floor: Floor::of(&lowest, Some(&copy_lowest)),
         fidelity: None,
         per_frame: PerFrame {
             penetration_pct: pen.per_frame_pct,
             contact_error: Some(per_frame_contact),
             fidelity_deg: None,
+            lowest_foot_cm: lowest,
         },
     }
 }

@@ -56,6 +56,7 @@ fn source_side<'a>(scene: &'a Scene, prepared: &'a Prepared) -> SourceSide<'a> {
         clip: &scene.source_clip,
         posed: &prepared.source_posed,
         radius: arm_radius(&scene.source, &scene.source_map),
+        planted: SourceSide::planted_of(&scene.source, &scene.source_map, &scene.source_clip),
     }
 }
 
