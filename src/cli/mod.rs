@@ -130,20 +130,7 @@ impl SceneArgs {
     /// The scene's input files (bodies, motion, bone maps), for checking a command's outputs
     /// against them before any work starts.
     pub fn outputs(&self) -> tangent_core::io::Outputs {
-        let mut o = tangent_core::io::Outputs::new();
-        o.input(&self.source).input(&self.target);
-        for p in [
-            &self.motion,
-            &self.source_map,
-            &self.motion_map,
-            &self.target_map,
-        ]
-        .into_iter()
-        .flatten()
-        {
-            o.input(p);
-        }
-        o
+        self.spec().files()
     }
 
     pub fn spec(&self) -> tangent_core::retarget::scene::SceneSpec {

@@ -250,3 +250,127 @@ fn a_link_planted_at_the_old_temporary_name_changes_nothing() {
         .collect();
     assert!(left.is_empty(), "{left:?}");
 }
+
+#[test]
+fn the_files_a_gltf_names_are_inputs_too() {
+    // `--out` onto the `.bin` the target `.gltf` reads was written, and broke the body.
+    let dir = tempfile::tempdir().unwrap();
+    let heavy = std::fs::read(tangent_core::io::builtin::assets_dir().join("characters/heavy.glb"))
+        .unwrap();
+    let (mut json, bin) = tangent_testkit::glb_split(&heavy);
+    json["buffers"][0]["uri"] = serde_json::json!("heavy%20data.bin");
+    let gltf = dir.path().join("heavy.gltf");
+    std::fs::write(&gltf, serde_json::to_vec(&json).unwrap()).unwrap();
+    let data = dir.path().join("heavy data.bin");
+    std::fs::write(&data, &bin).unwrap();
+    let out = s(&data);
+    refused_and_kept(
+        &[
+            "retarget",
+            "--source",
+            "builtin:slim",
+            "--motion",
+            "builtin:clap",
+            "--target",
+            &s(&gltf),
+            "--mode",
+            "copy",
+            "--out",
+            &out,
+        ],
+        "heavy data.bin",
+        &["refusing to overwrite input"],
+        &[&data, &gltf],
+    );
+}
+
+#[test]
+fn outputs_keep_the_mode_a_plain_write_would_give() {
+    use std::os::unix::fs::PermissionsExt;
+    // tempfile creates 0600: an export hidden from everyone else. New files get 0666 less the
+    // umask; a replaced file keeps its mode.
+    let umask = unsafe {
+        let m = libc::umask(0o022);
+        libc::umask(m);
+        m
+    } as u32;
+    let dir = tempfile::tempdir().unwrap();
+    let args = |out: &str| {
+        [
+            "retarget",
+            "--source",
+            "builtin:slim",
+            "--motion",
+            "builtin:clap",
+            "--target",
+            "builtin:heavy",
+            "--mode",
+            "copy",
+            "--out",
+            out,
+        ]
+        .map(String::from)
+    };
+    let new = dir.path().join("new.glb");
+    let a = args(&s(&new));
+    let (o, _) = tangent(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let mode = std::fs::metadata(&new).unwrap().permissions().mode() & 0o777;
+    assert_eq!(mode, 0o666 & !umask, "{mode:o}");
+    let old = dir.path().join("old.glb");
+    std::fs::write(&old, b"x").unwrap();
+    std::fs::set_permissions(&old, std::fs::Permissions::from_mode(0o640)).unwrap();
+    let a = args(&s(&old));
+    let (o, _) = tangent(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    assert_eq!(
+        std::fs::metadata(&old).unwrap().permissions().mode() & 0o777,
+        0o640
+    );
+}
+
+#[test]
+fn a_signal_the_caller_ignores_stays_ignored() {
+    // Under `nohup` SIGHUP is ignored; the cleanup handler replaced that, so a hang-up killed
+    // the run. Start a solve with SIGHUP ignored, hang up while it runs: it finishes.
+    use std::os::unix::process::CommandExt;
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("o.glb");
+    let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_tangent"));
+    cmd.args([
+        "retarget",
+        "--source",
+        "builtin:slim",
+        "--motion",
+        "builtin:clap",
+        "--target",
+        "builtin:heavy",
+        "--out",
+    ])
+    .arg(&out)
+    .stdout(std::process::Stdio::null())
+    .stderr(std::process::Stdio::piped());
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::signal(libc::SIGHUP, libc::SIG_IGN);
+            Ok(())
+        });
+    }
+    let mut child = cmd.spawn().unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(700));
+    assert!(
+        child.try_wait().unwrap().is_none(),
+        "the solve ended before the hang-up: the test proves nothing"
+    );
+    unsafe {
+        libc::kill(child.id() as i32, libc::SIGHUP);
+    }
+    let o = child.wait_with_output().unwrap();
+    assert!(
+        o.status.success(),
+        "{:?}: {}",
+        o.status,
+        String::from_utf8_lossy(&o.stderr)
+    );
+    assert!(std::fs::read(&out).unwrap().starts_with(b"glTF"));
+}

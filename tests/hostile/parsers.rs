@@ -325,10 +325,8 @@ fn a_buffer_naming_a_fifo_is_refused_without_blocking() {
         &["data.bin", "not a regular file"],
     );
     // The same for a FIFO given as the file itself.
-    let f = fifo.display().to_string();
     let fake = dir.path().join("pipe.bvh");
     std::fs::rename(&fifo, &fake).unwrap();
-    let _ = f;
     fails_naming(
         &["inspect", &fake.display().to_string()],
         "pipe.bvh",
@@ -456,4 +454,88 @@ fn a_huge_image_is_refused() {
         &["8192"],
     );
     assert!(!std::path::Path::new(&out).exists(), "{line}");
+}
+
+#[test]
+fn buffers_cannot_multiply_the_file() {
+    // Every buffer without a URI got its own copy of the BIN chunk: 50 of them on a 100 MB
+    // chunk aborted. Only buffer 0 may use it.
+    let bytes = clap_with(|j| {
+        let b = j["buffers"].as_array_mut().unwrap();
+        for _ in 0..3 {
+            b.push(json!({"byteLength": 16}));
+        }
+    });
+    inspect_fails("bins.glb", &bytes, &["only buffer 0"]);
+}
+
+#[test]
+fn accessor_counts_are_bounded_before_any_data_is_read() {
+    // Counts far over the limits, on accessors whose data is not there: refused for the count,
+    // before the data would be read (a 441 MB file of indices aborted at 1.6 GB).
+    let count = |attr: Option<&'static str>, n: u64| {
+        move |j: &mut Value| {
+            let a = match attr {
+                Some(a) => accessor_of_attribute(j, a),
+                None => j["meshes"][0]["primitives"][0]["indices"].as_u64().unwrap() as usize,
+            };
+            j["accessors"][a]["count"] = json!(n);
+        }
+    };
+    inspect_fails(
+        "verts.glb",
+        &clap_with(count(Some("POSITION"), 5_000_000)),
+        &["vertices", "over the limit"],
+    );
+    inspect_fails(
+        "idx.glb",
+        &clap_with(count(None, 30_000_000)),
+        &["triangle indices", "over the limit"],
+    );
+    inspect_fails(
+        "keys.glb",
+        &clap_with(|j| {
+            let a = j["animations"][0]["samplers"][0]["input"].as_u64().unwrap() as usize;
+            j["accessors"][a]["count"] = json!(2_000_000);
+        }),
+        &["keys", "over the limit"],
+    );
+}
+
+#[test]
+fn a_take_too_long_to_retarget_is_refused_before_the_copy() {
+    // Within every import limit (inspect reads it), but a retarget holds every frame several
+    // times over: 1,000,000 frames of 26 joints aborted after 10 s. 20,000 frames are refused
+    // by the scene limit before anything of the scene is built.
+    let frames = tangent_core::limits::SCENE_FRAMES * 2;
+    let mut text = format!("{BVH_HEAD}Frames: {frames}\nFrame Time: 0.001\n");
+    for _ in 0..frames {
+        text.push_str("0 0 0 0 0 0\n");
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let p = write(dir.path(), "long.bvh", text.as_bytes());
+    let (out, _) = tangent(&["inspect", &p]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let o = dir.path().join("o.glb").display().to_string();
+    fails_naming(
+        &[
+            "retarget",
+            "--source",
+            "builtin:slim",
+            "--motion",
+            &p,
+            "--target",
+            "builtin:heavy",
+            "--mode",
+            "copy",
+            "--out",
+            &o,
+        ],
+        "long.bvh",
+        &["frames to retarget", "over the limit"],
+    );
 }

@@ -487,7 +487,10 @@ impl EditorState {
                 }
                 Err(e) => self.error(e),
             },
-            Command::SavePreset(path) => match self.edits.settings.save(&path) {
+            Command::SavePreset(path) => match self
+                .refuse_open_files("the preset", &path)
+                .and_then(|()| self.edits.settings.save(&path))
+            {
                 Ok(()) => self.info(format!("saved settings {}", path.display())),
                 Err(e) => self.error(e),
             },
@@ -815,31 +818,49 @@ impl EditorState {
             (Some(s), TargetShow::Solved) => s.clip.clone(),
             _ => Arc::new(scene.copy.clone()),
         };
-        let spec = doc.loaded.spec.clone();
+        let files = self.output_beside_open_files("the export", &path);
         let label = format!("exporting {}", path.display());
         self.jobs.start(Work::Export, label, move || {
-            // Built-in names stand for files in assets/: protect those files too.
-            let inputs: Vec<PathBuf> =
-                [Some(&spec.source), Some(&spec.target), spec.motion.as_ref()]
-                    .into_iter()
-                    .flatten()
-                    .map(|p| tangent_core::io::builtin::resolve(p).unwrap_or_else(|_| p.clone()))
-                    .collect();
-            let inputs: Vec<&Path> = inputs.iter().map(|p| p.as_path()).collect();
-            Finished::Exported(
+            // Checked against the open files (built-in names stand for files in assets/) off
+            // the UI thread; the export checks the path again as it writes.
+            Finished::Exported(files.check().and_then(|()| {
                 tangent_core::io::glb_export::export_glb(
                     &scene.target,
                     std::slice::from_ref(&*clip),
                     &path,
-                    &inputs,
+                    &[],
                 )
-                .map(|_| path),
-            )
+                .map(|_| path)
+            }))
         });
     }
 
+    /// An error when `path` is one of the open scene's files (the one being loaded and the one
+    /// shown), or a built-in asset or not a regular file: saving never replaces an input.
+    fn refuse_open_files(&self, what: &'static str, path: &Path) -> Result<(), FileError> {
+        self.output_beside_open_files(what, path).check()
+    }
+
+    /// The open scene's files (the one being loaded and the one shown) as inputs, and `path`
+    /// as the output `what`; nothing is read until it is checked.
+    fn output_beside_open_files(
+        &self,
+        what: &'static str,
+        path: &Path,
+    ) -> tangent_core::io::Outputs {
+        let mut files = self.spec.files();
+        if let Some(doc) = &self.doc {
+            files.inputs_from(&doc.loaded.spec.files());
+        }
+        files.output(what, path);
+        files
+    }
+
     fn save_session(&mut self, path: &Path) {
-        match self.session().save(path) {
+        match self
+            .refuse_open_files("the session", path)
+            .and_then(|()| self.session().save(path))
+        {
             Ok(()) => {
                 self.add_recent(path);
                 self.info(format!("saved session {}", path.display()));
@@ -896,7 +917,10 @@ impl EditorState {
         let map = self.edits.map_drafts[side as usize]
             .as_ref()
             .unwrap_or(loaded);
-        match tangent_core::io::bone_map_file::save_bone_map(map, skeleton, path) {
+        let saved = self
+            .refuse_open_files("the bone map", path)
+            .and_then(|()| tangent_core::io::bone_map_file::save_bone_map(map, skeleton, path));
+        match saved {
             Ok(()) => self.info(format!("saved bone map {}", path.display())),
             Err(e) => self.error(e),
         }

@@ -476,12 +476,12 @@ fn a_hostile_session_and_a_hostile_glb_are_refused_and_the_scene_stays() {
     let before = h.state().state().doc().unwrap().loaded.spec.clone();
     let settings_before = h.state().state().settings().clone();
     let dir = tempfile::tempdir().unwrap();
-    // A session whose playback speed is infinite and whose settings ask for a negative
-    // penetration weight; a GLB whose weights are UNSIGNED_INT (the glTF crate panicked on it).
+    // A session whose playback speed is infinite (the playback loop never ended); a GLB whose
+    // weights are UNSIGNED_INT (the glTF crate panicked on it).
     let session = dir.path().join("hostile.tangent.ron");
     std::fs::write(
         &session,
-        "(scene: (source: \"builtin:slim\", target: \"builtin:heavy\"), speed: inf, settings: (weights: (penetration: -5.0)))",
+        "(scene: (source: \"builtin:slim\", target: \"builtin:heavy\"), speed: inf)",
     )
     .unwrap();
     let (mut json, bin) = common::glb_split(
@@ -496,10 +496,7 @@ fn a_hostile_session_and_a_hostile_glb_are_refused_and_the_scene_stays() {
     let bad_glb = dir.path().join("hostile.glb");
     std::fs::write(&bad_glb, &glb).unwrap();
 
-    for (file, says) in [
-        (&session, "hostile.tangent.ron"),
-        (&bad_glb, "UNSIGNED_INT"),
-    ] {
+    for (file, says) in [(&session, "speed is inf"), (&bad_glb, "UNSIGNED_INT")] {
         h.input_mut()
             .dropped_files
             .push(std::sync::Arc::new(Dropped(file.clone())));

@@ -69,10 +69,17 @@ extern "C" fn on_signal(signal: libc::c_int) {
 }
 
 /// Remove registered temporary files on SIGINT, SIGTERM and SIGHUP, then end as the signal
-/// would have.
+/// would have. A signal the process was started ignoring (`nohup`, a background job's SIGINT)
+/// stays ignored.
 pub fn install_signal_handlers() {
     for signal in [libc::SIGINT, libc::SIGTERM, libc::SIGHUP] {
         unsafe {
+            let mut old: libc::sigaction = std::mem::zeroed();
+            if libc::sigaction(signal, std::ptr::null(), &mut old) != 0
+                || old.sa_sigaction == libc::SIG_IGN
+            {
+                continue;
+            }
             libc::signal(signal, on_signal as *const () as libc::sighandler_t);
         }
     }

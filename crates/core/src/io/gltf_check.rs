@@ -6,6 +6,7 @@
 //! of it through.
 
 use super::ImportError;
+use crate::limits;
 use gltf_json::accessor::{ComponentType, Type};
 use gltf_json::animation::Property;
 use gltf_json::mesh::Semantic;
@@ -71,6 +72,53 @@ pub fn check_document(root: &Root) -> Result<(), ImportError> {
         }
         if let Some(s) = n.skin {
             in_range(&format!("node {ni}'s skin"), s.value(), root.skins.len())?;
+        }
+    }
+    // Sizes bounded before any data is read: the vertices and indices of every primitive of
+    // every mesh instance together, and the keys of every sampler.
+    let (mut vertices, mut indices) = (0u64, 0u64);
+    for n in &root.nodes {
+        let Some(m) = n.mesh.and_then(|m| root.meshes.get(m.value())) else {
+            continue;
+        };
+        for p in &m.primitives {
+            let count = |ix: Option<usize>| {
+                ix.and_then(|i| root.accessors.get(i))
+                    .map_or(0, |a| a.count.0)
+            };
+            let pos = p
+                .attributes
+                .iter()
+                .find(|(s, _)| matches!(s, Checked::Valid(Semantic::Positions)))
+                .map(|(_, ix)| ix.value());
+            vertices += count(pos);
+            indices += count(p.indices.map(|i| i.value())).max(count(pos));
+        }
+    }
+    if vertices > limits::VERTICES as u64 {
+        return Err(ImportError::over_limit(
+            "vertices",
+            vertices,
+            limits::VERTICES,
+        ));
+    }
+    if indices > 3 * limits::TRIANGLES as u64 {
+        return Err(ImportError::over_limit(
+            "triangle indices",
+            indices,
+            3 * limits::TRIANGLES,
+        ));
+    }
+    for a in &root.animations {
+        for s in &a.samplers {
+            let keys = root.accessors.get(s.input.value()).map_or(0, |a| a.count.0);
+            if keys > limits::FRAMES as u64 {
+                return Err(ImportError::over_limit(
+                    "keys in one animation sampler",
+                    keys,
+                    limits::FRAMES,
+                ));
+            }
         }
     }
     for (mi, m) in root.meshes.iter().enumerate() {

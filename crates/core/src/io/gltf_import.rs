@@ -130,7 +130,19 @@ fn validate_json(root: &gltf_json::Root) -> Result<(), ImportError> {
 /// The data of every buffer: the GLB's binary chunk, a data URI, or a file beside the glTF.
 fn load_buffers(gltf: &gltf::Gltf, dir: &Path, path: &Path) -> Result<Vec<Vec<u8>>, FileError> {
     let mut out = Vec::new();
+    // The data of all buffers together is bounded like one file: a URI named many times, or
+    // many buffers on the BIN chunk, must not multiply it.
+    let mut total: u64 = 0;
     for buffer in gltf.document.buffers() {
+        if matches!(buffer.source(), gltf::buffer::Source::Bin) && buffer.index() != 0 {
+            return Err(malformed(
+                path,
+                format!(
+                    "buffer {} refers to the GLB binary chunk, which only buffer 0 may do",
+                    buffer.index()
+                ),
+            ));
+        }
         let data = match buffer.source() {
             gltf::buffer::Source::Bin => gltf.blob.clone().ok_or_else(|| {
                 malformed(
@@ -140,6 +152,13 @@ fn load_buffers(gltf: &gltf::Gltf, dir: &Path, path: &Path) -> Result<Vec<Vec<u8
             })?,
             gltf::buffer::Source::Uri(uri) => read_uri(uri, dir, path)?,
         };
+        total += data.len() as u64;
+        if total > limits::FILE_BYTES {
+            return Err(FileError::new(
+                path,
+                ImportError::over_limit("bytes of all buffers together", total, limits::FILE_BYTES),
+            ));
+        }
         if data.len() < buffer.length() {
             return Err(malformed(
                 path,
@@ -205,7 +224,8 @@ fn refused_uri(path: &Path, uri: &str) -> FileError {
     )
 }
 
-fn percent_decode(s: &str) -> String {
+/// `%XX` escapes of a URI decoded.
+pub(crate) fn percent_decode(s: &str) -> String {
     let b = s.as_bytes();
     let mut out = Vec::with_capacity(b.len());
     let mut i = 0;
@@ -480,6 +500,7 @@ impl Importer<'_> {
 
     fn materials(&mut self) -> Result<Vec<Material>, FileError> {
         let mut out = Vec::new();
+        let mut texture_bytes = 0u64;
         for m in self.doc.materials() {
             let pbr = m.pbr_metallic_roughness();
             let mut texture = None;
@@ -508,7 +529,19 @@ impl Importer<'_> {
                         }
                     }
                 };
-                texture = loaded.map(|(bytes, mime_type)| TextureImage { mime_type, bytes });
+                // Each material holds its own copy of its image: bounded together, so many
+                // materials on one large image cannot multiply it.
+                if let Some((bytes, _)) = &loaded {
+                    texture_bytes += bytes.len() as u64;
+                }
+                if texture_bytes > limits::TEXTURE_BYTES {
+                    self.warnings.push(format!(
+                        "texture skipped: the materials' images together pass {} bytes",
+                        limits::TEXTURE_BYTES
+                    ));
+                } else {
+                    texture = loaded.map(|(bytes, mime_type)| TextureImage { mime_type, bytes });
+                }
             }
             out.push(Material {
                 name: m.name().map(str::to_string),

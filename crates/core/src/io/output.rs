@@ -36,10 +36,17 @@ impl Outputs {
         Outputs::default()
     }
 
-    /// A file the command reads (`builtin:NAME` is resolved to its file).
+    /// A file the command reads (`builtin:NAME` is resolved to its file), with the files a
+    /// `.gltf` names (its buffers and images), which are inputs too.
     pub fn input(&mut self, path: &Path) -> &mut Self {
-        let p = builtin::resolve(path).unwrap_or_else(|_| path.to_path_buf());
-        self.inputs.push(p);
+        // Resolved in `check`, so that building the list reads nothing.
+        self.inputs.push(path.to_path_buf());
+        self
+    }
+
+    /// Every input of `other` as an input here too.
+    pub fn inputs_from(&mut self, other: &Outputs) -> &mut Self {
+        self.inputs.extend(other.inputs.iter().cloned());
         self
     }
 
@@ -51,9 +58,15 @@ impl Outputs {
 
     /// Every output is writable ([`check_output`]), is none of the inputs, and is given once.
     pub fn check(&self) -> Result<(), FileError> {
+        let mut inputs = Vec::with_capacity(self.inputs.len());
+        for path in &self.inputs {
+            let p = builtin::resolve(path).unwrap_or_else(|_| path.to_path_buf());
+            inputs.extend(gltf_uris(&p));
+            inputs.push(p);
+        }
         for (i, (flag, out)) in self.outputs.iter().enumerate() {
             check_output(out)?;
-            for input in &self.inputs {
+            for input in &inputs {
                 if same_file(out, input) {
                     return Err(FileError::new(
                         out,
@@ -77,6 +90,32 @@ impl Outputs {
         }
         Ok(())
     }
+}
+
+/// The files beside a `.gltf` that its buffers and images name (not data URIs); nothing for
+/// another file or one that cannot be read as JSON (loading it will say why).
+fn gltf_uris(path: &Path) -> Vec<PathBuf> {
+    let is_gltf = path
+        .extension()
+        .is_some_and(|e| e.eq_ignore_ascii_case("gltf"));
+    if !is_gltf {
+        return Vec::new();
+    }
+    let Ok(text) = super::read::read_text_bounded(path, crate::limits::FILE_BYTES) else {
+        return Vec::new();
+    };
+    let Ok(json) = serde_json::from_str::<serde_json::Value>(&text) else {
+        return Vec::new();
+    };
+    let dir = folder_of(path);
+    ["buffers", "images"]
+        .iter()
+        .filter_map(|k| json.get(k).and_then(|v| v.as_array()))
+        .flatten()
+        .filter_map(|b| b.get("uri").and_then(|u| u.as_str()))
+        .filter(|u| !u.starts_with("data:"))
+        .map(|u| dir.join(super::gltf_import::percent_decode(u)))
+        .collect()
 }
 
 /// An error when `out` names the same file as one of `inputs`: inputs are never overwritten.
@@ -140,11 +179,20 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
             },
         )
     };
-    let mut tmp = tempfile::Builder::new()
-        .prefix(&format!(".{name}."))
-        .suffix(".tmp")
-        .tempfile_in(&dir)
-        .map_err(|e| io(&dir, e))?;
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // The mode a plain write would give (0666 less the umask), or the replaced file's own:
+    // tempfile's default, 0600, would hide an export from everyone else.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = fs::metadata(path)
+            .map(|m| m.permissions().mode() & 0o7777)
+            .unwrap_or(0o666);
+        builder.permissions(fs::Permissions::from_mode(mode));
+    }
+    let mut tmp = builder.tempfile_in(&dir).map_err(|e| io(&dir, e))?;
     #[cfg(unix)]
     let _pending = super::cleanup::Pending::new(tmp.path());
     tmp.write_all(bytes).map_err(|e| io(tmp.path(), e))?;

@@ -5,6 +5,7 @@ use super::copy::{copy_with_references, CopyError, CopySide};
 use crate::io::gltf_import::GltfAsset;
 use crate::io::load::{self, Motion};
 use crate::io::{FileError, ImportError};
+use crate::limits;
 use crate::perception::measures::Performance;
 use crate::rig::body_frame::{describe_direction, BodyFrame};
 use crate::rig::bone_map::{BoneMapError, BoneMapFile, Finding};
@@ -50,6 +51,28 @@ pub enum MapOverride {
     Map(Box<BoneMap>),
     /// Joint names (a saved session), resolved against the skeleton once it is loaded.
     ByName(BoneMapFile),
+}
+
+impl SceneSpec {
+    /// The scene's files (bodies, motion, bone maps, with the files a `.gltf` names) as the
+    /// inputs of an [`Outputs`] check: whatever a command or the editor writes must be none of
+    /// them.
+    pub fn files(&self) -> crate::io::Outputs {
+        let mut o = crate::io::Outputs::new();
+        o.input(&self.source).input(&self.target);
+        for p in [
+            &self.motion,
+            &self.source_map,
+            &self.motion_map,
+            &self.target_map,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            o.input(p);
+        }
+        o
+    }
 }
 
 /// Where a scene's bone map came from.
@@ -436,6 +459,26 @@ impl Scene {
             MapRole::Source,
             &mut notes,
         )?;
+        // A retarget holds every frame of the clip several times over (the copy, the problem,
+        // the posed sensors, the measures): bounded before any of it is built.
+        let too_long = |frames: usize, joints: usize, path: &Path| -> Result<(), SceneError> {
+            let joints = joints.max(source.skeleton.len()).max(target.skeleton.len());
+            if frames > limits::SCENE_FRAMES || frames.saturating_mul(joints) > limits::JOINT_FRAMES
+            {
+                return Err(SceneError::File(FileError::new(
+                    path,
+                    ImportError::over_limit(
+                        "frames to retarget",
+                        frames,
+                        limits::SCENE_FRAMES.min(limits::JOINT_FRAMES / joints.max(1)),
+                    ),
+                )));
+            }
+            Ok(())
+        };
+        if let (Some(m), Some(mpath)) = (motion, &spec.motion) {
+            too_long(m.clip.frame_count(), m.performer.skeleton.len(), mpath)?;
+        }
         let (performer, source_clip, source_reference) = match (motion, &spec.motion) {
             (Some(Motion { performer, clip }), Some(mpath)) => {
                 let performer_map = bone_map(
@@ -491,6 +534,7 @@ impl Scene {
             _ => {
                 let clip = load::pick_animation(source_asset, spec.animation.as_deref())
                     .map_err(|e| FileError::new(&spec.source, ImportError::Animation(e)))?;
+                too_long(clip.frame_count(), 0, &spec.source)?;
                 let r = reference(&source, &source_map, Some(&clip), spec.rest, &spec.source)?;
                 (None, clip, r)
             }
