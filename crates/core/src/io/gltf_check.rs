@@ -274,11 +274,20 @@ fn check_accessor(
             format!("{} of {}", type_name(*t), cts.join(" or "))
         })
         .collect();
+    let quantized = root
+        .extensions_used
+        .iter()
+        .any(|e| e == "KHR_mesh_quantization");
     Err(malformed(format!(
-        "{use_}: accessor {index} is {} of {}, but glTF allows {}",
+        "{use_}: accessor {index} is {} of {}, but glTF allows {}{}",
         type_name(*ty),
         component_name(ct),
-        want.join(", or ")
+        want.join(", or "),
+        if quantized {
+            " (the file uses KHR_mesh_quantization, which Tangent does not read)"
+        } else {
+            ""
+        }
     )))
 }
 

@@ -20,7 +20,20 @@ pub fn read_bounded(path: &Path, limit: u64) -> Result<Vec<u8>, FileError> {
             },
         ));
     }
-    let file = std::fs::File::open(path).map_err(|e| FileError::read(path, e))?;
+    // Opened without blocking and checked again through the open file: a path swapped for a
+    // FIFO between the check above and the open must not block (O_NONBLOCK changes nothing
+    // for a regular file).
+    let mut options = std::fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path).map_err(|e| FileError::read(path, e))?;
+    if !file.metadata().is_ok_and(|m| m.is_file()) {
+        return Err(FileError::new(path, FileErrorKind::NotRegularFile));
+    }
     let mut bytes = Vec::with_capacity(meta.len() as usize);
     // `take`: a file that grows while it is read still stops at the limit.
     file.take(limit + 1)
