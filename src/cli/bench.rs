@@ -334,8 +334,18 @@ pub fn quality_cases() -> Vec<(String, PathBuf, PathBuf, PathBuf)> {
     cases
 }
 
-/// One row of the quality table: (penetration %, contact error, pose change °, jitter, s).
-type Row = (f32, Option<f32>, Option<f32>, f32, f64);
+/// One row of the quality table: (penetration %, contact error, pose change °, jitter, s,
+/// foot skating cm/s, floating cm, sinking cm).
+type Row = (
+    f32,
+    Option<f32>,
+    Option<f32>,
+    f32,
+    f64,
+    Option<f32>,
+    Option<f32>,
+    Option<f32>,
+);
 
 fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Result<String> {
     let settings = match settings_file {
@@ -345,8 +355,8 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
     let fmt =
         |v: Option<f32>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "–".into());
     let mut table = String::from(
-        "| case | frames | method | penetration % | contact error | pose change (°) | jitter (m/s²) | seconds |\n\
-         |---|---:|---|---:|---:|---:|---:|---:|\n",
+        "| case | frames | method | penetration % | contact error | pose change (°) | jitter (m/s²) | foot skating (cm/s) | floating / sinking (cm) | seconds |\n\
+         |---|---:|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let mut sums: [Vec<Row>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for (name, source, motion, target) in quality_cases() {
@@ -370,13 +380,20 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
             ("Tangent", solved, result.seconds),
         ];
         for (k, (method, m, secs)) in rows.iter().enumerate() {
+            let floating = m.floor.as_ref().and_then(|f| f.floating_cm);
+            let sinking = m.floor.as_ref().and_then(|f| f.sinking_cm);
+            let floor = match (floating, sinking) {
+                (Some(a), Some(b)) => format!("{a:.2} / {b:.2}"),
+                _ => "–".into(),
+            };
             table += &format!(
-                "| {name} | {} | {method} | {:.2} | {} | {} | {:.2} | {secs:.2} |\n",
+                "| {name} | {} | {method} | {:.2} | {} | {} | {:.2} | {} | {floor} | {secs:.2} |\n",
                 report.frames,
                 m.penetration_pct,
                 fmt(m.contact_error, 3),
                 fmt(m.pose_change_deg, 2),
-                m.jitter
+                m.jitter,
+                fmt(m.foot_skating_cm_s, 1),
             );
             sums[k].push((
                 m.penetration_pct,
@@ -384,6 +401,9 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
                 m.pose_change_deg,
                 m.jitter,
                 *secs,
+                m.foot_skating_cm_s,
+                floating,
+                sinking,
             ));
         }
     }
@@ -396,7 +416,7 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
         }
     };
     let mut means = String::from(
-        "| method | penetration % | contact error | pose change (°) | jitter (m/s²) | seconds |\n|---|---:|---:|---:|---:|---:|\n",
+        "| method | penetration % | contact error | pose change (°) | jitter (m/s²) | foot skating (cm/s) | floating / sinking (cm) | seconds |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let mut m = Vec::new();
     for (k, method) in ["Source", "Copy", "Tangent"].iter().enumerate() {
@@ -405,14 +425,22 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
         let pc = mean(&sums[k], &|r| r.2.map(|v| v as f64));
         let ji = mean(&sums[k], &|r| Some(r.3 as f64));
         let se = mean(&sums[k], &|r| Some(r.4));
+        let sk = mean(&sums[k], &|r| r.5.map(|v| v as f64));
+        let fl = mean(&sums[k], &|r| r.6.map(|v| v as f64));
+        let si = mean(&sums[k], &|r| r.7.map(|v| v as f64));
         let f =
             |v: Option<f64>, d: usize| v.map(|x| format!("{x:.d$}")).unwrap_or_else(|| "–".into());
+        let floor = match (fl, si) {
+            (Some(a), Some(b)) => format!("{a:.2} / {b:.2}"),
+            _ => "–".into(),
+        };
         means += &format!(
-            "| {method} | {} | {} | {} | {} | {} |\n",
+            "| {method} | {} | {} | {} | {} | {} | {floor} | {} |\n",
             f(pen, 2),
             f(ce, 3),
             f(pc, 2),
             f(ji, 2),
+            f(sk, 1),
             f(se, 2)
         );
         m.push((pen, ce, pc, ji));
