@@ -135,7 +135,7 @@ pub fn problem_error(e: ProblemError, settings: Option<&std::path::Path>) -> any
 
 pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     // Every output is checked against every input before any work starts.
-    let mut files = args.scene.outputs();
+    let mut files = args.scene.spec().files();
     if let Some(s) = &args.settings {
         files.input(s);
     }

@@ -127,12 +127,6 @@ impl SceneArgs {
         }
     }
 
-    /// The scene's input files (bodies, motion, bone maps), for checking a command's outputs
-    /// against them before any work starts.
-    pub fn outputs(&self) -> tangent_core::io::Outputs {
-        self.spec().files()
-    }
-
     pub fn spec(&self) -> tangent_core::retarget::scene::SceneSpec {
         tangent_core::retarget::scene::SceneSpec {
             source: self.source.clone(),

@@ -86,7 +86,7 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             tangent_core::limits::HOW_TO_RAISE
         );
     }
-    let mut files = args.scene.outputs();
+    let mut files = args.scene.spec().files();
     if let Some(s) = &args.settings {
         files.input(s);
     }

@@ -6,7 +6,7 @@ use serde::Serialize;
 use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
-use tangent_core::io::{builtin, glb_export};
+use tangent_core::io::glb_export;
 use tangent_core::retarget::problem::{build_problem, RetargetSettings};
 use tangent_core::retarget::run::{measure, solve_prepared, Report};
 use tangent_core::retarget::scene::Scene;
@@ -64,7 +64,7 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     let spec = args.scene.spec();
     // Every output is checked against every input (built-in names resolved to their files),
     // every other output and the built-in assets before any work starts.
-    let mut files = args.scene.outputs();
+    let mut files = spec.files();
     if let Some(s) = &args.settings {
         files.input(s);
     }
@@ -76,14 +76,6 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
         files.output("--dump-problem", d);
     }
     files.check()?;
-    let mut input_paths = vec![
-        builtin::resolve(&spec.source)?,
-        builtin::resolve(&spec.target)?,
-    ];
-    if let Some(m) = &spec.motion {
-        input_paths.push(builtin::resolve(m)?);
-    }
-    let inputs: Vec<&std::path::Path> = input_paths.iter().map(|p| p.as_path()).collect();
     let settings = match &args.settings {
         Some(p) => RetargetSettings::load(p)?,
         None => RetargetSettings::default(),
@@ -125,7 +117,7 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
         &scene.target,
         std::slice::from_ref(&clip),
         &args.out,
-        &inputs,
+        &[], // checked with every other output above
     )?;
     pb.finish_and_clear();
     let joints_mapped = tangent_core::rig::ProfileBone::ALL

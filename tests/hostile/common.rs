@@ -108,3 +108,28 @@ pub fn clap() -> (serde_json::Value, Vec<u8>) {
     let path = tangent_core::io::builtin::assets_dir().join("motions/clap.glb");
     glb_split(&std::fs::read(path).unwrap())
 }
+
+/// `tangent retarget` in copy mode of the built-in clap, worn by the slim body, onto `target`,
+/// written to `out`: the command the output cases run.
+pub fn copy_onto(target: &str, out: &str) -> Vec<String> {
+    [
+        "retarget",
+        "--source",
+        "builtin:slim",
+        "--motion",
+        "builtin:clap",
+        "--target",
+        target,
+        "--mode",
+        "copy",
+        "--out",
+        out,
+    ]
+    .map(String::from)
+    .to_vec()
+}
+
+/// The arguments as `&str`, for [`tangent`] and [`fails_naming`].
+pub fn strs(args: &[String]) -> Vec<&str> {
+    args.iter().map(String::as_str).collect()
+}

@@ -2,7 +2,7 @@
 //! device, a link planted where the temporary file goes. Each is refused before any work
 //! starts, and the file it names is left exactly as it was.
 
-use super::common::{fails_naming, tangent};
+use super::common::{copy_onto, fails_naming, strs, tangent};
 use std::path::{Path, PathBuf};
 
 /// A folder holding copies of the built-in slim and heavy bodies and the clap motion.
@@ -121,37 +121,13 @@ fn the_built_in_assets_are_never_written() {
     let new = assets.join("characters/new.glb");
     let out = s(&slim);
     refused_and_kept(
-        &[
-            "retarget",
-            "--source",
-            "builtin:slim",
-            "--motion",
-            "builtin:clap",
-            "--target",
-            "builtin:heavy",
-            "--mode",
-            "copy",
-            "--out",
-            &out,
-        ],
+        &strs(&copy_onto("builtin:heavy", &out)),
         "slim.glb",
         &["refusing"],
         &[&slim],
     );
     fails_naming(
-        &[
-            "retarget",
-            "--source",
-            "builtin:slim",
-            "--motion",
-            "builtin:clap",
-            "--target",
-            "builtin:heavy",
-            "--mode",
-            "copy",
-            "--out",
-            &s(&new),
-        ],
+        &strs(&copy_onto("builtin:heavy", &s(&new))),
         "new.glb",
         &["built-in assets"],
     );
@@ -161,27 +137,10 @@ fn the_built_in_assets_are_never_written() {
 #[test]
 fn devices_folders_and_links_are_never_replaced() {
     let dir = tempfile::tempdir().unwrap();
-    let args = |out: &str| -> Vec<String> {
-        [
-            "retarget",
-            "--source",
-            "builtin:slim",
-            "--motion",
-            "builtin:clap",
-            "--target",
-            "builtin:heavy",
-            "--mode",
-            "copy",
-            "--out",
-            out,
-        ]
-        .iter()
-        .map(|x| x.to_string())
-        .collect()
-    };
+    let args = |out: &str| copy_onto("builtin:heavy", out);
     let fails = |out: &str, file: &str, what: &[&str]| {
         let a = args(out);
-        let a: Vec<&str> = a.iter().map(String::as_str).collect();
+        let a = strs(&a);
         fails_naming(&a, file, what);
     };
     // /dev/full was replaced by a regular file.
@@ -203,7 +162,7 @@ fn devices_folders_and_links_are_never_replaced() {
     let out = s(&dir.path().join("out.glb"));
     let mut a = args(&out);
     a.extend(["--report".to_string(), report]);
-    let a: Vec<&str> = a.iter().map(String::as_str).collect();
+    let a = strs(&a);
     fails_naming(&a, "r.json", &["does not exist"]);
     assert!(
         !dir.path().join("out.glb").exists(),
@@ -226,19 +185,7 @@ fn a_link_planted_at_the_old_temporary_name_changes_nothing() {
             std::os::unix::fs::symlink(&victim, dir.path().join(format!(".out.glb.tmp-{pid}-0")));
     }
     let out = s(&dir.path().join("out.glb"));
-    let (o, _) = tangent(&[
-        "retarget",
-        "--source",
-        "builtin:slim",
-        "--motion",
-        "builtin:clap",
-        "--target",
-        "builtin:heavy",
-        "--mode",
-        "copy",
-        "--out",
-        &out,
-    ]);
+    let (o, _) = tangent(&strs(&copy_onto("builtin:heavy", &out)));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(std::fs::read(&victim).unwrap(), b"keep");
     assert!(std::fs::read(&out).unwrap().starts_with(b"glTF"));
@@ -265,19 +212,7 @@ fn the_files_a_gltf_names_are_inputs_too() {
     std::fs::write(&data, &bin).unwrap();
     let out = s(&data);
     refused_and_kept(
-        &[
-            "retarget",
-            "--source",
-            "builtin:slim",
-            "--motion",
-            "builtin:clap",
-            "--target",
-            &s(&gltf),
-            "--mode",
-            "copy",
-            "--out",
-            &out,
-        ],
+        &strs(&copy_onto(&s(&gltf), &out)),
         "heavy data.bin",
         &["refusing to overwrite input"],
         &[&data, &gltf],
@@ -295,25 +230,10 @@ fn outputs_keep_the_mode_a_plain_write_would_give() {
         m
     } as u32;
     let dir = tempfile::tempdir().unwrap();
-    let args = |out: &str| {
-        [
-            "retarget",
-            "--source",
-            "builtin:slim",
-            "--motion",
-            "builtin:clap",
-            "--target",
-            "builtin:heavy",
-            "--mode",
-            "copy",
-            "--out",
-            out,
-        ]
-        .map(String::from)
-    };
+    let args = |out: &str| copy_onto("builtin:heavy", out);
     let new = dir.path().join("new.glb");
     let a = args(&s(&new));
-    let (o, _) = tangent(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let (o, _) = tangent(&strs(&a));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let mode = std::fs::metadata(&new).unwrap().permissions().mode() & 0o777;
     assert_eq!(mode, 0o666 & !umask, "{mode:o}");
@@ -321,7 +241,7 @@ fn outputs_keep_the_mode_a_plain_write_would_give() {
     std::fs::write(&old, b"x").unwrap();
     std::fs::set_permissions(&old, std::fs::Permissions::from_mode(0o640)).unwrap();
     let a = args(&s(&old));
-    let (o, _) = tangent(&a.iter().map(String::as_str).collect::<Vec<_>>());
+    let (o, _) = tangent(&strs(&a));
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert_eq!(
         std::fs::metadata(&old).unwrap().permissions().mode() & 0o777,

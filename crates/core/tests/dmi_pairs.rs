@@ -363,6 +363,13 @@ fn pairs_on_real_bodies_drop_sensors_invalid_on_either() {
         both.len()
     );
     assert!(both.len() < alone.len());
+    // The count the problem checks its limit with, before choosing, is the selection's.
+    use tangent_core::perception::pairs::pair_count;
+    assert_eq!(pair_count(&sa, None, &settings), alone.len());
+    assert_eq!(
+        pair_count(&sa, Some(&sb.valid_mask()), &settings),
+        both.len()
+    );
     let vb = sb.valid_mask();
     for p in &both.pairs {
         for k in [p.i, p.j] {

@@ -56,17 +56,7 @@ pub fn select_pairs(
     target_valid: Option<&[bool]>,
     settings: &PairSettings,
 ) -> PairSet {
-    let parts: Vec<Option<BodyPart>> = source
-        .sensors
-        .iter()
-        .map(|s| BodyPart::of(s.bone))
-        .collect();
-    let valid: Vec<bool> = source
-        .sensors
-        .iter()
-        .enumerate()
-        .map(|(k, s)| s.valid && target_valid.is_none_or(|t| t.get(k).copied().unwrap_or(false)))
-        .collect();
+    let (parts, valid) = parts_and_valid(source, target_valid);
     select_pairs_from(
         &parts,
         &valid,
@@ -74,6 +64,59 @@ pub fn select_pairs(
         posed.frame_count,
         settings,
     )
+}
+
+/// How many pairs [`select_pairs`] chooses, without choosing them (no distances are measured):
+/// per group, each valid observer takes `split(candidates)` targets of each target part.
+/// `build_problem` refuses too many pair-frames with it before the selection's time is spent.
+pub fn pair_count(
+    source: &SensorSet,
+    target_valid: Option<&[bool]>,
+    settings: &PairSettings,
+) -> usize {
+    let (parts, valid) = parts_and_valid(source, target_valid);
+    let members = |part: BodyPart| {
+        (0..parts.len())
+            .filter(|&k| valid[k] && parts[k] == Some(part))
+            .count()
+    };
+    settings
+        .groups
+        .iter()
+        .map(|g| {
+            let per_observer: usize = g
+                .targets
+                .iter()
+                .map(|&t| {
+                    // As in the selection: an observer is never its own target.
+                    let candidates = members(t).saturating_sub(usize::from(t == g.observer));
+                    let (near, far) = settings.split(candidates);
+                    near + far
+                })
+                .sum();
+            members(g.observer).saturating_mul(per_observer)
+        })
+        .fold(0, usize::saturating_add)
+}
+
+/// Each sensor's body part, and whether it is valid on the source (and on the target, when
+/// its mask is given).
+fn parts_and_valid(
+    source: &SensorSet,
+    target_valid: Option<&[bool]>,
+) -> (Vec<Option<BodyPart>>, Vec<bool>) {
+    let parts = source
+        .sensors
+        .iter()
+        .map(|s| BodyPart::of(s.bone))
+        .collect();
+    let valid = source
+        .sensors
+        .iter()
+        .enumerate()
+        .map(|(k, s)| s.valid && target_valid.is_none_or(|t| t.get(k).copied().unwrap_or(false)))
+        .collect();
+    (parts, valid)
 }
 
 /// Pair selection on plain arrays: the part of each sensor, whether it is valid on both

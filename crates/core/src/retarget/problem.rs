@@ -8,9 +8,9 @@ use super::settings_check::SettingsError;
 use super::solver::SolveSettings;
 use crate::io::{FileError, FileErrorKind};
 use crate::perception::measures::contact::arm_radius;
-use crate::perception::pairs::{select_pairs, BodyPart, PairSet};
+use crate::perception::pairs::{pair_count, select_pairs, BodyPart, PairSet};
 use crate::perception::sensors::{PosedSensors, SensorSet};
-use crate::perception::settings::{PairSettings, PerceptionSettings};
+use crate::perception::settings::PerceptionSettings;
 use crate::rig::{BoneMap, Character, Clip, ProfileBone, Skeleton};
 use glam::{DAffine3, DMat3, DQuat, DVec3, Vec3};
 use rayon::prelude::*;
@@ -359,39 +359,6 @@ fn globals_clip(rig: &Rig, clip: &Clip) -> Vec<DAffine3> {
     out
 }
 
-/// How many pairs [`select_pairs`] chooses for these sensors, without choosing them: per group,
-/// each valid observer sensor takes `min(L, candidates)` targets of each target part.
-fn pair_count(source: &SensorSet, target_valid: &[bool], settings: &PairSettings) -> usize {
-    let members = |part: BodyPart| {
-        source
-            .sensors
-            .iter()
-            .enumerate()
-            .filter(|(k, s)| {
-                s.valid
-                    && target_valid.get(*k).copied().unwrap_or(false)
-                    && BodyPart::of(s.bone) == Some(part)
-            })
-            .count()
-    };
-    settings
-        .groups
-        .iter()
-        .map(|g| {
-            let per_observer: usize = g
-                .targets
-                .iter()
-                .map(|&t| {
-                    let candidates = members(t).saturating_sub(usize::from(t == g.observer));
-                    let (near, far) = settings.split(candidates);
-                    near + far
-                })
-                .sum();
-            members(g.observer).saturating_mul(per_observer)
-        })
-        .fold(0usize, usize::saturating_add)
-}
-
 /// Build the problem for `scene` with `settings`.
 pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepared, ProblemError> {
     settings.validate().map_err(ProblemError::Settings)?;
@@ -401,7 +368,7 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
     // The pair count is known before the pairs are chosen: refuse too many pair-frames before
     // the selection's time and the field's memory are spent on them.
     let target_valid = target_sensors.valid_mask();
-    let pair_count = pair_count(&source_sensors, &target_valid, &ps.pairs);
+    let pair_count = pair_count(&source_sensors, Some(&target_valid), &ps.pairs);
     let pair_frames = pair_count.saturating_mul(scene.source_clip.frame_count());
     if pair_frames > crate::limits::PAIR_FRAMES {
         return Err(ProblemError::TooManyPairFrames {
