@@ -302,33 +302,84 @@ fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
     Ok(out)
 }
 
-/// The fixed case list: (name, source, motion, target).
-pub fn quality_cases() -> Vec<(String, PathBuf, PathBuf, PathBuf)> {
+/// One case of the quality benchmark.
+pub struct QualityCase {
+    pub name: String,
+    pub source: PathBuf,
+    pub motion: Option<PathBuf>,
+    /// The source's own glTF animation, by name, when it has no separate motion.
+    pub animation: Option<String>,
+    pub target: PathBuf,
+}
+
+/// The fixed case list: the built-in contact motions from the slim body onto the other two;
+/// with `../shared/data`, CMU and Bandai Namco mocap worn by the MakeHuman CMU body onto the
+/// heavy body, the child (and, for Bandai, `Xbot`), and RobotExpressive's own animations onto
+/// the heavy body and the child.
+pub fn quality_cases() -> Vec<QualityCase> {
     let mut cases = Vec::new();
     for motion in ["clap", "hips", "cross", "head", "squat"] {
         for target in ["heavy", "child"] {
-            cases.push((
-                format!("{motion} → {target}"),
-                PathBuf::from("builtin:slim"),
-                PathBuf::from(format!("builtin:{motion}")),
-                PathBuf::from(format!("builtin:{target}")),
-            ));
+            cases.push(QualityCase {
+                name: format!("{motion} → {target}"),
+                source: PathBuf::from("builtin:slim"),
+                motion: Some(PathBuf::from(format!("builtin:{motion}"))),
+                animation: None,
+                target: PathBuf::from(format!("builtin:{target}")),
+            });
         }
     }
     let data = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/data");
-    if data.is_dir() {
-        for motion in ["002_10", "005_03", "002_08"] {
-            for (tname, target) in [
-                ("MH heavy", "MH_short_heavy_female_game_engine_rig"),
-                ("MH child", "MH_child_mixamo_rig"),
-            ] {
-                cases.push((
-                    format!("{motion}.bvh → {tname}"),
-                    data.join("characters/MH_adult_male_cmu_rig.glb"),
-                    data.join(format!("motions/{motion}.bvh")),
-                    data.join(format!("characters/{target}.glb")),
-                ));
-            }
+    if !data.is_dir() {
+        return cases;
+    }
+    let body = |name: &str| data.join(format!("characters/{name}.glb"));
+    let heavy = ("MH heavy", body("MH_short_heavy_female_game_engine_rig"));
+    let child = ("MH child", body("MH_child_mixamo_rig"));
+    let xbot = ("Xbot", body("Xbot"));
+    let wearer = body("MH_adult_male_cmu_rig");
+    for motion in ["002_10", "005_03", "002_08"] {
+        for (tname, target) in [&heavy, &child] {
+            cases.push(QualityCase {
+                name: format!("{motion}.bvh → {tname}"),
+                source: wearer.clone(),
+                motion: Some(data.join(format!("motions/{motion}.bvh"))),
+                animation: None,
+                target: target.clone(),
+            });
+        }
+    }
+    for clip in [
+        "dataset-1_bow_normal_001",
+        "dataset-1_byebye_happy_001",
+        "dataset-1_guide_tired_001",
+        "dataset-1_punch_normal_001",
+        "dataset-2_raise-up-both-hands_feminine_001",
+        "dataset-2_wave-right-hand_feminine_001",
+    ] {
+        let short = clip
+            .trim_start_matches("dataset-1_")
+            .trim_start_matches("dataset-2_")
+            .trim_end_matches("_001");
+        for (tname, target) in [&heavy, &child, &xbot] {
+            cases.push(QualityCase {
+                name: format!("bandai {short} → {tname}"),
+                source: wearer.clone(),
+                motion: Some(data.join(format!("motions/bandai/{clip}.bvh"))),
+                animation: None,
+                target: target.clone(),
+            });
+        }
+    }
+    for animation in ["Wave", "Dance", "ThumbsUp", "Punch"] {
+        for (tname, target) in [&heavy, &child] {
+            cases.push(QualityCase {
+                name: format!("Robot {animation} → {tname}"),
+                source: body("RobotExpressive"),
+                motion: None,
+                animation: Some(animation.into()),
+                target: target.clone(),
+            });
         }
     }
     cases
@@ -359,20 +410,27 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
          |---|---:|---|---:|---:|---:|---:|---:|---:|---:|\n",
     );
     let mut sums: [Vec<Row>; 3] = [Vec::new(), Vec::new(), Vec::new()];
-    for (name, source, motion, target) in quality_cases() {
+    let (mut cases, mut held) = (0usize, 0usize);
+    let (mut missed, mut given_up, mut blended) = (Vec::new(), Vec::new(), Vec::new());
+    for case in quality_cases() {
+        let name = case.name;
         if only.as_ref().is_some_and(|o| !name.contains(o.as_str())) {
             continue;
         }
         eprintln!("case {name}");
-        let args = SceneArgs::of(source, Some(motion), target);
+        let mut args = SceneArgs::of(case.source, case.motion, case.target);
+        args.animation = case.animation;
         let t0 = Instant::now();
         let scene = Scene::load(&args.spec())?;
         let t_copy = t0.elapsed().as_secs_f64();
         let cancel = std::sync::atomic::AtomicBool::new(false);
-        let (clip, prepared, result) =
+        let (prepared, solved) =
             tangent_core::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
                 .map_err(anyhow::Error::msg)?;
-        let report = tangent_core::retarget::run::measure(&scene, &prepared, Some(&clip));
+        let mut report =
+            tangent_core::retarget::run::measure(&scene, &prepared, Some(&solved.clip));
+        let result = solved.result.clone();
+        solved.into_report(&mut report);
         let solved = report.solved.as_ref().unwrap();
         let rows: [(&str, &tangent_core::retarget::report::Measures, f64); 3] = [
             ("Source", &report.source, 0.0),
@@ -405,6 +463,31 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
                 floating,
                 sinking,
             ));
+        }
+        let misses = case_misses(&report.copy, solved);
+        cases += 1;
+        if misses.is_empty() {
+            held += 1;
+        } else {
+            let mut why = misses.join("; ");
+            if let Some(h) = report
+                .do_no_harm
+                .as_ref()
+                .and_then(|h| h.summary(report.frames))
+            {
+                why += &format!(" (check after the solve: {h})");
+            }
+            missed.push(format!("- **{name}**: {why}"));
+        }
+        if let Some(g) = report.given_up.summary() {
+            given_up.push(format!("- {name}: {g}"));
+        }
+        if let Some(h) = report
+            .do_no_harm
+            .as_ref()
+            .and_then(|h| h.summary(report.frames))
+        {
+            blended.push(format!("- {name}: {h}"));
         }
     }
     let mean = |rows: &Vec<Row>, f: &dyn Fn(&Row) -> Option<f64>| {
@@ -471,9 +554,75 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
         ratio(ours.3, copy.3),
         check(ji_ok),
     );
+    let list = |v: &[String]| {
+        if v.is_empty() {
+            "- none\n".to_string()
+        } else {
+            v.join("\n") + "\n"
+        }
+    };
+    let per_case = format!(
+        "Targets on every case (penetration ≤ Copy's + 0.2 points; contact error ≤ Copy's; pose \
+         change ≤ 10°; jitter ≤ 1.5 × Copy's; foot skating ≤ Copy's + 1 cm/s; floating and \
+         sinking ≤ 1 cm): **{held} of {cases} cases hold all of them**. Misses:\n\n{}\n\
+         Contacts given up before the solve as out of the target's reach:\n\n{}\n\
+         Frames the check after the solve blended towards the copy:\n\n{}",
+        list(&missed),
+        list(&given_up),
+        list(&blended)
+    );
     Ok(format!(
-        "Means over the cases:\n\n{means}\n{targets}\nPer case:\n\n{table}"
+        "Means over the cases:\n\n{means}\n{targets}\n{per_case}\nPer case:\n\n{table}"
     ))
+}
+
+/// The per-case targets `ours` misses against `copy`, each with its figures (values compared
+/// as the table rounds them).
+fn case_misses(
+    copy: &tangent_core::retarget::report::Measures,
+    ours: &tangent_core::retarget::report::Measures,
+) -> Vec<String> {
+    let r = |v: f32, d: i32| (v as f64 * 10f64.powi(d)).round() / 10f64.powi(d);
+    let mut out = Vec::new();
+    if r(ours.penetration_pct, 2) > r(copy.penetration_pct, 2) + 0.2 + 1e-9 {
+        out.push(format!(
+            "penetration {:.2} % against Copy's {:.2} %",
+            ours.penetration_pct, copy.penetration_pct
+        ));
+    }
+    if let (Some(a), Some(b)) = (ours.contact_error, copy.contact_error) {
+        if r(a, 3) > r(b, 3) {
+            out.push(format!("contact error {a:.3} against Copy's {b:.3}"));
+        }
+    }
+    if let Some(p) = ours.pose_change_deg {
+        if r(p, 2) > 10.0 {
+            out.push(format!("pose change {p:.2}°"));
+        }
+    }
+    if r(ours.jitter, 2) > 1.5 * r(copy.jitter, 2) + 1e-9 {
+        out.push(format!(
+            "jitter {:.2} against Copy's {:.2} ({:.2} ×)",
+            ours.jitter,
+            copy.jitter,
+            ours.jitter / copy.jitter.max(1e-9)
+        ));
+    }
+    if let (Some(a), Some(b)) = (ours.foot_skating_cm_s, copy.foot_skating_cm_s) {
+        if r(a, 1) > r(b, 1) + 1.0 + 1e-9 {
+            out.push(format!("foot skating {a:.1} cm/s against Copy's {b:.1}"));
+        }
+    }
+    if let Some(f) = &ours.floor {
+        for (what, v) in [("floating", f.floating_cm), ("sinking", f.sinking_cm)] {
+            if let Some(v) = v {
+                if r(v, 2) > 1.0 {
+                    out.push(format!("{what} {v:.2} cm"));
+                }
+            }
+        }
+    }
+    out
 }
 
 /// Replace (or append) the section `## {title}` of a Markdown file, atomically.

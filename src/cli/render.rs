@@ -119,10 +119,10 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             None => Default::default(),
         };
         let cancel = std::sync::atomic::AtomicBool::new(false);
-        let (clip, _, _) =
+        let (_, solved) =
             tangent_core::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
                 .map_err(anyhow::Error::msg)?;
-        Some(clip)
+        Some(solved.clip)
     } else {
         None
     };

@@ -97,7 +97,7 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
         Mode::Solve => {
             pb.set_message("solving");
             let cancel = AtomicBool::new(false);
-            let (clip, result) = solve_prepared(&scene, &prepared, &settings, &cancel, |p| {
+            let solved = solve_prepared(&scene, &prepared, &settings, &cancel, |p| {
                 if let Progress::Iteration {
                     iteration, total, ..
                 } = p
@@ -106,9 +106,10 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
                 }
             });
             pb.set_message("measuring");
-            let mut m = measure(&scene, &prepared, Some(&clip));
-            let iterations = result.iterations;
-            m.solve = Some(result);
+            let mut m = measure(&scene, &prepared, Some(&solved.clip));
+            let iterations = solved.result.iterations;
+            let clip = solved.clip.clone();
+            solved.into_report(&mut m);
             (clip, m, iterations)
         }
     };

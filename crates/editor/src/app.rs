@@ -230,7 +230,8 @@ impl eframe::App for TangentApp {
         egui::Panel::bottom("status").show(ui, |ui| self.status_bar(ui, &mut out));
         egui::Panel::bottom("timeline")
             .resizable(true)
-            .default_size(180.0)
+            .default_size(230.0)
+            .min_size(210.0)
             .show(ui, |ui| super::timeline::ui(state, ui, &mut out));
         egui::Panel::left("solver")
             .resizable(true)

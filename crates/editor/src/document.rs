@@ -6,6 +6,7 @@ use std::sync::Arc;
 use tangent_core::perception::heatmap::SkinSpread;
 use tangent_core::perception::measures::contact::arm_radius;
 use tangent_core::perception::measures::penetration::ArmParts;
+use tangent_core::retarget::do_no_harm::HarmReport;
 use tangent_core::retarget::objective::TermValues;
 use tangent_core::retarget::problem::{build_problem, Prepared, ProblemError, RetargetSettings};
 use tangent_core::retarget::report::Measures;
@@ -116,6 +117,8 @@ pub struct Solution {
     /// Measures of `clip`, once measured (after a run ends).
     pub measures: Option<Measures>,
     pub result: Option<SolveResult>,
+    /// What the do-no-harm check took back, once it ran (after a run ends).
+    pub harm: Option<HarmReport>,
 }
 
 /// One point of the loss curve.

@@ -41,6 +41,14 @@ pub fn ui(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
                 d.solve.iterations,
                 false,
             );
+            ui.checkbox(
+                &mut settings.do_no_harm.enabled,
+                "Do no harm: blend back frames worse than the copy",
+            )
+            .on_hover_text(
+                "after a run, frames worse than the copy on any measure (beyond the \
+                 tolerances of the preset's do_no_harm) are blended towards the copy",
+            );
             if ui.button("Reset all settings").clicked() {
                 settings = RetargetSettings::default();
             }
@@ -103,8 +111,24 @@ fn run_controls(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) 
             )),
             None => ui.label(format!("stopped after {} iterations", sol.iterations)),
         };
+        // What the check after the run took back (the strip shades those frames).
+        if let Some(h) = &sol.harm {
+            let frames = h.weight.len();
+            match h.summary(frames) {
+                Some(line) => {
+                    ui.colored_label(ui.visuals().warn_fg_color, format!("Warning: {line}"));
+                }
+                None => {
+                    ui.weak("checked against the copy: no frame is worse");
+                }
+            }
+        }
     } else {
         ui.weak("not solved yet: the target shows the skeletal copy");
+    }
+    if let Some(line) = doc.and_then(|d| d.perception().prepared.given_up.summary()) {
+        ui.colored_label(ui.visuals().warn_fg_color, format!("Warning: {line}"))
+            .on_hover_text("shaded on the contact strip");
     }
 }
 
@@ -128,11 +152,18 @@ fn measures_table(state: &EditorState, ui: &mut egui::Ui) {
             ui.label("Solved");
             ui.end_row();
             type Get = fn(&Measures) -> Option<f32>;
-            let rows: [(&str, &str, Get); 7] = [
+            let rows: [(&str, &str, Get); 10] = [
                 ("Penetration", "%", |m| Some(m.penetration_pct)),
                 ("Contact error", "", |m| m.contact_error),
                 ("Pose change", "°", |m| m.pose_change_deg),
                 ("Jitter", "m/s²", |m| Some(m.jitter)),
+                ("Foot skating", "cm/s", |m| m.foot_skating_cm_s),
+                ("Floating", "cm", |m| {
+                    m.floor.as_ref().and_then(|f| f.floating_cm)
+                }),
+                ("Sinking", "cm", |m| {
+                    m.floor.as_ref().and_then(|f| f.sinking_cm)
+                }),
                 ("Fidelity mean", "°", |m| {
                     m.fidelity.as_ref().map(|f| f.mean_deg)
                 }),
@@ -173,7 +204,10 @@ fn measures_table(state: &EditorState, ui: &mut egui::Ui) {
             .and_then(|m| m.fidelity.as_ref())
             .and_then(tangent_core::retarget::report::fidelity_warning)
         {
-            ui.colored_label(ui.visuals().warn_fg_color, format!("⚠ the {name} {w}"));
+            ui.colored_label(
+                ui.visuals().warn_fg_color,
+                format!("Warning: the {name} {w}"),
+            );
         }
     }
     ui.weak(format!(
@@ -277,7 +311,7 @@ fn weights_ui(w: &mut Weights, ui: &mut egui::Ui) {
     let d = Weights::default();
     // 0 switches a term off; the log slider's lowest value stands for it.
     type Field = fn(&mut Weights) -> &mut f64;
-    let rows: [(&str, Field, f64); 7] = [
+    let rows: [(&str, Field, f64); 8] = [
         ("DMI", |w| &mut w.dmi, d.dmi),
         ("End effectors", |w| &mut w.end_effector, d.end_effector),
         ("Closeness", |w| &mut w.closeness, d.closeness),
@@ -285,6 +319,7 @@ fn weights_ui(w: &mut Weights, ui: &mut egui::Ui) {
         ("Penetration", |w| &mut w.penetration, d.penetration),
         ("Smoothness", |w| &mut w.smoothness, d.smoothness),
         ("Foot plant", |w| &mut w.foot, d.foot),
+        ("Trust region", |w| &mut w.trust, d.trust),
     ];
     for (label, get, default) in rows {
         slider(ui, get(w), 0.0..=2000.0, label, default, true);

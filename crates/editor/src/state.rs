@@ -27,12 +27,13 @@ use std::sync::Arc;
 use std::time::Instant;
 use tangent_core::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
 use tangent_core::io::FileError;
+use tangent_core::retarget::do_no_harm::HarmReport;
 use tangent_core::retarget::problem::{apply_solution, ProblemError, RetargetSettings};
 use tangent_core::retarget::report::Measures;
 use tangent_core::retarget::scene::{MapOverride, MapOverrides, SceneSpec};
 use tangent_core::retarget::solver::{Progress, SolverJob};
 use tangent_core::rig::bone_map::BoneMap;
-use tangent_core::rig::{ProfileBone, RestChoice};
+use tangent_core::rig::{Clip, ProfileBone, RestChoice};
 
 #[derive(Clone, Debug, Default)]
 pub struct AppOptions {
@@ -177,8 +178,17 @@ enum Finished {
     Measured {
         version: u64,
         measures: Box<Measures>,
+        /// After a run: the solution as the do-no-harm check left it (measured above).
+        checked: Option<Box<Checked>>,
     },
     Exported(Result<PathBuf, FileError>),
+}
+
+/// A solution after the do-no-harm check (`tangent_core::retarget::do_no_harm`).
+pub struct Checked {
+    x: Vec<f64>,
+    clip: Arc<Clip>,
+    harm: HarmReport,
 }
 
 /// What a load applies once its scene arrives.
@@ -954,7 +964,7 @@ impl EditorState {
                             self.run_after_perceive = false;
                             self.run_solver();
                         } else {
-                            self.measure_solution();
+                            self.measure_solution(false);
                         }
                     }
                     Err(e) => {
@@ -963,11 +973,21 @@ impl EditorState {
                     }
                 }
             }
-            Finished::Measured { version, measures } => {
+            Finished::Measured {
+                version,
+                measures,
+                checked,
+            } => {
                 if let Some(doc) = &mut self.doc {
                     if doc.clip_version == version {
                         if let Some(s) = &mut doc.solution {
                             s.measures = Some(*measures);
+                            if let Some(c) = checked {
+                                s.x = c.x;
+                                s.clip = c.clip;
+                                s.harm = Some(c.harm);
+                                doc.clip_version += 1;
+                            }
                         }
                     }
                 }
@@ -1128,33 +1148,49 @@ impl EditorState {
                 iterations: offset + it,
                 measures: None,
                 result,
+                harm: None,
             });
             doc.clip_version += 1;
         }
         if finished {
             self.solver = None;
-            self.measure_solution();
+            self.measure_solution(true);
         }
     }
 
-    /// Measure the current solution in the background.
-    fn measure_solution(&mut self) {
+    /// Measure the current solution in the background; after a run (`check`), check it
+    /// against the copy first and blend it back where it does harm.
+    fn measure_solution(&mut self, check: bool) {
         let Some(doc) = &self.doc else { return };
         let Some(sol) = &doc.solution else { return };
         let scene = doc.loaded.scene.clone();
         let prepared = doc.perception().prepared.clone();
         let clip = sol.clip.clone();
+        let x = sol.x.clone();
         let parts = doc.loaded.target_parts.clone();
         let version = doc.clip_version;
-        self.jobs
-            .start(Work::Measure, "measuring the solution", move || {
+        let settings = self.edits.settings.clone();
+        self.jobs.start(
+            Work::Measure,
+            "checking and measuring the solution",
+            move || {
+                let checked = check.then(|| {
+                    let (x, harm) = tangent_core::retarget::run::check_harm(
+                        &scene, &prepared, &parts, &x, &settings,
+                    );
+                    let clip = Arc::new(apply_solution(&prepared.problem, &scene.copy, &x));
+                    Box::new(Checked { x, clip, harm })
+                });
+                let clip = checked.as_ref().map_or(clip, |c| c.clip.clone());
                 Finished::Measured {
                     version,
                     measures: Box::new(tangent_core::retarget::run::measure_clip(
                         &scene, &prepared, &parts, &clip,
                     )),
+                    checked,
                 }
-            });
+            },
+        );
     }
 
     /// Ask the frame worker for the frames to show when the frame, the clip, the layers or

@@ -1,10 +1,13 @@
 //! The timeline: play and pause (space), step (arrow keys), scrub, loop, speed; below it the
-//! per-frame strip of penetration % and contact error for copy and solved. Clicking the strip
-//! jumps to that frame, so the worst frames are one click away.
+//! per-frame strip of penetration %, contact error and the lowest foot point's height (cm) for
+//! copy and solved. Shaded on it: the
+//! frames the do-no-harm check blended towards the copy (on the penetration plot) and the
+//! frames with source contacts given up as out of reach (on the contact plot). Clicking the
+//! strip jumps to that frame, so the worst frames are one click away.
 
 use super::command::Command;
 use super::state::EditorState;
-use egui_plot::{Legend, Line, Plot, VLine};
+use egui_plot::{Legend, Line, Plot, Span, VLine};
 
 pub fn ui(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
     transport(state, ui, out);
@@ -79,6 +82,43 @@ fn strip(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
         .as_ref()
         .and_then(|s| s.measures.as_ref())
         .map(|m| &m.per_frame);
+    // Frame runs to shade, per plot: (first, one past the last, hover text).
+    let blended: Vec<(usize, usize, String)> = doc
+        .solution
+        .as_ref()
+        .and_then(|s| s.harm.as_ref())
+        .map(|h| {
+            h.blended
+                .iter()
+                .map(|r| {
+                    let why: Vec<&str> = r.why.iter().map(|w| w.describe()).collect();
+                    (
+                        r.start,
+                        r.end,
+                        format!(
+                            "blended towards the copy (weight down to {:.2}): {}",
+                            r.min_weight,
+                            why.join("; ")
+                        ),
+                    )
+                })
+                .collect()
+        })
+        .unwrap_or_default();
+    let given_up: Vec<(usize, usize, String)> = doc
+        .perception()
+        .prepared
+        .given_up
+        .frames
+        .iter()
+        .map(|&(a, b)| {
+            (
+                a,
+                b,
+                "contact given up: out of the target's reach".to_string(),
+            )
+        })
+        .collect();
     let series = |v: &[f32]| -> Vec<[f64; 2]> {
         v.iter()
             .enumerate()
@@ -87,20 +127,37 @@ fn strip(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
     };
     let frame = state.playback().frame;
     let mut clicked_frame = None;
-    let h = ((ui.available_height() - 8.0) / 2.0).clamp(56.0, 160.0);
+    // Three plots share the panel's height, spacing included, so that they never ask the
+    // panel to grow (a growing panel would change the views' size every frame).
+    let gap = ui.spacing().item_spacing.y;
+    let h = ((ui.available_height() - 3.0 * gap) / 3.0)
+        .floor()
+        .clamp(36.0, 160.0);
     let link = egui::Id::unique("strip_x");
     let copy_color = egui::Color32::from_rgb(217, 158, 128);
     let solved_color = egui::Color32::from_rgb(120, 200, 120);
-    for (title, copy_v, solved_v) in [
+    let no_spans: Vec<(usize, usize, String)> = Vec::new();
+    let shade = egui::Color32::from_rgba_unmultiplied(230, 200, 60, 40);
+    for (title, copy_v, solved_v, spans) in [
         (
             "pen. %",
             Some(&copy.penetration_pct[..]),
             solved.map(|s| &s.penetration_pct[..]),
+            &blended,
         ),
         (
             "contact",
             copy.contact_error.as_deref(),
             solved.and_then(|s| s.contact_error.as_deref()),
+            &given_up,
+        ),
+        (
+            "foot cm",
+            Some(&copy.lowest_foot_cm[..]).filter(|v| !v.is_empty()),
+            solved
+                .map(|s| &s.lowest_foot_cm[..])
+                .filter(|v| !v.is_empty()),
+            &no_spans,
         ),
     ] {
         let resp = Plot::new(title)
@@ -114,13 +171,20 @@ fn strip(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
             .allow_boxed_zoom(false)
             .show_x(true)
             .show(ui, |plot| {
+                for (a, b, text) in spans {
+                    plot.span(
+                        Span::new(text.clone(), (*a as f64 - 0.5)..=(*b as f64 - 0.5))
+                            .fill(shade)
+                            .border_width(0.0),
+                    );
+                }
                 if let Some(v) = copy_v {
                     plot.line(Line::new(format!("copy {title}"), series(v)).color(copy_color));
                 }
                 if let Some(v) = solved_v {
                     plot.line(Line::new(format!("solved {title}"), series(v)).color(solved_color));
                 }
-                plot.vline(VLine::new("frame", frame as f64).color(egui::Color32::WHITE));
+                plot.vline(VLine::new("", frame as f64).color(egui::Color32::WHITE));
                 plot.pointer_coordinate()
             });
         if resp.response.clicked() || resp.response.dragged() {

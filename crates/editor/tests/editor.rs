@@ -155,6 +155,9 @@ fn the_editor_opens_runs_and_exports() {
     ];
     for (label, get, visible) in toggles {
         let before = get(h.state());
+        // The solver panel scrolls: bring the checkbox into view first.
+        h.get_by_label(label).scroll_to_me();
+        settle(&mut h);
         let picture = h.render().unwrap();
         h.get_by_label(label).click();
         settle(&mut h);
@@ -168,6 +171,8 @@ fn the_editor_opens_runs_and_exports() {
         assert_eq!(get(h.state()), before, "{label} did not toggle back");
     }
     h.state_mut().push(Command::Seek(0));
+    settle(&mut h);
+    h.get_by_label("See-through").scroll_to_me();
     settle(&mut h);
     h.get_by_label("See-through").click();
     h.run_steps(2);
@@ -185,6 +190,9 @@ fn the_editor_opens_runs_and_exports() {
     let few = set(h.state(), |s| s.solve.iterations = 12);
     h.state_mut().push(few);
     h.run_steps(2);
+    // The panel was scrolled down to the overlays; back up to Run (scrolling animates).
+    h.get_by_label("Run").scroll_to_me();
+    h.run_steps(30);
     h.get_by_label("Run").click();
     h.run_steps(2);
     assert!(
@@ -285,6 +293,10 @@ fn a_slider_drag_is_one_undo_step_and_errors_show_in_the_window() {
     // A real drag of the DMI weight's slider, over several frames with the button held, is one
     // undo step.
     let steps_before = h.state().state().undo_depth();
+    // The solver panel scrolls: bring the slider into view first.
+    h.get_by_role_and_label(egui::accesskit::Role::Slider, "DMI")
+        .scroll_to_me();
+    h.run_steps(3);
     let rect = h
         .get_by_role_and_label(egui::accesskit::Role::Slider, "DMI")
         .rect();

@@ -39,12 +39,19 @@ struct Dump<'a> {
     target_radius: f64,
     near_distance: f64,
     body_size: f64,
+    /// The trust term's radius: a joint's rotation change (rad) and the root shift over
+    /// `body_size` past which it grows.
+    trust_radius: f64,
+    trust_root: f64,
     effectors: &'a [usize],
     /// The copy's global rotation of each effector, 9 numbers column-major, `frame * effectors + e`.
     effector_rotations: Vec<[f64; 9]>,
     feet: &'a [usize],
     /// Planted position of each foot per frame (`frame * feet + foot`), null when not planted.
     foot_anchors: Vec<Option<[f64; 3]>>,
+    /// The copy's height (world Y, m) of each foot joint per frame (`frame * feet + foot`):
+    /// a foot that is not planted keeps it.
+    foot_heights: &'a [f64],
     settings: &'a RetargetSettings,
 }
 
@@ -120,6 +127,8 @@ pub fn problem_json(
         target_radius: p.target_radius,
         near_distance: p.near_distance,
         body_size: p.body_size,
+        trust_radius: p.trust_radius,
+        trust_root: p.trust_root,
         effectors: &p.effectors,
         effector_rotations: p.effector_rot.iter().map(|m| m.to_cols_array()).collect(),
         feet: &p.feet,
@@ -128,6 +137,7 @@ pub fn problem_json(
             .iter()
             .map(|a| a.map(|v| v.to_array()))
             .collect(),
+        foot_heights: &p.foot_height,
         settings,
     };
     serde_json::to_string(&dump)

@@ -2,11 +2,13 @@
 //! solver optimises (METHOD.md §5), the solver, and the report of measures.
 
 pub mod copy;
+pub mod do_no_harm;
 pub mod dump;
 pub mod kinematics;
 pub mod lbfgs;
 pub mod objective;
 pub mod problem;
+pub mod reach;
 pub mod report;
 pub mod run;
 pub mod scene;

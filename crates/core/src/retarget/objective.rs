@@ -23,10 +23,11 @@ pub enum Term {
     Penetration,
     Smoothness,
     Foot,
+    Trust,
 }
 
 impl Term {
-    pub const ALL: [Term; 7] = [
+    pub const ALL: [Term; 8] = [
         Term::Dmi,
         Term::EndEffector,
         Term::Closeness,
@@ -34,6 +35,7 @@ impl Term {
         Term::Penetration,
         Term::Smoothness,
         Term::Foot,
+        Term::Trust,
     ];
 
     /// The name reports and the editor give it (`end_effector`).
@@ -46,13 +48,14 @@ impl Term {
             Term::Penetration => "penetration",
             Term::Smoothness => "smoothness",
             Term::Foot => "foot",
+            Term::Trust => "trust",
         }
     }
 }
 
 /// Each term's value (weighted, summed over frames).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
-pub struct TermValues([f64; 7]);
+pub struct TermValues([f64; 8]);
 
 impl TermValues {
     pub fn total(&self) -> f64 {
@@ -90,7 +93,7 @@ impl std::ops::AddAssign for TermValues {
 impl Serialize for TermValues {
     fn serialize<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         use serde::ser::SerializeMap;
-        let mut m = s.serialize_map(Some(7))?;
+        let mut m = s.serialize_map(Some(Term::ALL.len()))?;
         for (t, v) in self.iter() {
             m.serialize_entry(t.name(), &v)?;
         }
@@ -119,8 +122,13 @@ pub struct Weights {
     pub penetration: f64,
     /// Smoothness: squared second difference of the variables over frames.
     pub smoothness: f64,
-    /// Foot planting: feet planted in the source stay where they were planted.
+    /// Foot planting: feet planted in the source stay where they were planted, and the others
+    /// at the copy's height (neither floating nor sinking).
     pub foot: f64,
+    /// Trust region: a joint's rotation change beyond the problem's trust radius (rad), and a
+    /// root shift beyond its share of body size, cost this much more per rad² (so the solve
+    /// stays near the copy where its targets cannot be met, instead of wringing the body).
+    pub trust: f64,
 }
 
 impl Default for Weights {
@@ -133,6 +141,7 @@ impl Default for Weights {
             penetration: 200.0,
             smoothness: 15.0,
             foot: 50.0,
+            trust: 100.0,
         }
     }
 }
@@ -232,8 +241,15 @@ pub struct Problem {
     /// Foot joints and, per frame and foot, the planted position or `None`.
     pub feet: Vec<usize>,
     pub foot_anchor: Vec<Option<DVec3>>,
+    /// Per frame and foot, the copy's height (world Y, m) of the foot joint: where a foot is
+    /// not planted it keeps this height (the floor does not move).
+    pub foot_height: Vec<f64>,
     /// Body size (m) that makes root shifts comparable to rotations.
     pub body_size: f64,
+    /// The trust region: the rotation change (rad) of one joint, and the root shift over body
+    /// size, beyond which the trust term grows.
+    pub trust_radius: f64,
+    pub trust_root: f64,
 }
 
 /// Per-frame scratch, allocated once per problem.
@@ -296,6 +312,7 @@ impl Problem {
             + size_of_val(&self.effector_rot[..])
             + size_of_val(&self.feet[..])
             + size_of_val(&self.foot_anchor[..])
+            + size_of_val(&self.foot_height[..])
             + self.rig.heap_bytes()
     }
 
@@ -547,21 +564,47 @@ impl Problem {
                 }
             }
         }
-        // Foot planting: planted feet stay at their anchor.
+        // Foot planting: planted feet stay at their anchor; the others at the copy's height.
         if wt.foot != 0.0 && !self.feet.is_empty() {
             let nf = self.feet.len();
             let scale = wt.foot / (nf as f64 * frames);
             for (e, &j) in self.feet.iter().enumerate() {
-                if let Some(anchor) = self.foot_anchor[f * nf + e] {
-                    let p = w.global[j].translation;
-                    let diff = (p - anchor) / self.body_size;
-                    w.terms[Term::Foot] += scale * diff.length_squared();
-                    w.wrenches
-                        .add_point(j, 1.0, p, diff * (2.0 * scale / self.body_size));
-                }
+                let p = w.global[j].translation;
+                let diff = match self.foot_anchor[f * nf + e] {
+                    Some(anchor) => (p - anchor) / self.body_size,
+                    None => {
+                        DVec3::new(0.0, p.y - self.foot_height[f * nf + e], 0.0) / self.body_size
+                    }
+                };
+                w.terms[Term::Foot] += scale * diff.length_squared();
+                w.wrenches
+                    .add_point(j, 1.0, p, diff * (2.0 * scale / self.body_size));
             }
         }
         backward(&self.rig, &w.global, x, &mut w.wrenches, grad);
+        // The trust region: rotation changes past the radius, root shifts past their share.
+        if wt.trust != 0.0 {
+            let nv = self.rig.var_joints.len();
+            let rot_scale = wt.trust / (nv.max(1) as f64 * frames);
+            let root_scale = wt.trust / frames;
+            for v in 0..=nv {
+                let (scale, radius, unit) = if v < nv {
+                    (rot_scale, self.trust_radius, 1.0)
+                } else {
+                    (root_scale, self.trust_root, 1.0 / self.body_size)
+                };
+                let d = DVec3::new(x[3 * v], x[3 * v + 1], x[3 * v + 2]) * unit;
+                let len = d.length();
+                if len > radius {
+                    let excess = len - radius;
+                    w.terms[Term::Trust] += scale * excess * excess;
+                    let g = d / len * (2.0 * scale * excess * unit);
+                    grad[3 * v] += g.x;
+                    grad[3 * v + 1] += g.y;
+                    grad[3 * v + 2] += g.z;
+                }
+            }
+        }
         // Closeness to the copy: the variables themselves.
         if wt.closeness != 0.0 {
             let nv = self.rig.var_joints.len();
@@ -715,7 +758,10 @@ mod tests {
             foot_anchor: (0..frames)
                 .map(|f| if f % 2 == 0 { Some(rng.vec()) } else { None })
                 .collect(),
+            foot_height: (0..frames).map(|_| rng.next()).collect(),
             body_size: 1.7,
+            trust_radius: 0.3,
+            trust_root: 0.2,
         };
         let x = (0..p.variable_count()).map(|_| rng.next() * 0.5).collect();
         (p, x)
@@ -765,6 +811,7 @@ mod tests {
             penetration: 0.0,
             smoothness: 0.0,
             foot: 0.0,
+            trust: 0.0,
         };
         f(&mut w);
         w
@@ -803,6 +850,11 @@ mod tests {
     #[test]
     fn foot_gradient_matches_central_differences() {
         check_gradient(only(|w| w.foot = 2.0), "foot");
+    }
+
+    #[test]
+    fn trust_gradient_matches_central_differences() {
+        check_gradient(only(|w| w.trust = 4.0), "trust");
     }
 
     #[test]

@@ -1,8 +1,10 @@
 //! Building the optimisation [`Problem`] from a scene: sensors on both bodies, pairs measured
 //! on the source motion, the source's DMI field, contacts, end effectors and planted feet.
 
+use super::do_no_harm::DoNoHarm;
 use super::kinematics::{forward, Rig};
 use super::objective::{pair_flags, PairIndex, Problem, SolverSensor, SourcePair, Weights};
+use super::reach::{give_up_unreachable, GivenUp};
 use super::scene::Scene;
 use super::settings_check::SettingsError;
 use super::solver::SolveSettings;
@@ -32,6 +34,12 @@ pub struct RetargetSettings {
     pub foot_plant_speed: f64,
     /// … and within this height (m) of its lowest point in the clip.
     pub foot_plant_height: f64,
+    /// The trust region (the trust term): a joint's rotation change (degrees) and the root's
+    /// shift (share of body height) beyond which the solve pays extra.
+    pub trust_deg: f64,
+    pub trust_root_share: f64,
+    /// The check after the solve: never worse than the copy beyond these tolerances.
+    pub do_no_harm: DoNoHarm,
 }
 
 impl Default for RetargetSettings {
@@ -43,6 +51,9 @@ impl Default for RetargetSettings {
             penetration_near_arm_radii: 4.0,
             foot_plant_speed: 0.25,
             foot_plant_height: 0.05,
+            trust_deg: 20.0,
+            trust_root_share: 0.05,
+            do_no_harm: DoNoHarm::default(),
         }
     }
 }
@@ -107,6 +118,8 @@ pub struct Prepared {
     pub source_posed: PosedSensors,
     pub target_sensors: SensorSet,
     pub pairs: PairSet,
+    /// The source contacts given up before the solve as out of the target's reach.
+    pub given_up: GivenUp,
 }
 
 /// Why a scene gives no problem to solve.
@@ -342,7 +355,8 @@ pub fn pose_sensors_clip(
 }
 
 /// Global joint transforms of every frame, f64.
-fn globals_clip(rig: &Rig, clip: &Clip) -> Vec<DAffine3> {
+/// Every frame's global joint transforms of `clip` on `rig` at the copy (`frame * joints + joint`).
+pub fn globals_clip(rig: &Rig, clip: &Clip) -> Vec<DAffine3> {
     let n = rig.joint_count();
     let (rot, trans) = clip64(clip);
     let zero = vec![0.0; rig.vars_per_frame()];
@@ -447,6 +461,28 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
     // rest alignment).
     let n = rig.joint_count();
     let copy_globals = globals_clip(&rig, &scene.copy);
+    let pair_index: Vec<PairIndex> = pairs
+        .pairs
+        .iter()
+        .map(|p| PairIndex { i: p.i, j: p.j })
+        .collect();
+    // Contacts out of reach within the trust region are given up (none without the term).
+    let given_up = if settings.weights.trust > 0.0 {
+        let (copy_pos, _) = pose_sensors_clip(&rig, &scene.copy, &tgt_sensors);
+        give_up_unreachable(
+            &rig,
+            &tgt_sensors,
+            &pair_index,
+            &copy_globals,
+            &copy_pos,
+            &source,
+            &mut flags,
+            target_radius,
+            settings.trust_deg.to_radians(),
+        )
+    } else {
+        GivenUp::default()
+    };
     use ProfileBone::*;
     let effectors: Vec<usize> = [Head, LeftHand, RightHand, LeftFoot, RightFoot]
         .iter()
@@ -459,15 +495,21 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
             effector_rot.push(copy_globals[f * n + j].matrix3);
         }
     }
-    // Feet planted in the source stay put on the target.
-    let feet: Vec<(usize, usize)> = [LeftFoot, RightFoot]
+    // Feet planted in the source stay put on the target; every target foot keeps the copy's
+    // height elsewhere (a source without feet plants none).
+    let feet: Vec<(Option<usize>, usize)> = [LeftFoot, RightFoot]
         .iter()
-        .filter_map(|b| Some((scene.source_map.get(*b)?, scene.target_map.get(*b)?)))
+        .filter_map(|b| Some((scene.source_map.get(*b), scene.target_map.get(*b)?)))
         .collect();
     let src_globals = globals_clip(&src_rig, &scene.source_clip);
     let ns = src_rig.joint_count();
     let mut foot_anchor = vec![None; frames * feet.len()];
+    let mut foot_height = vec![0.0; frames * feet.len()];
     for (e, &(sj, tj)) in feet.iter().enumerate() {
+        for f in 0..frames {
+            foot_height[f * feet.len() + e] = copy_globals[f * n + tj].translation.y;
+        }
+        let Some(sj) = sj else { continue };
         let height: Vec<f64> = (0..frames)
             .map(|f| src_globals[f * ns + sj].translation.y)
             .collect();
@@ -508,11 +550,7 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         copy_rot,
         copy_trans,
         sensors: tgt_sensors,
-        pairs: pairs
-            .pairs
-            .iter()
-            .map(|p| PairIndex { i: p.i, j: p.j })
-            .collect(),
+        pairs: pair_index,
         probes,
         probe_observers,
         source,
@@ -524,7 +562,10 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         effector_rot,
         feet: feet.iter().map(|f| f.1).collect(),
         foot_anchor,
+        foot_height,
         body_size: scene.target.height().max(0.1) as f64,
+        trust_radius: settings.trust_deg.to_radians(),
+        trust_root: settings.trust_root_share,
     };
     Ok(Prepared {
         problem: Arc::new(problem),
@@ -532,6 +573,7 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         source_posed: posed,
         target_sensors,
         pairs,
+        given_up,
     })
 }
 

@@ -1,7 +1,9 @@
 //! A whole retarget as one value: scene and settings in, clips and report out. The CLI, the
 //! benchmarks and the editor call these.
 
+use super::do_no_harm::HarmReport;
 use super::problem::{apply_solution, build_problem, Prepared, ProblemError, RetargetSettings};
+use super::reach::GivenUp;
 use super::report::{contact_pairs, measure_source, measure_target, Measures, SourceSide};
 use super::scene::{Facing, References, Scene};
 use super::solver::{solve, Progress, SolveResult};
@@ -25,6 +27,11 @@ pub struct Report {
     pub solved: Option<Measures>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub solve: Option<SolveResult>,
+    /// The source contacts given up before the solve ([`super::reach`]).
+    pub given_up: GivenUp,
+    /// What the check after the solve took back ([`super::do_no_harm`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub do_no_harm: Option<HarmReport>,
     /// Which way the performer, the bodies and the copy face.
     pub facing: Facing,
     /// The reference pose each skeleton's rotations are measured from.
@@ -130,35 +137,64 @@ pub fn measure_with(
         copy: target(&scene.copy),
         solved: solved.map(target),
         solve: None,
+        do_no_harm: None,
+        given_up: prepared.given_up.clone(),
         facing: scene.facing(),
         references: scene.references(),
-        notes: scene.notes.clone(),
+        notes: scene
+            .notes
+            .iter()
+            .cloned()
+            .chain(prepared.given_up.summary())
+            .collect(),
     }
 }
 
-/// Prepare and solve from the copy; returns the solved clip, the prepared problem and the
-/// solver's result. `on_progress` sees every event.
+/// A solve's outcome: the clip to use, the optimiser's result, and what the check after it
+/// ([`super::do_no_harm`]) took back.
+#[derive(Clone, Debug)]
+pub struct Solved {
+    pub clip: Clip,
+    pub result: SolveResult,
+    pub harm: HarmReport,
+}
+
+impl Solved {
+    /// Put the solve and its check into `report` (measured on [`Solved::clip`]), with the
+    /// check's summary among the notes.
+    pub fn into_report(self, report: &mut Report) {
+        if let Some(line) = self.harm.summary(report.frames) {
+            report.notes.push(line);
+        }
+        report.solve = Some(self.result);
+        report.do_no_harm = Some(self.harm);
+    }
+}
+
+/// Prepare and solve from the copy; returns the prepared problem and the solve. `on_progress`
+/// sees every event.
 pub fn solve_scene(
     scene: &Scene,
     settings: &RetargetSettings,
     cancel: &AtomicBool,
     on_progress: impl FnMut(Progress),
-) -> Result<(Clip, Prepared, SolveResult), ProblemError> {
+) -> Result<(Prepared, Solved), ProblemError> {
     let prepared = build_problem(scene, settings)?;
-    let (clip, result) = solve_prepared(scene, &prepared, settings, cancel, on_progress);
-    Ok((clip, prepared, result))
+    let solved = solve_prepared(scene, &prepared, settings, cancel, on_progress);
+    Ok((prepared, solved))
 }
 
-/// Solve an already prepared problem from the copy.
+/// Solve an already prepared problem from the copy, then check it against the copy and blend
+/// back where it does harm (`settings.do_no_harm`).
 pub fn solve_prepared(
     scene: &Scene,
     prepared: &Prepared,
     settings: &RetargetSettings,
     cancel: &AtomicBool,
     on_progress: impl FnMut(Progress),
-) -> (Clip, SolveResult) {
+) -> Solved {
     let x0 = vec![0.0; prepared.problem.variable_count()];
-    let result = solve(
+    let mut result = solve(
         &prepared.problem,
         &settings.weights,
         &x0,
@@ -166,8 +202,24 @@ pub fn solve_prepared(
         cancel,
         on_progress,
     );
-    (
-        apply_solution(&prepared.problem, &scene.copy, &result.x),
+    let [_, target_parts] = arm_parts(scene);
+    let (x, harm) = check_harm(scene, prepared, &target_parts, &result.x, settings);
+    result.x = x;
+    Solved {
+        clip: apply_solution(&prepared.problem, &scene.copy, &result.x),
         result,
-    )
+        harm,
+    }
+}
+
+/// [`super::do_no_harm::check`] with the rule of `settings`: the variables to use and what was
+/// taken back.
+pub fn check_harm(
+    scene: &Scene,
+    prepared: &Prepared,
+    target_parts: &ArmParts,
+    x: &[f64],
+    settings: &RetargetSettings,
+) -> (Vec<f64>, HarmReport) {
+    super::do_no_harm::check(scene, prepared, target_parts, x, &settings.do_no_harm)
 }

@@ -24,6 +24,7 @@
 //!
 //! Non-finite numbers (NaN, infinities) are outside every range.
 
+use super::do_no_harm::DoNoHarm;
 use super::objective::Weights;
 use super::problem::RetargetSettings;
 use super::solver::SolveSettings;
@@ -327,6 +328,7 @@ impl Weights {
             ("penetration", self.penetration),
             ("smoothness", self.smoothness),
             ("foot", self.foot),
+            ("trust", self.trust),
         ];
         for (name, w) in all {
             real(name, w, 0.0, false, MAX_WEIGHT)?;
@@ -389,7 +391,32 @@ impl RetargetSettings {
             0.0,
             false,
             10.0,
-        )
+        )?;
+        real("trust_deg", self.trust_deg, 0.0, false, 180.0)?;
+        real("trust_root_share", self.trust_root_share, 0.0, false, 10.0)?;
+        self.do_no_harm
+            .validate()
+            .map_err(|e| e.within("do_no_harm"))
+    }
+}
+
+impl DoNoHarm {
+    /// Every tolerance finite and in range.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        real32(
+            "penetration_points",
+            self.penetration_points,
+            0.0,
+            false,
+            100.0,
+        )?;
+        real32("contact", self.contact, 0.0, false, 1e6)?;
+        real32("pose_deg", self.pose_deg, 0.0, false, 180.0)?;
+        real32("jitter_ratio", self.jitter_ratio, 1.0, false, 1e6)?;
+        real32("skating_cm_s", self.skating_cm_s, 0.0, false, 1e6)?;
+        real32("floor_cm", self.floor_cm, 0.0, false, 1e6)?;
+        real32("window_s", self.window_s, 0.0, true, 10.0)?;
+        real32("ramp_s", self.ramp_s, 0.0, true, 10.0)
     }
 }
 
@@ -452,6 +479,7 @@ mod tests {
                 penetration: 0.0,
                 smoothness: 0.0,
                 foot: 0.0,
+                trust: 0.0,
             }
         });
         assert!(e.starts_with("weights.*: every weight is 0"), "{e}");

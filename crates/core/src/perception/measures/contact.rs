@@ -24,12 +24,31 @@ pub fn contact_error(
     r_src: f32,
     r_tgt: f32,
 ) -> f32 {
+    let (sum, count) = contact_error_sums(src_pos, tgt_pos, frames, sensors, pairs, r_src, r_tgt);
+    if count == 0 {
+        0.0
+    } else {
+        (sum / count as f64) as f32
+    }
+}
+
+/// The sum of the errors and the number of counted (pair, frame) entries that
+/// [`contact_error`] divides: per frame sums add up to the clip's.
+pub fn contact_error_sums(
+    src_pos: &[Vec3],
+    tgt_pos: &[Vec3],
+    frames: usize,
+    sensors: usize,
+    pairs: &[(u32, u32)],
+    r_src: f32,
+    r_tgt: f32,
+) -> (f64, usize) {
     assert!(
         src_pos.len() >= frames * sensors && tgt_pos.len() >= frames * sensors,
         "sensor arrays shorter than frames × sensors"
     );
     if !(r_src > 0.0 && r_tgt > 0.0) {
-        return 0.0;
+        return (0.0, 0);
     }
     let mut sum = 0.0f64;
     let mut count = 0usize;
@@ -50,11 +69,7 @@ pub fn contact_error(
             }
         }
     }
-    if count == 0 {
-        0.0
-    } else {
-        (sum / count as f64) as f32
-    }
+    (sum, count)
 }
 
 /// The arm radius of a character (metres): the mean distance of the forearm vertices to the

@@ -71,12 +71,30 @@ pub fn foot_skating(
     clip: &Clip,
     planted: &[[bool; 2]],
 ) -> Option<f32> {
+    let speeds = planted_foot_speeds(character, map, clip, planted);
+    let (sum, count) = speeds
+        .iter()
+        .flatten()
+        .flatten()
+        .fold((0.0f64, 0usize), |(s, n), &v| (s + v as f64, n + 1));
+    (count > 0).then(|| (sum / count as f64) as f32)
+}
+
+/// Per frame and foot (left, right), the horizontal speed (cm/s) of `character`'s foot joint in
+/// `clip` where `planted` says the source plants that foot, by central differences; `None` where
+/// it does not (or the map has no such foot). Empty under 2 frames.
+pub fn planted_foot_speeds(
+    character: &Character,
+    map: &BoneMap,
+    clip: &Clip,
+    planted: &[[bool; 2]],
+) -> Vec<[Option<f32>; 2]> {
     let frames = clip.frame_count().min(planted.len());
     if frames < 2 {
-        return None;
+        return Vec::new();
     }
     let feet = foot_positions(character, map, clip);
-    let (mut sum, mut count) = (0.0f64, 0usize);
+    let mut out = vec![[None; 2]; frames];
     for (k, track) in feet.iter().enumerate() {
         let Some(track) = track else { continue };
         for f in 0..frames {
@@ -86,11 +104,10 @@ pub fn foot_skating(
             let (a, b) = (f.saturating_sub(1), (f + 1).min(frames - 1));
             let dt = (b - a).max(1) as f32 / clip.fps;
             let d = track[b] - track[a];
-            sum += (Vec3::new(d.x, 0.0, d.z).length() / dt) as f64;
-            count += 1;
+            out[f][k] = Some(100.0 * Vec3::new(d.x, 0.0, d.z).length() / dt);
         }
     }
-    (count > 0).then(|| (100.0 * sum / count as f64) as f32)
+    out
 }
 
 /// World positions (m) of the left and right foot joints at every frame.

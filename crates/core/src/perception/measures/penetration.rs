@@ -276,17 +276,8 @@ impl ArmParts {
 
     /// Penetration of every frame of `clip` (in parallel over frames).
     pub fn clip(&self, character: &Character, clip: &Clip) -> PenetrationResult {
-        let sk = &character.skeleton;
-        let per_frame_pct: Vec<f32> = (0..clip.frame_count())
-            .into_par_iter()
-            .map_init(
-                || (vec![Affine3A::IDENTITY; sk.len()], self.trees.clone()),
-                |(g, trees), f| {
-                    fk::global_pose_into(sk, clip.rotations_at(f), clip.translations_at(f), g);
-                    self.frame_pct_with(character, g, trees)
-                },
-            )
-            .collect();
+        let all: Vec<usize> = (0..clip.frame_count()).collect();
+        let per_frame_pct = self.frames_pct(character, clip, &all);
         let clip_pct = if per_frame_pct.is_empty() {
             0.0
         } else {
@@ -298,6 +289,21 @@ impl ArmParts {
             tested_vertices: self.tested_count(),
             skipped_near_cut: self.skipped,
         }
+    }
+
+    /// Penetration % of the listed frames of `clip` (in parallel), in the order given.
+    pub fn frames_pct(&self, character: &Character, clip: &Clip, frames: &[usize]) -> Vec<f32> {
+        let sk = &character.skeleton;
+        frames
+            .par_iter()
+            .map_init(
+                || (vec![Affine3A::IDENTITY; sk.len()], self.trees.clone()),
+                |(g, trees), &f| {
+                    fk::global_pose_into(sk, clip.rotations_at(f), clip.translations_at(f), g);
+                    self.frame_pct_with(character, g, trees)
+                },
+            )
+            .collect()
     }
 }
 

@@ -35,19 +35,36 @@ fn mapped_joints(skeleton: &Skeleton, map: &BoneMap) -> Vec<usize> {
 /// Mean local rotation difference (degrees) between clips `a` and `b` of `skeleton`, over mapped
 /// joints and the frames both have.
 pub fn pose_change_deg(skeleton: &Skeleton, map: &BoneMap, a: &Clip, b: &Clip) -> f32 {
-    let js = mapped_joints(skeleton, map);
-    let frames = a.frame_count().min(b.frame_count());
-    if js.is_empty() || frames == 0 {
+    let per_frame = pose_change_per_frame_deg(skeleton, map, a, b);
+    if per_frame.is_empty() {
         return 0.0;
     }
-    let mut sum = 0.0f64;
-    for f in 0..frames {
-        let (ra, rb) = (a.rotations_at(f), b.rotations_at(f));
-        for &j in &js {
-            sum += rotation_angle(ra[j], rb[j]).to_degrees() as f64;
-        }
-    }
-    (sum / (frames * js.len()) as f64) as f32
+    (per_frame.iter().map(|&v| v as f64).sum::<f64>() / per_frame.len() as f64) as f32
+}
+
+/// Per frame (the frames both clips have), the mean local rotation difference (degrees) between
+/// `a` and `b` over the mapped joints; all 0 when the map maps none.
+pub fn pose_change_per_frame_deg(
+    skeleton: &Skeleton,
+    map: &BoneMap,
+    a: &Clip,
+    b: &Clip,
+) -> Vec<f32> {
+    let js = mapped_joints(skeleton, map);
+    let frames = a.frame_count().min(b.frame_count());
+    (0..frames)
+        .map(|f| {
+            if js.is_empty() {
+                return 0.0;
+            }
+            let (ra, rb) = (a.rotations_at(f), b.rotations_at(f));
+            let sum: f64 = js
+                .iter()
+                .map(|&j| rotation_angle(ra[j], rb[j]).to_degrees() as f64)
+                .sum();
+            (sum / js.len() as f64) as f32
+        })
+        .collect()
 }
 
 /// End-effector error between two clips of one skeleton.
@@ -103,10 +120,22 @@ pub fn end_effector_error(
 /// Mean joint acceleration (m/s²) of `clip`: `|p(t+1) − 2 p(t) + p(t−1)| · fps²` of the global
 /// positions of the mapped joints, averaged over them and frames 1..n−1 (0 under 3 frames).
 pub fn jitter(skeleton: &Skeleton, map: &BoneMap, clip: &Clip) -> f32 {
+    let acc = acceleration_per_frame(skeleton, map, clip);
+    if acc.len() < 3 {
+        return 0.0;
+    }
+    let inner = &acc[1..acc.len() - 1];
+    (inner.iter().map(|&v| v as f64).sum::<f64>() / inner.len() as f64) as f32
+}
+
+/// Per frame, the mean joint acceleration (m/s²) of the mapped joints, as [`jitter`] counts it;
+/// 0 at the first and last frame (and everywhere under 3 frames or without mapped joints).
+pub fn acceleration_per_frame(skeleton: &Skeleton, map: &BoneMap, clip: &Clip) -> Vec<f32> {
     let js = mapped_joints(skeleton, map);
     let frames = clip.frame_count();
+    let mut out = vec![0.0f32; frames];
     if js.is_empty() || frames < 3 {
-        return 0.0;
+        return out;
     }
     let n = skeleton.len();
     let mut g = vec![Affine3A::IDENTITY; n];
@@ -122,12 +151,13 @@ pub fn jitter(skeleton: &Skeleton, map: &BoneMap, clip: &Clip) -> f32 {
     }
     let k = js.len();
     let fps2 = (clip.fps as f64).powi(2);
-    let mut sum = 0.0f64;
-    for f in 1..frames - 1 {
+    for (f, a) in out.iter_mut().enumerate().take(frames - 1).skip(1) {
+        let mut sum = 0.0f64;
         for i in 0..k {
             let acc = pos[(f + 1) * k + i] - 2.0 * pos[f * k + i] + pos[(f - 1) * k + i];
             sum += acc.length() as f64 * fps2;
         }
+        *a = (sum / k as f64) as f32;
     }
-    (sum / ((frames - 2) * k) as f64) as f32
+    out
 }
