@@ -432,10 +432,12 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
         let result = solved.result.clone();
         solved.into_report(&mut report);
         let solved = report.solved.as_ref().unwrap();
+        // Tangent's seconds: the solve and the check after it.
+        let check_s = report.do_no_harm.as_ref().map_or(0.0, |h| h.seconds);
         let rows: [(&str, &tangent_core::retarget::report::Measures, f64); 3] = [
             ("Source", &report.source, 0.0),
             ("Copy", &report.copy, t_copy),
-            ("Tangent", solved, result.seconds),
+            ("Tangent", solved, result.seconds + check_s),
         ];
         for (k, (method, m, secs)) in rows.iter().enumerate() {
             let floating = m.floor.as_ref().and_then(|f| f.floating_cm);

@@ -172,6 +172,7 @@ fn dmi_is_invariant_to_moving_the_whole_character() {
         ],
         l_count: 3,
         phi_count: 6,
+        crown: 0,
     };
     let set = SensorSet::build(&c, &map, &st);
     assert_eq!(

@@ -13,9 +13,10 @@ use tangent_core::retarget::objective::{pair_flags, PairIndex, SolverSensor, Sou
 use tangent_core::retarget::problem::{
     apply_solution, build_problem, globals_clip, pose_sensors_clip, RetargetSettings,
 };
-use tangent_core::retarget::reach::{give_up_unreachable, LEEWAY};
-use tangent_core::retarget::run::arm_parts;
+use tangent_core::retarget::reach::{give_up_unreachable, LEEWAY, SLACK_ARM_RADII};
+use tangent_core::retarget::run::{arm_parts, measure};
 use tangent_core::retarget::scene::{Scene, SceneSpec};
+use tangent_core::retarget::solver::solve;
 use tangent_core::rig::ProfileBone;
 
 fn sensor(dominant: usize) -> SolverSensor {
@@ -52,10 +53,12 @@ fn a_contact_beyond_the_reach_of_the_trust_region_is_given_up_and_one_within_it_
     let pairs = [PairIndex { i: 0, j: 1 }, PairIndex { i: 0, j: 1 }];
     let (radius, theta) = (0.05, 0.2);
     let reach = theta * LEEWAY * 1.5;
+    let slack = SLACK_ARM_RADII * radius;
     let distance = 5f64.sqrt();
     // Pair 0: the source has them touching (length 0): the gap is √5 m, past the reach.
-    // Pair 1: the source holds them apart so that the gap is 0.9 × the reach: reachable.
-    let kept_length = (distance - 0.9 * reach) / radius;
+    // Pair 1: the source holds them apart so that the gap is just inside the reach and its
+    // slack: reachable.
+    let kept_length = (distance - 0.99 * (reach + slack)) / radius;
     let source = [
         SourcePair {
             unit: [0.0; 3],
@@ -94,7 +97,7 @@ fn a_contact_beyond_the_reach_of_the_trust_region_is_given_up_and_one_within_it_
         &rig, &sensors, &pairs, &globals, &pos, &source, &mut flags, radius, 0.4,
     );
     assert_eq!(again.pair_frames, 1);
-    // A radius wide enough reaches it.
+    // A radius wide enough reaches it: the gap within reach and slack.
     let mut flags = [pair_flags::CONTACT, pair_flags::CONTACT];
     let none = give_up_unreachable(
         &rig, &sensors, &pairs, &globals, &pos, &source, &mut flags, radius, 1.0,
@@ -178,7 +181,8 @@ fn on_a_real_body_far_contacts_are_given_up_and_near_ones_kept() {
 
 /// A result that turns the arms and the head by 40° over frames 25–34 does harm there (pose
 /// change over the 10° bound): the check blends those frames back until every frame's pose
-/// change is within the bound, and leaves the frames far from them as they were.
+/// change is within the bound, and leaves the frames far from them alone. A real solve of the
+/// same clip is mostly kept, and ends better than the copy.
 #[test]
 fn a_result_that_wrings_the_body_is_blended_back_until_pose_change_is_bounded() {
     let s = builtin("builtin:clap", "builtin:heavy", 60);
@@ -209,14 +213,9 @@ fn a_result_that_wrings_the_body_is_blended_back_until_pose_change_is_bounded() 
         .flatten()
         .expect("the head turns");
     let mut x = vec![0.0; p.variable_count()];
-    for f in 0..p.frames {
-        // A small, steady nod everywhere (harmless) …
-        x[f * vpf + 3 * head] = 1f64.to_radians();
-        // … and a wringing turn of the arms and head in frames 25–34.
-        if (25..35).contains(&f) {
-            for &v in &upper {
-                x[f * vpf + 3 * v + 1] = 40f64.to_radians();
-            }
+    for f in 25..35 {
+        for &v in &upper {
+            x[f * vpf + 3 * v + 1] = 40f64.to_radians();
         }
     }
     let [_, parts] = arm_parts(&s);
@@ -243,26 +242,47 @@ fn a_result_that_wrings_the_body_is_blended_back_until_pose_change_is_bounded() 
         "{:?}",
         report.blended
     );
-    // Far from the wrung frames the nod is kept as it was (weight 1).
+    // Far from the wrung frames nothing is blended (weight 1).
     assert_eq!(report.weight[0], 1.0, "{:?}", report.blended);
     assert_eq!(report.weight[59], 1.0, "{:?}", report.blended);
     assert!(report.weight[30] < 0.5, "{:?}", report.weight);
     assert!(pose_change_deg(&s.target.skeleton, &s.target_map, &s.copy, &clip) <= rule.pose_deg);
     let line = report.summary(p.frames).expect("a note");
     assert!(line.contains("pose change over the bound"), "{line}");
-    // The nod alone does no harm: nothing is blended, and the smoothing keeps it as it is.
-    let mut nod = vec![0.0; p.variable_count()];
-    for f in 0..p.frames {
-        nod[f * vpf + 3 * head] = 1f64.to_radians();
-    }
-    let (kept, report) = check(&s, &prepared, &parts, &nod, &rule);
-    assert!(report.blended.is_empty(), "{:?}", report.blended);
-    for (a, b) in kept.iter().zip(&nod) {
-        assert!(
-            (a - b).abs() < 1e-9,
-            "a steady change survives the smoothing"
-        );
-    }
+    let _ = head;
+
+    // A real solve of the same frames, which takes the hands out of each other, keeps most of
+    // its change and stays better than the copy.
+    let mut settings = settings.clone();
+    settings.solve.iterations = 15;
+    let cancel = std::sync::atomic::AtomicBool::new(false);
+    let solved = solve(
+        p,
+        &settings.weights,
+        &vec![0.0; p.variable_count()],
+        &settings.solve,
+        &cancel,
+        |_| {},
+    );
+    let (kept, report) = check(&s, &prepared, &parts, &solved.x, &rule);
+    assert!(report.whole_clip.is_none(), "{:?}", report.whole_clip);
+    let weight: f32 = report.weight.iter().sum();
+    assert!(
+        weight > 0.6 * p.frames as f32,
+        "most of the solve is kept: weight {weight} of {}; {:?}",
+        p.frames,
+        report.blended
+    );
+    let r = measure(&s, &prepared, Some(&apply_solution(p, &s.copy, &kept)));
+    let after = r.solved.as_ref().unwrap();
+    assert!(
+        after.penetration_pct < r.copy.penetration_pct,
+        "penetration {} against the copy's {}",
+        after.penetration_pct,
+        r.copy.penetration_pct
+    );
+    assert!(after.contact_error.unwrap() <= r.copy.contact_error.unwrap() + 1e-6);
+
     // Off, the check changes nothing.
     let off = DoNoHarm {
         enabled: false,

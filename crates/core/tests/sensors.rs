@@ -139,6 +139,7 @@ fn settings(bones: &[ProfileBone], l: u32, phi: u32) -> SensorSettings {
         bones: bones.to_vec(),
         l_count: l,
         phi_count: phi,
+        crown: 0,
     }
 }
 

@@ -9,7 +9,9 @@
 //! `valid = false` so indices line up across characters.
 //!
 //! Sensor order: bone (in `settings.bones` order), then `l`, then `φ`:
-//! `index = bone_slot * l_count * phi_count + l_index * phi_count + phi_index`.
+//! `index = bone_slot * l_count * phi_count + l_index * phi_count + phi_index`; then, when the
+//! head carries sensors, its `crown` sensors (a departure from the paper: rays tilted towards
+//! the top of the head, see [`SensorSettings::crown`]).
 
 use super::settings::SensorSettings;
 use crate::rig::{
@@ -28,6 +30,9 @@ pub struct Sensor {
     pub l: f32,
     /// Direction around the bone (radians): `n = cos φ · d_fwd + sin φ · d_other`.
     pub phi: f32,
+    /// Tilt of the ray from that perpendicular towards the bone's far end (radians): 0 for
+    /// ring sensors, up to π/2 (along the bone) for the head's crown.
+    pub tilt: f32,
     /// Index of the hit mesh in the character's meshes.
     pub mesh: u32,
     /// Index of the hit triangle in that mesh.
@@ -348,11 +353,19 @@ pub struct BoneAxis {
 impl BoneAxis {
     /// The ray of coordinate `(l, φ)`.
     pub fn ray(&self, l: f32, phi: f32) -> (Vec3, Vec3) {
+        self.tilted_ray(l, phi, 0.0)
+    }
+
+    /// The ray of coordinate `(l, φ)` tilted by `tilt` (radians) towards the far end.
+    pub fn tilted_ray(&self, l: f32, phi: f32, tilt: f32) -> (Vec3, Vec3) {
         let o = self.start.lerp(self.end, l);
         let n = phi.cos() * self.d_fwd + phi.sin() * self.d_other;
-        (o, n)
+        (o, (tilt.cos() * n + tilt.sin() * self.d_bone).normalize())
     }
 }
+
+/// Tilt (radians) of the crown's ring of rays from the head's axis' perpendicular.
+const CROWN_RING_TILT_DEG: f32 = 40.0;
 
 /// The axis of `bone` on `character` at rest, or `None` when the bone is unmapped or has no
 /// length. `bone_vertices` are the bind positions of the bone's own vertices, for end bones
@@ -469,7 +482,16 @@ impl SensorSet {
                     let l = (li as f32 + 0.5) / lc as f32;
                     for pi in 0..pc {
                         let phi = std::f32::consts::TAU * pi as f32 / pc as f32;
-                        out.push(cast_sensor(character, &caster, list, axis, bone, l, phi));
+                        out.push(cast_sensor(
+                            character, &caster, list, axis, bone, l, phi, 0.0,
+                        ));
+                    }
+                }
+                if bone == ProfileBone::Head {
+                    for (phi, tilt) in crown(settings.crown) {
+                        out.push(cast_sensor(
+                            character, &caster, list, axis, bone, 0.5, phi, tilt,
+                        ));
                     }
                 }
                 if out.iter().any(|s| !s.valid) && axis.is_some() {
@@ -480,15 +502,27 @@ impl SensorSet {
                         .collect();
                     let near = TriangleCaster::new(corners_of(character, &near_list));
                     for s in out.iter_mut().filter(|s| !s.valid) {
-                        *s = cast_sensor(character, &near, &near_list, axis, bone, s.l, s.phi);
+                        *s = cast_sensor(
+                            character, &near, &near_list, axis, bone, s.l, s.phi, s.tilt,
+                        );
                     }
                 }
                 out
             })
             .collect();
+        // Ring sensors bone by bone, then the head's crown (kept apart so that ring indices
+        // follow the documented layout).
+        let mut ring = Vec::with_capacity(settings.bones.len() * per_bone);
+        let mut crowns = Vec::new();
+        for bone_sensors in per_bone_sensors {
+            let (r, c) = bone_sensors.split_at(per_bone.min(bone_sensors.len()));
+            ring.extend_from_slice(r);
+            crowns.extend_from_slice(c);
+        }
+        ring.extend(crowns);
         SensorSet {
             settings: settings.clone(),
-            sensors: per_bone_sensors.into_iter().flatten().collect(),
+            sensors: ring,
         }
     }
 
@@ -609,7 +643,22 @@ impl SensorSet {
     }
 }
 
+/// The crown's coordinates `(φ, tilt)`: one along the axis, the rest in a ring.
+fn crown(count: u32) -> Vec<(f32, f32)> {
+    let ring = count.saturating_sub(1);
+    let mut out = Vec::with_capacity(count as usize);
+    if count > 0 {
+        out.push((0.0, std::f32::consts::FRAC_PI_2));
+    }
+    for k in 0..ring {
+        let phi = std::f32::consts::TAU * k as f32 / ring as f32;
+        out.push((phi, CROWN_RING_TILT_DEG.to_radians()));
+    }
+    out
+}
+
 /// Cast one sensor; an invalid one keeps its coordinate.
+#[allow(clippy::too_many_arguments)]
 fn cast_sensor(
     character: &Character,
     caster: &TriangleCaster,
@@ -618,11 +667,13 @@ fn cast_sensor(
     bone: ProfileBone,
     l: f32,
     phi: f32,
+    tilt: f32,
 ) -> Sensor {
     let mut s = Sensor {
         bone,
         l,
         phi,
+        tilt,
         mesh: 0,
         triangle: 0,
         barycentric: Vec3::ZERO,
@@ -633,7 +684,7 @@ fn cast_sensor(
         valid: false,
     };
     let Some(axis) = axis else { return s };
-    let (o, dir) = axis.ray(l, phi);
+    let (o, dir) = axis.tilted_ray(l, phi, tilt);
     s.ray_origin = o;
     s.ray_direction = dir;
     let Some(hit) = caster.cast(o, dir) else {

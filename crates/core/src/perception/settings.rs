@@ -66,6 +66,11 @@ pub struct SensorSettings {
     pub l_count: u32,
     /// Values of `φ` around each bone: `φ = 2π k / phi_count`.
     pub phi_count: u32,
+    /// Crown sensors on the head (0: none): one ray from the middle of the head along its
+    /// axis, and `crown − 1` around it tilted 50° from the axis, after every ring sensor. The
+    /// rings' rays are all perpendicular to the neck→head axis, so without these nothing
+    /// covers the top of the head, and a hand coming down onto it is not seen.
+    pub crown: u32,
 }
 
 impl SensorSettings {
@@ -90,6 +95,7 @@ impl Default for SensorSettings {
             bones: SensorSettings::paper_bones(),
             l_count: 4,
             phi_count: 4,
+            crown: 7,
         }
     }
 }

@@ -10,9 +10,11 @@
 //! no jerk. The frames whose weight changed are measured again, and a harmed frame's weight is
 //! halved each round until the frame holds; after a few halvings it is the copy itself.
 //!
-//! Last, the clip's own measures (the means the report gives) are checked against the copy's
-//! with the same tolerances: where one still misses, the whole clip falls back to the copy, and
-//! the report says why. So a result is never worse than the copy by more than the tolerance, on
+//! A single frame's measures are noisy, so frames are first held to 4× the tolerances (of
+//! penetration, contact, skating and floor), and the clip's own measures (the means the report
+//! gives) to the tolerances themselves; while the clip misses, the frames' tolerances are
+//! tightened to 2×, 1× and 0× (no frame worse than the copy at all). If the clip still misses
+//! then, the whole clip falls back to the copy, and the report says why. So a result is never worse than the copy by more than the tolerance, on
 //! any measure, on any clip.
 
 use super::problem::{apply_solution, Prepared};
@@ -35,8 +37,9 @@ pub struct DoNoHarm {
     pub enabled: bool,
     /// Penetration may exceed the copy's by this many percentage points.
     pub penetration_points: f32,
-    /// Contact error may exceed the copy's by this much (squared arm radii: 0.05 is a gap
-    /// 0.22 arm radii wider, about 1 cm on an adult's forearm).
+    /// The clip's contact error may exceed the copy's by this much (squared arm radii). A
+    /// frame's may exceed it by [`CONTACT_FRAME_NOISE`] more (times the loosening): a single
+    /// frame counts few pairs.
     pub contact: f32,
     /// Pose change from the copy at most this (degrees, mean over mapped joints).
     pub pose_deg: f32,
@@ -64,7 +67,7 @@ impl Default for DoNoHarm {
         DoNoHarm {
             enabled: true,
             penetration_points: 0.2,
-            contact: 0.05,
+            contact: 0.0,
             pose_deg: 10.0,
             jitter_ratio: 1.5,
             skating_cm_s: 1.0,
@@ -162,6 +165,8 @@ pub struct HarmReport {
     pub whole_clip: Option<String>,
     /// Per frame, the weight of the solve's change (1: as solved, 0: the copy).
     pub weight: Vec<f32>,
+    /// How long the check took (s).
+    pub seconds: f64,
 }
 
 impl HarmReport {
@@ -391,7 +396,8 @@ fn clip_miss(s: &Signals, c: &Signals, tol: &DoNoHarm) -> Option<String> {
         ));
     }
     let (cs, cc) = (contact(&s.contact), contact(&c.contact));
-    if cs > cc + tol.contact as f64 {
+    // Within the reports' three decimals the two are the same.
+    if cs > cc + tol.contact as f64 + 5e-4 {
         return Some(format!("contact error {cs:.3} against the copy's {cc:.3}"));
     }
     let pose = mean(&s.pose_deg);
@@ -498,9 +504,33 @@ fn weight_profile(cap: &[f32], radius: usize) -> Vec<f32> {
         .collect()
 }
 
-/// The most rounds of measuring and blending: 1, ½, ¼, ⅛, then 0, with room for the ramps'
-/// own frames to be taken down too.
+/// The most rounds of measuring and blending per tolerance: 1, ½, ¼, ⅛, then 0, with room for
+/// the ramps' own frames to be taken down too.
 const ROUNDS: usize = 10;
+
+/// The per-frame tolerances, as multiples of the rule's, tried in turn while the clip's
+/// measures miss the rule's own; the last holds every frame to no worse than the copy at all.
+const LOOSER: [f32; 4] = [4.0, 2.0, 1.0, 0.0];
+
+/// How much a single frame's contact error may exceed the copy's beyond the clip's tolerance
+/// (squared arm radii: 0.05 is a gap 0.22 arm radii wider, about 1 cm on an adult's forearm).
+pub const CONTACT_FRAME_NOISE: f32 = 0.05;
+
+impl DoNoHarm {
+    /// The per-frame tolerances of penetration, contact, foot skating and floor times `scale`
+    /// (pose change and jitter keep their bounds: they are bounds, not noise).
+    fn loosened(&self, scale: f32) -> DoNoHarm {
+        // Plus what rounding alone moves (a frame the check leaves at the copy's pose comes
+        // back through a quaternion normalisation).
+        DoNoHarm {
+            penetration_points: self.penetration_points * scale + 1e-3,
+            contact: (self.contact + CONTACT_FRAME_NOISE) * scale + 5e-4,
+            skating_cm_s: self.skating_cm_s * scale + 1e-2,
+            floor_cm: self.floor_cm * scale + 1e-2,
+            ..*self
+        }
+    }
+}
 
 /// Check the solve `x` of `prepared` (all frames' variables; zeros are the copy) against the
 /// copy under `rule` and blend it towards the copy where it does harm; returns the variables to
@@ -512,6 +542,7 @@ pub fn check(
     x: &[f64],
     rule: &DoNoHarm,
 ) -> (Vec<f64>, HarmReport) {
+    let start = std::time::Instant::now();
     let problem = &prepared.problem;
     let frames = problem.frames;
     let vpf = problem.rig.vars_per_frame();
@@ -591,47 +622,51 @@ pub fn check(
     let mut clip = apply_solution(problem, &scene.copy, x);
     let mut now = m.signals(&clip, None);
     let mut rounds = 0;
-    for round in 0..ROUNDS {
-        rounds = round + 1;
-        let harmed: Vec<(usize, FrameHarm)> = (0..frames)
-            .map(|f| (f, frame_harm(&now, &copy, f, rule, half, jitter_floor)))
-            .filter(|(f, h)| !h.is_empty() && weight[*f] > 0.0)
-            .collect();
-        if harmed.is_empty() {
-            break;
-        }
-        let old = weight.clone();
-        let last = round + 1 == ROUNDS;
-        for &(f, h) in &harmed {
-            why[f].0 |= h.0;
-            // Pose change is about proportional to the weight: take it straight to the bound
-            // (a little under); anything else is halved.
-            let mut factor = 0.5f32;
-            if h.contains(Harm::PoseChange) && h.0 == Harm::PoseChange.bit() {
-                factor = (0.95 * rule.pose_deg / now.pose_deg[f].max(1e-6)).clamp(0.05, 0.9);
+    // Frame by frame the measures are noisy (a frame's penetration is a few vertices), so the
+    // frames are first held to looser tolerances, which keeps most of the solve; only while
+    // the clip's own measures still miss are they tightened, down to the rule's.
+    'tolerance: for scale in LOOSER {
+        let tol = rule.loosened(scale);
+        for round in 0..ROUNDS {
+            rounds += 1;
+            let harmed: Vec<(usize, FrameHarm)> = (0..frames)
+                .map(|f| (f, frame_harm(&now, &copy, f, &tol, half, jitter_floor)))
+                .filter(|(f, h)| !h.is_empty() && weight[*f] > 0.0)
+                .collect();
+            if harmed.is_empty() {
+                break;
             }
-            cap[f] = if last || old[f] * factor <= 0.1 {
-                0.0
-            } else {
-                old[f] * factor
-            };
-        }
-        weight = weight_profile(&cap, (ramp / 2).max(1));
-        // Weights under 1 % are the copy.
-        for w in weight.iter_mut() {
-            if *w < 0.01 {
-                *w = 0.0;
+            let old = weight.clone();
+            let last = round + 1 == ROUNDS;
+            for &(f, h) in &harmed {
+                why[f].0 |= h.0;
+                // Pose change is about proportional to the weight: take it straight to the
+                // bound (a little under); anything else is halved.
+                let mut factor = 0.5f32;
+                if h.contains(Harm::PoseChange) && h.0 == Harm::PoseChange.bit() {
+                    factor = (0.95 * tol.pose_deg / now.pose_deg[f].max(1e-6)).clamp(0.05, 0.9);
+                }
+                cap[f] = if last || old[f] * factor <= 0.1 {
+                    0.0
+                } else {
+                    old[f] * factor
+                };
             }
-        }
-        // Acceleration and foot speed reach a frame's neighbours: measure those again too.
-        let mut changed = vec![false; frames];
-        for f in 0..frames {
-            if weight[f] != old[f] {
-                changed[f] = true;
+            weight = weight_profile(&cap, (ramp / 2).max(1));
+            // Weights under 1 % are the copy.
+            for w in weight.iter_mut() {
+                if *w < 0.01 {
+                    *w = 0.0;
+                }
             }
+            // Only the frames whose weight changed are measured again (penetration).
+            let changed: Vec<bool> = (0..frames).map(|f| weight[f] != old[f]).collect();
+            clip = apply_solution(problem, &scene.copy, &weighted(x, &weight, vpf));
+            now = m.signals(&clip, Some((&now, &changed)));
         }
-        clip = apply_solution(problem, &scene.copy, &weighted(x, &weight, vpf));
-        now = m.signals(&clip, Some((&now, &changed)));
+        if clip_miss(&now, &copy, rule).is_none() {
+            break 'tolerance;
+        }
     }
     let mut whole_clip = clip_miss(&now, &copy, rule);
     if whole_clip.is_some() {
@@ -645,6 +680,7 @@ pub fn check(
         smooth_s,
         whole_clip: whole_clip.take(),
         weight: weight.clone(),
+        seconds: start.elapsed().as_secs_f64(),
     };
     (weighted(x, &weight, vpf), report)
 }

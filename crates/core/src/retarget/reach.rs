@@ -8,7 +8,8 @@
 //! joints `k` (positions `o_k`, on the copy) from each sensor's dominant joint up to, not
 //! including, the joint the two chains share (that one and those above it move both sensors
 //! together). The gap is how much farther apart the target pair is on the copy than the
-//! source's contact distance, in metres: `|d_tgt| − R_tgt |d_src|/R_src`.
+//! source's contact distance, in metres: `|d_tgt| − R_tgt |d_src|/R_src`. A contact is given
+//! up when its gap exceeds the reach by more than [`SLACK_ARM_RADII`] target arm radii.
 
 use super::kinematics::Rig;
 use super::objective::{pair_flags, PairIndex, SolverSensor, SourcePair};
@@ -17,6 +18,10 @@ use serde::Serialize;
 
 /// How far past its radius the (soft) trust term lets a joint turn, for the reach.
 pub const LEEWAY: f64 = 1.5;
+
+/// A gap this many target arm radii past the reach is still kept (skin gives a little; a pair
+/// on one rigid part, whose reach is 0, is not given up over a millimetre).
+pub const SLACK_ARM_RADII: f64 = 0.5;
 
 /// The contacts given up before the solve.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
@@ -155,7 +160,7 @@ pub fn give_up_unreachable(
                 },
             );
             let reach = theta * lever;
-            if gap > reach {
+            if gap > reach + SLACK_ARM_RADII * target_radius {
                 flags[at] &= !pair_flags::CONTACT;
                 out.pair_frames += 1;
                 frame_given[f] = true;

@@ -9,6 +9,7 @@
 //! |---|---|
 //! | `perception.sensors.bones` | at least one, none twice |
 //! | `perception.sensors.l_count`, `phi_count` | `1..=limits::SENSOR_STEPS`, product `<= limits::SENSORS_PER_BONE` |
+//! | `perception.sensors.crown` | `0..=64` |
 //! | `perception.pairs.groups` | at least one; each with a target part, no observer–target pair twice; one group with sensors on both sides |
 //! | `perception.pairs.targets_per_part` | `1..=limits::TARGETS_PER_PART` |
 //! | `perception.pairs.nearest_share` | `[0, 1]` |
@@ -21,6 +22,14 @@
 //! | `penetration_near_arm_radii` | `(0, 100]` |
 //! | `foot_plant_speed` (m/s) | `[0, 100]` |
 //! | `foot_plant_height` (m) | `[0, 10]` |
+//! | `trust_deg` | `[0, 180]` |
+//! | `trust_root_share` | `[0, 10]` |
+//! | `do_no_harm.penetration_points` | `[0, 100]` |
+//! | `do_no_harm.contact`, `skating_cm_s`, `floor_cm` | `[0, 1e6]` |
+//! | `do_no_harm.pose_deg` | `[0, 180]` |
+//! | `do_no_harm.jitter_ratio` | `[1, 1e6]` |
+//! | `do_no_harm.window_s`, `ramp_s` (s) | `(0, 10]` |
+//! | `do_no_harm.smooth_s`, `smooth_max_s` (s) | `[0, 10]` |
 //!
 //! Non-finite numbers (NaN, infinities) are outside every range.
 
@@ -227,6 +236,7 @@ impl SensorSettings {
         let steps = limits::SENSOR_STEPS as u64;
         count("l_count", self.l_count.into(), 1, steps, true)?;
         count("phi_count", self.phi_count.into(), 1, steps, true)?;
+        count("crown", self.crown.into(), 0, 64, false)?;
         let per_bone = self.per_bone();
         if per_bone > limits::SENSORS_PER_BONE {
             return Err(SettingsError::Combination {
@@ -416,7 +426,9 @@ impl DoNoHarm {
         real32("skating_cm_s", self.skating_cm_s, 0.0, false, 1e6)?;
         real32("floor_cm", self.floor_cm, 0.0, false, 1e6)?;
         real32("window_s", self.window_s, 0.0, true, 10.0)?;
-        real32("ramp_s", self.ramp_s, 0.0, true, 10.0)
+        real32("ramp_s", self.ramp_s, 0.0, true, 10.0)?;
+        real32("smooth_s", self.smooth_s, 0.0, false, 10.0)?;
+        real32("smooth_max_s", self.smooth_max_s, 0.0, false, 10.0)
     }
 }
 
@@ -582,6 +594,27 @@ mod tests {
             )
         );
         assert!(err(|s| s.solve.iterations = 1 << 40).starts_with("solve.iterations is"));
+        // The trust region, the crown and the check after the solve.
+        assert_eq!(
+            err(|s| s.do_no_harm.smooth_s = f32::NAN),
+            "do_no_harm.smooth_s is NaN: allowed a number in [0, 10]"
+        );
+        assert_eq!(
+            err(|s| s.do_no_harm.smooth_max_s = f32::INFINITY),
+            "do_no_harm.smooth_max_s is inf: allowed a number in [0, 10]"
+        );
+        assert_eq!(
+            err(|s| s.do_no_harm.jitter_ratio = 0.5),
+            "do_no_harm.jitter_ratio is 0.5: allowed a number in [1, 1000000]"
+        );
+        assert_eq!(
+            err(|s| s.trust_deg = f64::INFINITY),
+            "trust_deg is inf: allowed a number in [0, 180]"
+        );
+        assert_eq!(
+            err(|s| s.perception.sensors.crown = 100),
+            "perception.sensors.crown is 100: allowed 0..=64"
+        );
         assert_eq!(
             err(|s| s.solve.tolerance = -1e-3),
             "solve.tolerance is -0.001: allowed a number in [0, 1]"
