@@ -9,6 +9,7 @@ use tangent_core::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
 use tangent_core::perception::measures::penetration::{ArmParts, PenetrationSettings};
 use tangent_core::perception::measures::{contact_error, jitter, pose_change_deg};
 use tangent_core::perception::{dmi_field, select_pairs, SensorSet};
+use tangent_core::retarget::do_no_harm::DoNoHarm;
 use tangent_core::retarget::problem::{build_problem, RetargetSettings};
 use tangent_core::retarget::report::contact_pairs;
 use tangent_core::retarget::scene::Scene;
@@ -564,9 +565,10 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
         }
     };
     let per_case = format!(
-        "Targets on every case (penetration ≤ Copy's + 0.2 points; contact error ≤ Copy's; pose \
-         change ≤ 10°; jitter ≤ 1.5 × Copy's; foot skating ≤ Copy's + 1 cm/s; floating and \
-         sinking ≤ 1 cm): **{held} of {cases} cases hold all of them**. Misses:\n\n{}\n\
+        "Targets on every case, compared unrounded (penetration ≤ Copy's + 0.2 points; contact \
+         error ≤ Copy's + 0.0005; pose change ≤ 10°; jitter ≤ 1.5 × Copy's; foot skating ≤ \
+         Copy's + 1 cm/s; floating and sinking ≤ 1 cm): **{held} of {cases} cases hold all of \
+         them**. Misses:\n\n{}\n\
          Contacts given up before the solve as out of the target's reach:\n\n{}\n\
          Frames the check after the solve blended towards the copy:\n\n{}",
         list(&missed),
@@ -578,47 +580,48 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
     ))
 }
 
-/// The per-case targets `ours` misses against `copy`, each with its figures (values compared
-/// as the table rounds them).
+/// The per-case targets `ours` misses against `copy`, each with its figures: the tests the
+/// do-no-harm check ends on ([`DoNoHarm`]'s `*_over`), with its default tolerances.
 fn case_misses(
     copy: &tangent_core::retarget::report::Measures,
     ours: &tangent_core::retarget::report::Measures,
 ) -> Vec<String> {
-    let r = |v: f32, d: i32| (v as f64 * 10f64.powi(d)).round() / 10f64.powi(d);
+    let rule = DoNoHarm::default();
+    let f = |v: f32| v as f64;
     let mut out = Vec::new();
-    if r(ours.penetration_pct, 2) > r(copy.penetration_pct, 2) + 0.2 + 1e-9 {
+    if rule.penetration_over(f(ours.penetration_pct), f(copy.penetration_pct)) {
         out.push(format!(
             "penetration {:.2} % against Copy's {:.2} %",
             ours.penetration_pct, copy.penetration_pct
         ));
     }
     if let (Some(a), Some(b)) = (ours.contact_error, copy.contact_error) {
-        if r(a, 3) > r(b, 3) {
-            out.push(format!("contact error {a:.3} against Copy's {b:.3}"));
+        if rule.contact_over(f(a), f(b)) {
+            out.push(format!("contact error {a:.4} against Copy's {b:.4}"));
         }
     }
     if let Some(p) = ours.pose_change_deg {
-        if r(p, 2) > 10.0 {
+        if rule.pose_over(f(p)) {
             out.push(format!("pose change {p:.2}°"));
         }
     }
-    if r(ours.jitter, 2) > 1.5 * r(copy.jitter, 2) + 1e-9 {
+    if rule.jitter_over(f(ours.jitter), f(copy.jitter)) {
         out.push(format!(
-            "jitter {:.2} against Copy's {:.2} ({:.2} ×)",
+            "jitter {:.3} against Copy's {:.3} ({:.2} ×)",
             ours.jitter,
             copy.jitter,
             ours.jitter / copy.jitter.max(1e-9)
         ));
     }
     if let (Some(a), Some(b)) = (ours.foot_skating_cm_s, copy.foot_skating_cm_s) {
-        if r(a, 1) > r(b, 1) + 1.0 + 1e-9 {
-            out.push(format!("foot skating {a:.1} cm/s against Copy's {b:.1}"));
+        if rule.skating_over(f(a), f(b)) {
+            out.push(format!("foot skating {a:.2} cm/s against Copy's {b:.2}"));
         }
     }
-    if let Some(f) = &ours.floor {
-        for (what, v) in [("floating", f.floating_cm), ("sinking", f.sinking_cm)] {
+    if let Some(fl) = &ours.floor {
+        for (what, v) in [("floating", fl.floating_cm), ("sinking", fl.sinking_cm)] {
             if let Some(v) = v {
-                if r(v, 2) > 1.0 {
+                if rule.floor_over(f(v)) {
                     out.push(format!("{what} {v:.2} cm"));
                 }
             }

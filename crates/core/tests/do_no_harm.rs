@@ -283,10 +283,22 @@ fn a_result_that_wrings_the_body_is_blended_back_until_pose_change_is_bounded() 
     );
     assert!(after.contact_error.unwrap() <= r.copy.contact_error.unwrap() + 1e-6);
 
-    // Off, the check changes nothing.
+    // Off, the check changes nothing, and says so.
     let off = DoNoHarm {
         enabled: false,
         ..rule
     };
-    assert_eq!(check(&s, &prepared, &parts, &x, &off).0, x);
+    let (same, report) = check(&s, &prepared, &parts, &x, &off);
+    assert_eq!(same, x);
+    assert!(!report.checked);
+    assert!(report.summary(p.frames).unwrap().contains("not checked"));
+    // A solve that is not a number somewhere is no solve: the copy, and why.
+    let mut bad = x.clone();
+    bad[7] = f64::NAN;
+    let (copy, report) = check(&s, &prepared, &parts, &bad, &rule);
+    assert!(copy.iter().all(|v| *v == 0.0));
+    assert_eq!(
+        report.whole_clip.as_deref(),
+        Some("the solve is not finite")
+    );
 }

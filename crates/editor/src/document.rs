@@ -119,6 +119,9 @@ pub struct Solution {
     pub result: Option<SolveResult>,
     /// What the do-no-harm check took back, once it ran (after a run ends).
     pub harm: Option<HarmReport>,
+    /// A run's result still to be checked, with the settings that run used (a measuring job
+    /// that replaces an interrupted one checks it then).
+    pub check_with: Option<Box<RetargetSettings>>,
 }
 
 /// One point of the loss curve.

@@ -82,6 +82,8 @@ pub struct Running {
     pub iterations: usize,
     /// Last iteration seen: (iteration over all runs, loss, seconds into this run).
     pub last: Option<(usize, f64, f64)>,
+    /// The settings the run was started with (the check after it uses them).
+    settings: RetargetSettings,
 }
 
 /// The open scene and its solution.
@@ -773,6 +775,8 @@ impl EditorState {
             _ => vec![0.0; n],
         };
         let offset = doc.solution.as_ref().map_or(0, |s| s.iterations);
+        // A check of the previous solution still running would land on this run's start.
+        self.jobs.forget(Work::Measure);
         let settings = &self.edits.settings;
         // The problem is shared with the run (an `Arc`), the weights are the run's own.
         let job = SolverJob::start(
@@ -787,6 +791,7 @@ impl EditorState {
             iteration_offset: offset,
             iterations: settings.solve.iterations,
             last: None,
+            settings: settings.clone(),
         });
         self.view.target_show = TargetShow::Solved;
     }
@@ -964,7 +969,7 @@ impl EditorState {
                             self.run_after_perceive = false;
                             self.run_solver();
                         } else {
-                            self.measure_solution(false);
+                            self.measure_solution();
                         }
                     }
                     Err(e) => {
@@ -986,6 +991,7 @@ impl EditorState {
                                 s.x = c.x;
                                 s.clip = c.clip;
                                 s.harm = Some(c.harm);
+                                s.check_with = None;
                                 doc.clip_version += 1;
                             }
                         }
@@ -1134,6 +1140,7 @@ impl EditorState {
         }
         let prepared = run.prepared.clone();
         let offset = run.iteration_offset;
+        let run_settings = run.settings.clone();
         let copy = &doc.loaded.scene.copy;
         let finished = done.is_some();
         let latest = match done {
@@ -1149,32 +1156,37 @@ impl EditorState {
                 measures: None,
                 result,
                 harm: None,
+                check_with: None,
             });
             doc.clip_version += 1;
         }
         if finished {
             self.solver = None;
-            self.measure_solution(true);
+            if let Some(sol) = self.doc.as_mut().and_then(|d| d.solution.as_mut()) {
+                sol.check_with = Some(Box::new(run_settings));
+            }
+            self.measure_solution();
         }
     }
 
-    /// Measure the current solution in the background; after a run (`check`), check it
-    /// against the copy first and blend it back where it does harm.
-    fn measure_solution(&mut self, check: bool) {
+    /// Measure the current solution in the background; a run's result not yet checked
+    /// (`Solution::check_with`) is first checked against the copy with its run's settings and
+    /// blended back where it does harm.
+    fn measure_solution(&mut self) {
         let Some(doc) = &self.doc else { return };
         let Some(sol) = &doc.solution else { return };
+        let check_with = sol.check_with.clone();
         let scene = doc.loaded.scene.clone();
         let prepared = doc.perception().prepared.clone();
         let clip = sol.clip.clone();
         let x = sol.x.clone();
         let parts = doc.loaded.target_parts.clone();
         let version = doc.clip_version;
-        let settings = self.edits.settings.clone();
         self.jobs.start(
             Work::Measure,
             "checking and measuring the solution",
             move || {
-                let checked = check.then(|| {
+                let checked = check_with.map(|settings| {
                     let (x, harm) = tangent_core::retarget::run::check_harm(
                         &scene, &prepared, &parts, &x, &settings,
                     );

@@ -550,19 +550,23 @@ impl SensorSet {
         Some(slot * self.settings.per_bone() + (l_index * pc + phi_index) as usize)
     }
 
-    /// Share of valid sensors per bone (in settings order).
+    /// Share of valid sensors per bone (in settings order); the head's counts its crown.
     pub fn valid_share_per_bone(&self) -> Vec<(ProfileBone, f32)> {
         let n = self.settings.per_bone().max(1);
+        let rings = (self.settings.bones.len() * n).min(self.sensors.len());
+        let crown = &self.sensors[rings..];
         self.settings
             .bones
             .iter()
             .enumerate()
             .map(|(slot, b)| {
-                let ok = self.sensors[slot * n..((slot + 1) * n).min(self.sensors.len())]
+                let ring = &self.sensors[(slot * n).min(rings)..((slot + 1) * n).min(rings)];
+                let own: Vec<&Sensor> = ring
                     .iter()
-                    .filter(|s| s.valid)
-                    .count();
-                (*b, ok as f32 / n as f32)
+                    .chain(crown.iter().filter(|s| s.bone == *b))
+                    .collect();
+                let ok = own.iter().filter(|s| s.valid).count();
+                (*b, ok as f32 / own.len().max(1) as f32)
             })
             .collect()
     }

@@ -1,5 +1,6 @@
-//! Do no harm: the solved motion is never worse than the skeletal copy, frame by frame, beyond
-//! a stated tolerance ([`DoNoHarm`]).
+//! Do no harm: the solved motion is never worse than the skeletal copy, on any of the clip's
+//! measures, beyond a stated tolerance ([`DoNoHarm`]); frame by frame, harmed frames are
+//! blended back towards the copy.
 //!
 //! After a solve, every frame of the result is measured against the same frame of the copy:
 //! penetration (% of tested arm vertices), contact error, pose change, the lowest foot point,
@@ -13,9 +14,11 @@
 //! A single frame's measures are noisy, so frames are first held to 4× the tolerances (of
 //! penetration, contact, skating and floor), and the clip's own measures (the means the report
 //! gives) to the tolerances themselves; while the clip misses, the frames' tolerances are
-//! tightened to 2×, 1× and 0× (no frame worse than the copy at all). If the clip still misses
-//! then, the whole clip falls back to the copy, and the report says why. So a result is never worse than the copy by more than the tolerance, on
-//! any measure, on any clip.
+//! tightened to 2×, 1× and 0×. If the clip still misses then, the whole clip falls back to the
+//! copy, and the report says why. What is guaranteed is the clip's measures within the
+//! tolerances ([`clip_miss`] is the same test the benchmark's per-case targets use); a single
+//! frame is held only as tightly as the clip needed (a ramp frame left between two rounds is
+//! judged with the clip).
 
 use super::problem::{apply_solution, Prepared};
 use super::report::contact_pairs;
@@ -153,6 +156,8 @@ pub struct BlendedRange {
 /// What the check after the solve did.
 #[derive(Clone, Debug, Default, PartialEq, Serialize)]
 pub struct HarmReport {
+    /// False when the check was off (`DoNoHarm::enabled`): nothing was compared.
+    pub checked: bool,
     /// The frame runs blended towards the copy.
     pub blended: Vec<BlendedRange>,
     /// How many frames have a weight under 1.
@@ -172,6 +177,9 @@ pub struct HarmReport {
 impl HarmReport {
     /// One line for the CLI, the report's notes and the editor.
     pub fn summary(&self, frames: usize) -> Option<String> {
+        if !self.checked {
+            return Some("not checked against the copy (do_no_harm is off)".into());
+        }
         if let Some(why) = &self.whole_clip {
             return Some(format!("the whole clip fell back to the copy: {why}"));
         }
@@ -358,6 +366,31 @@ fn frame_harm(
     h
 }
 
+impl DoNoHarm {
+    /// The clip-level tests, on the clip's measures (`ours` against the copy's): the check
+    /// ends on them and the benchmark's per-case targets are them.
+    pub fn penetration_over(&self, ours: f64, copy: f64) -> bool {
+        !(ours <= copy + self.penetration_points as f64)
+    }
+    /// Contact error: within 5e-4 (under the reports' three decimals) is the same.
+    pub fn contact_over(&self, ours: f64, copy: f64) -> bool {
+        !(ours <= copy + self.contact as f64 + 5e-4)
+    }
+    pub fn pose_over(&self, ours: f64) -> bool {
+        !(ours <= self.pose_deg as f64)
+    }
+    pub fn jitter_over(&self, ours: f64, copy: f64) -> bool {
+        !(ours <= self.jitter_ratio as f64 * copy + 1e-6)
+    }
+    pub fn skating_over(&self, ours: f64, copy: f64) -> bool {
+        !(ours <= copy + self.skating_cm_s as f64)
+    }
+    /// Floating or sinking (cm against the copy).
+    pub fn floor_over(&self, cm: f64) -> bool {
+        !(cm <= self.floor_cm as f64)
+    }
+}
+
 /// The clip measures of `s` against the copy's `c`, as the report computes them: the first one
 /// that misses beyond `tol`, described.
 fn clip_miss(s: &Signals, c: &Signals, tol: &DoNoHarm) -> Option<String> {
@@ -390,29 +423,28 @@ fn clip_miss(s: &Signals, c: &Signals, tol: &DoNoHarm) -> Option<String> {
         (!all.is_empty()).then(|| mean(&all))
     };
     let (ps, pc) = (mean(&s.penetration_pct), mean(&c.penetration_pct));
-    if ps > pc + tol.penetration_points as f64 {
+    if tol.penetration_over(ps, pc) {
         return Some(format!(
             "penetration {ps:.2} % against the copy's {pc:.2} %"
         ));
     }
     let (cs, cc) = (contact(&s.contact), contact(&c.contact));
-    // Within the reports' three decimals the two are the same.
-    if cs > cc + tol.contact as f64 + 5e-4 {
+    if tol.contact_over(cs, cc) {
         return Some(format!("contact error {cs:.3} against the copy's {cc:.3}"));
     }
     let pose = mean(&s.pose_deg);
-    if pose > tol.pose_deg as f64 {
+    if tol.pose_over(pose) {
         return Some(format!("pose change {pose:.1}° over {}°", tol.pose_deg));
     }
     let (js, jc) = (inner(&s.acceleration), inner(&c.acceleration));
-    if js > tol.jitter_ratio as f64 * jc + 1e-6 {
+    if tol.jitter_over(js, jc) {
         return Some(format!(
             "jitter {js:.2} m/s² against the copy's {jc:.2} (at most {}×)",
             tol.jitter_ratio
         ));
     }
     if let (Some(a), Some(b)) = (skating(&s.foot_speed), skating(&c.foot_speed)) {
-        if a > b + tol.skating_cm_s as f64 {
+        if tol.skating_over(a, b) {
             return Some(format!(
                 "foot skating {a:.1} cm/s against the copy's {b:.1}"
             ));
@@ -423,7 +455,7 @@ fn clip_miss(s: &Signals, c: &Signals, tol: &DoNoHarm) -> Option<String> {
         let d: Vec<f32> = (0..n).map(|f| s.lowest_cm[f] - c.lowest_cm[f]).collect();
         let up = d.iter().map(|x| x.max(0.0) as f64).sum::<f64>() / n as f64;
         let down = d.iter().map(|x| (-x).max(0.0) as f64).sum::<f64>() / n as f64;
-        if up > tol.floor_cm as f64 || down > tol.floor_cm as f64 {
+        if tol.floor_over(up) || tol.floor_over(down) {
             return Some(format!(
                 "the feet float {up:.2} cm and sink {down:.2} cm against the copy"
             ));
@@ -448,7 +480,17 @@ pub fn smooth_over_frames(x: &[f64], vpf: usize, sigma: f64) -> Vec<f64> {
     if !(sigma > 0.0) || frames < 3 {
         return x.to_vec();
     }
+    // The kernel reaches 3σ, and never past the clip (a wider one is a mean of it all).
     let half = ((3.0 * sigma).ceil() as usize).clamp(1, frames);
+    if half >= frames {
+        let mut mean = vec![0.0; vpf];
+        for xf in x.chunks(vpf) {
+            for (m, v) in mean.iter_mut().zip(xf) {
+                *m += v / frames as f64;
+            }
+        }
+        return mean.iter().copied().cycle().take(x.len()).collect();
+    }
     let kernel: Vec<f64> = (0..=half)
         .map(|k| (-0.5 * (k as f64 / sigma).powi(2)).exp())
         .collect();
@@ -550,7 +592,29 @@ pub fn check(
         return (
             x.to_vec(),
             HarmReport {
+                checked: rule.enabled && frames == 0,
                 weight: vec![1.0; frames],
+                ..HarmReport::default()
+            },
+        );
+    }
+    // A solve that is not a number anywhere is no solve: every comparison with NaN is false,
+    // so it would pass every test below.
+    if x.iter().any(|v| !v.is_finite()) {
+        return (
+            vec![0.0; x.len()],
+            HarmReport {
+                checked: true,
+                blended: vec![BlendedRange {
+                    start: 0,
+                    end: frames,
+                    min_weight: 0.0,
+                    why: Vec::new(),
+                }],
+                blended_frames: frames,
+                whole_clip: Some("the solve is not finite".into()),
+                weight: vec![0.0; frames],
+                seconds: start.elapsed().as_secs_f64(),
                 ..HarmReport::default()
             },
         );
@@ -674,6 +738,7 @@ pub fn check(
     }
     let blended = ranges(&weight, &why);
     let report = HarmReport {
+        checked: true,
         blended_frames: weight.iter().filter(|&&w| w < 1.0).count(),
         blended,
         rounds,
@@ -764,6 +829,11 @@ mod tests {
             assert!(s[2 * f + 1].abs() < 0.2, "frame {f}: {}", s[2 * f + 1]);
         }
         assert_eq!(smooth_over_frames(&x, 2, 0.0), x);
+        // A kernel wider than the clip is the clip's mean.
+        let wide = smooth_over_frames(&x, 2, 1000.0);
+        for f in 0..50 {
+            assert!((wide[2 * f] - 1.0).abs() < 1e-12 && wide[2 * f + 1].abs() < 1e-12);
+        }
     }
 
     #[test]

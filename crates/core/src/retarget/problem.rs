@@ -466,8 +466,9 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         .iter()
         .map(|p| PairIndex { i: p.i, j: p.j })
         .collect();
-    // Contacts out of reach within the trust region are given up (none without the term).
-    let given_up = if settings.weights.trust > 0.0 {
+    // Contacts out of reach within the trust region are given up (none without the term or
+    // with a zero radius, which bounds nothing).
+    let given_up = if settings.weights.trust > 0.0 && settings.trust_deg > 0.0 {
         let (copy_pos, _) = pose_sensors_clip(&rig, &scene.copy, &tgt_sensors);
         give_up_unreachable(
             &rig,

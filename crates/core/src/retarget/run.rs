@@ -155,6 +155,8 @@ pub fn measure_with(
 #[derive(Clone, Debug)]
 pub struct Solved {
     pub clip: Clip,
+    /// The optimiser's result with its `x` replaced by the checked variables (the clip's);
+    /// its `total` and `terms` are the optimiser's own end point, before the check.
     pub result: SolveResult,
     pub harm: HarmReport,
 }

@@ -29,7 +29,7 @@
 //! | `do_no_harm.pose_deg` | `[0, 180]` |
 //! | `do_no_harm.jitter_ratio` | `[1, 1e6]` |
 //! | `do_no_harm.window_s`, `ramp_s` (s) | `(0, 10]` |
-//! | `do_no_harm.smooth_s`, `smooth_max_s` (s) | `[0, 10]` |
+//! | `do_no_harm.smooth_s`, `smooth_max_s` (s) | `[0, 1]` |
 //!
 //! Non-finite numbers (NaN, infinities) are outside every range.
 
@@ -427,8 +427,8 @@ impl DoNoHarm {
         real32("floor_cm", self.floor_cm, 0.0, false, 1e6)?;
         real32("window_s", self.window_s, 0.0, true, 10.0)?;
         real32("ramp_s", self.ramp_s, 0.0, true, 10.0)?;
-        real32("smooth_s", self.smooth_s, 0.0, false, 10.0)?;
-        real32("smooth_max_s", self.smooth_max_s, 0.0, false, 10.0)
+        real32("smooth_s", self.smooth_s, 0.0, false, 1.0)?;
+        real32("smooth_max_s", self.smooth_max_s, 0.0, false, 1.0)
     }
 }
 
@@ -597,11 +597,11 @@ mod tests {
         // The trust region, the crown and the check after the solve.
         assert_eq!(
             err(|s| s.do_no_harm.smooth_s = f32::NAN),
-            "do_no_harm.smooth_s is NaN: allowed a number in [0, 10]"
+            "do_no_harm.smooth_s is NaN: allowed a number in [0, 1]"
         );
         assert_eq!(
             err(|s| s.do_no_harm.smooth_max_s = f32::INFINITY),
-            "do_no_harm.smooth_max_s is inf: allowed a number in [0, 10]"
+            "do_no_harm.smooth_max_s is inf: allowed a number in [0, 1]"
         );
         assert_eq!(
             err(|s| s.do_no_harm.jitter_ratio = 0.5),
