@@ -221,4 +221,30 @@ fn the_dumped_problem_holds_what_it_documents() {
     assert_eq!(v["version"], 2);
     assert_eq!(v["sensors"].as_array().unwrap().len(), p.sensors.len());
     assert_eq!(v["settings"]["weights"]["dmi"], settings.weights.dmi);
+    // The hand probes and the optimiser's constants, so a peer minimises the same function
+    // the same way.
+    assert_eq!(v["probes"].as_array().unwrap().len(), p.probes.len());
+    assert!(!p.probes.is_empty());
+    assert_eq!(
+        v["probe_observers"].as_array().unwrap().len(),
+        p.probe_observers.len()
+    );
+    assert_eq!(
+        v["probe_weight"],
+        tangent_core::retarget::objective::PROBE_WEIGHT
+    );
+    let o = &v["optimiser"];
+    assert_eq!(o["method"], "lbfgs-armijo");
+    assert_eq!(o["memory"], settings.solve.memory);
+    assert_eq!(o["armijo_c1"], tangent_core::retarget::lbfgs::ARMIJO_C1);
+    assert_eq!(o["halvings"], tangent_core::retarget::lbfgs::HALVINGS);
+    assert_eq!(
+        o["gradient_tolerance"],
+        tangent_core::retarget::solver::GRADIENT_TOLERANCE
+    );
+    assert_eq!(v["trust_radius"], settings.trust_deg.to_radians());
+    assert_eq!(
+        v["foot_heights"].as_array().unwrap().len(),
+        5 * p.feet.len()
+    );
 }

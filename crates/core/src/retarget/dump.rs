@@ -52,7 +52,33 @@ struct Dump<'a> {
     /// The copy's height (world Y, m) of each foot joint per frame (`frame * feet + foot`):
     /// a foot that is not planted keeps it.
     foot_heights: &'a [f64],
+    /// Hand probes: sensor indices (into `sensors`) of points on the hands' skin, the sensors
+    /// that observe them, and one probe's weight against one pair in the penetration term.
+    probes: &'a [usize],
+    probe_observers: &'a [usize],
+    probe_weight: f64,
+    /// The optimiser's constants (`retarget/lbfgs.rs`, `retarget/solver.rs`).
+    optimiser: Optimiser,
     settings: &'a RetargetSettings,
+}
+
+#[derive(Serialize)]
+struct Optimiser {
+    method: &'static str,
+    memory: usize,
+    max_iterations: usize,
+    /// Stop when `(f_prev − f) / max(|f|, 1)` falls below this.
+    tolerance: f64,
+    /// Stop when `‖g‖∞` falls below this.
+    gradient_tolerance: f64,
+    /// First step (and restarts): `−g · first_step / ‖g‖∞`.
+    first_step: f64,
+    /// Backtracking: steps 1, ½, ¼, … at most this many.
+    halvings: usize,
+    /// Armijo: accept `f(x + a d) ≤ f(x) + c1 a gᵀd`; no curvature condition.
+    armijo_c1: f64,
+    /// A correction pair is kept only when `sᵀy` exceeds this.
+    curvature_min: f64,
 }
 
 #[derive(Serialize)]
@@ -138,6 +164,20 @@ pub fn problem_json(
             .map(|a| a.map(|v| v.to_array()))
             .collect(),
         foot_heights: &p.foot_height,
+        probes: &p.probes,
+        probe_observers: &p.probe_observers,
+        probe_weight: super::objective::PROBE_WEIGHT,
+        optimiser: Optimiser {
+            method: "lbfgs-armijo",
+            memory: settings.solve.memory.clamp(1, crate::limits::LBFGS_MEMORY),
+            max_iterations: settings.solve.iterations.min(crate::limits::ITERATIONS),
+            tolerance: settings.solve.tolerance,
+            gradient_tolerance: super::solver::GRADIENT_TOLERANCE,
+            first_step: super::lbfgs::FIRST_STEP,
+            halvings: super::lbfgs::HALVINGS,
+            armijo_c1: super::lbfgs::ARMIJO_C1,
+            curvature_min: super::lbfgs::CURVATURE_MIN,
+        },
         settings,
     };
     serde_json::to_string(&dump)

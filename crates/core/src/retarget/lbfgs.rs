@@ -4,6 +4,17 @@
 //! positive definite. All buffers are allocated once in [`Lbfgs::new`]; an iteration allocates
 //! nothing. Deterministic: the same start and objective give the same iterates.
 
+/// The sufficient-decrease constant `c₁` of the Armijo condition
+/// `f(x + a d) ≤ f(x) + c₁ a ∇fᵀd`.
+pub const ARMIJO_C1: f64 = 1e-4;
+/// The first step (and any restart along steepest descent) is `FIRST_STEP / ‖g‖∞` times `−g`:
+/// about this long in the largest coordinate.
+pub const FIRST_STEP: f64 = 1e-2;
+/// The line search tries steps 1, ½, ¼, … this many times before it fails.
+pub const HALVINGS: usize = 30;
+/// A correction pair is kept only when its curvature `sᵀy` exceeds this.
+pub const CURVATURE_MIN: f64 = 1e-12;
+
 /// Why a minimisation stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -110,8 +121,8 @@ impl Lbfgs {
                 let i = (self.head + m - 1) % m;
                 dot(&self.s[i], &self.y[i]) / dot(&self.y[i], &self.y[i])
             } else {
-                // First step: length about 1e-2 in the largest coordinate.
-                1e-2 / inf_norm(&self.g).max(1e-12)
+                // First step: length about FIRST_STEP in the largest coordinate.
+                FIRST_STEP / inf_norm(&self.g).max(1e-12)
             };
             self.d.iter_mut().for_each(|v| *v *= gamma);
             for k in (0..self.len).rev() {
@@ -124,7 +135,7 @@ impl Lbfgs {
             if slope >= 0.0 {
                 // Not a descent direction: restart from steepest descent.
                 self.len = 0;
-                let scale = 1e-2 / inf_norm(&self.g).max(1e-12);
+                let scale = FIRST_STEP / inf_norm(&self.g).max(1e-12);
                 for (d, g) in self.d.iter_mut().zip(&self.g) {
                     *d = -g * scale;
                 }
@@ -133,7 +144,7 @@ impl Lbfgs {
             // Backtracking line search (Armijo), accepting the first sufficient decrease.
             let mut step = 1.0;
             let mut accepted = None;
-            for _ in 0..30 {
+            for _ in 0..HALVINGS {
                 if cancelled() {
                     return (fx, it, Stop::Cancelled);
                 }
@@ -145,7 +156,7 @@ impl Lbfgs {
                     // The evaluation may have been cut short: keep the last accepted point.
                     return (fx, it, Stop::Cancelled);
                 }
-                if f_new.is_finite() && f_new <= fx + 1e-4 * step * slope {
+                if f_new.is_finite() && f_new <= fx + ARMIJO_C1 * step * slope {
                     accepted = Some(f_new);
                     break;
                 }
@@ -162,7 +173,7 @@ impl Lbfgs {
                 self.y[i][k] = self.g_new[k] - self.g[k];
                 sy += self.s[i][k] * self.y[i][k];
             }
-            if sy > 1e-12 {
+            if sy > CURVATURE_MIN {
                 self.rho[i] = 1.0 / sy;
                 self.head = (self.head + 1) % m;
                 self.len = (self.len + 1).min(m);

@@ -148,7 +148,7 @@ impl Default for Weights {
 
 /// How much one hand probe weighs against one pair in the penetration term (probes are few,
 /// pairs many).
-const PROBE_WEIGHT: f64 = 0.02;
+pub const PROBE_WEIGHT: f64 = 0.02;
 
 /// A skinned point: barycentric blend of three linear-blend-skinned triangle corners.
 #[derive(Clone, Copy, Debug)]

@@ -9,6 +9,9 @@ use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::Instant;
 
+/// The solve stops when the gradient's largest component falls below this.
+pub const GRADIENT_TOLERANCE: f64 = 1e-10;
+
 /// How long and how hard to solve.
 #[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(default, deny_unknown_fields)]
@@ -87,7 +90,7 @@ pub fn solve(
             memory: settings.memory.clamp(1, crate::limits::LBFGS_MEMORY),
             max_iterations: settings.iterations.min(crate::limits::ITERATIONS),
             tolerance: settings.tolerance,
-            gradient_tolerance: 1e-10,
+            gradient_tolerance: GRADIENT_TOLERANCE,
         },
     );
     let ws_cell = std::cell::RefCell::new(ws);
