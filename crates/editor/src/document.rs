@@ -47,12 +47,16 @@ pub struct Loaded {
 }
 
 /// Whether going from settings `a` to `b` changes the problem (sensors, pairs, contact radius,
-/// penetration range, foot plants), not just its weights or the solver's knobs.
+/// penetration range, foot plants, trust region), not just its weights or the solver's knobs.
 pub fn needs_rebuild(a: &RetargetSettings, b: &RetargetSettings) -> bool {
     a.perception != b.perception
         || a.penetration_near_arm_radii != b.penetration_near_arm_radii
         || a.foot_plant_speed != b.foot_plant_speed
         || a.foot_plant_height != b.foot_plant_height
+        // The problem holds the trust radius, and gives contacts up only with the term on.
+        || a.trust_deg != b.trust_deg
+        || a.trust_root_share != b.trust_root_share
+        || (a.weights.trust > 0.0) != (b.weights.trust > 0.0)
 }
 
 /// Load the scene's files and build its perception (seconds on big bodies: run it off the UI

@@ -752,29 +752,17 @@ pub fn check(
 
 /// The runs of frames with weight under 1, with what harmed them.
 fn ranges(weight: &[f32], why: &[FrameHarm]) -> Vec<BlendedRange> {
-    let mut out = Vec::new();
-    let mut f = 0;
-    while f < weight.len() {
-        if weight[f] >= 1.0 {
-            f += 1;
-            continue;
-        }
-        let start = f;
-        let mut min_weight = 1.0f32;
-        let mut harm = FrameHarm::default();
-        while f < weight.len() && weight[f] < 1.0 {
-            min_weight = min_weight.min(weight[f]);
-            harm.0 |= why[f].0;
-            f += 1;
-        }
-        out.push(BlendedRange {
-            start,
-            end: f,
-            min_weight,
-            why: harm.iter().collect(),
-        });
-    }
-    out
+    super::runs::runs(weight.len(), |f| weight[f] < 1.0)
+        .into_iter()
+        .map(|r| BlendedRange {
+            min_weight: weight[r.clone()].iter().copied().fold(1.0, f32::min),
+            why: FrameHarm(why[r.clone()].iter().fold(0, |a, h| a | h.0))
+                .iter()
+                .collect(),
+            start: r.start,
+            end: r.end,
+        })
+        .collect()
 }
 
 #[cfg(test)]

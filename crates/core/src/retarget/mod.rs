@@ -11,6 +11,7 @@ pub mod problem;
 pub mod reach;
 pub mod report;
 pub mod run;
+pub mod runs;
 pub mod scene;
 pub mod settings_check;
 pub mod solver;

@@ -131,6 +131,20 @@ pub struct Weights {
     pub trust: f64,
 }
 
+impl Weights {
+    /// Every term off (a start for weights that switch on only some terms).
+    pub const NONE: Weights = Weights {
+        dmi: 0.0,
+        end_effector: 0.0,
+        closeness: 0.0,
+        contact: 0.0,
+        penetration: 0.0,
+        smoothness: 0.0,
+        foot: 0.0,
+        trust: 0.0,
+    };
+}
+
 impl Default for Weights {
     fn default() -> Self {
         Weights {
@@ -803,16 +817,7 @@ mod tests {
     }
 
     fn only(f: impl Fn(&mut Weights)) -> Weights {
-        let mut w = Weights {
-            dmi: 0.0,
-            end_effector: 0.0,
-            closeness: 0.0,
-            contact: 0.0,
-            penetration: 0.0,
-            smoothness: 0.0,
-            foot: 0.0,
-            trust: 0.0,
-        };
+        let mut w = Weights::NONE;
         f(&mut w);
         w
     }

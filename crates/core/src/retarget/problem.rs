@@ -525,21 +525,13 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
                 speed < settings.foot_plant_speed && height[f] < floor + settings.foot_plant_height
             })
             .collect();
-        let mut f = 0;
-        while f < frames {
-            if !planted[f] {
-                f += 1;
-                continue;
-            }
-            let start = f;
-            while f < frames && planted[f] {
-                f += 1;
-            }
-            let mean = (start..f)
+        for run in super::runs::runs(frames, |f| planted[f]) {
+            let mean = run
+                .clone()
                 .map(|k| copy_globals[k * n + tj].translation)
                 .sum::<DVec3>()
-                / (f - start) as f64;
-            for k in start..f {
+                / run.len() as f64;
+            for k in run {
                 foot_anchor[k * feet.len() + e] = Some(mean);
             }
         }

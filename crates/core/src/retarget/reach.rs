@@ -172,18 +172,10 @@ pub fn give_up_unreachable(
             }
         }
     }
-    let mut f = 0;
-    while f < frames {
-        if !frame_given[f] {
-            f += 1;
-            continue;
-        }
-        let a = f;
-        while f < frames && frame_given[f] {
-            f += 1;
-        }
-        out.frames.push((a, f));
-    }
+    out.frames = super::runs::runs(frames, |f| frame_given[f])
+        .into_iter()
+        .map(|r| (r.start, r.end))
+        .collect();
     out
 }
 

@@ -204,7 +204,11 @@ pub fn solve_prepared(
         cancel,
         on_progress,
     );
-    let [_, target_parts] = arm_parts(scene);
+    let target_parts = ArmParts::new(
+        &scene.target,
+        &scene.target_map,
+        &PenetrationSettings::default(),
+    );
     let (x, harm) = check_harm(scene, prepared, &target_parts, &result.x, settings);
     result.x = x;
     Solved {

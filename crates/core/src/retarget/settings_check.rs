@@ -482,18 +482,7 @@ mod tests {
             err(|s| s.weights.foot = f64::INFINITY),
             "weights.foot is inf: allowed a number in [0, 1000000]"
         );
-        let e = err(|s| {
-            s.weights = Weights {
-                dmi: 0.0,
-                end_effector: 0.0,
-                closeness: 0.0,
-                contact: 0.0,
-                penetration: 0.0,
-                smoothness: 0.0,
-                foot: 0.0,
-                trust: 0.0,
-            }
-        });
+        let e = err(|s| s.weights = Weights::NONE);
         assert!(e.starts_with("weights.*: every weight is 0"), "{e}");
     }
 
