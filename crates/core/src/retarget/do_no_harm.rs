@@ -13,7 +13,10 @@
 //!
 //! A single frame's measures are noisy, so frames are first held to 4× the tolerances (of
 //! penetration, contact, skating and floor), and the clip's own measures (the means the report
-//! gives) to the tolerances themselves; while the clip misses, the frames' tolerances are
+//! gives) to the tolerances themselves. At the loose tolerances (4×, 2×) a frame that is
+//! clearly better than the copy on penetration or contact keeps its losses on those noisy
+//! measures (a frame that closed a contact is not taken back for a point of penetration);
+//! only pose change and jitter, which are bounds, still take it back; while the clip misses, the frames' tolerances are
 //! tightened to 2×, 1× and 0×. If the clip still misses then, the whole clip falls back to the
 //! copy, and the report says why. What is guaranteed is the clip's measures within the
 //! tolerances ([`clip_miss`] is the same test the benchmark's per-case targets use); a single
@@ -136,6 +139,11 @@ impl FrameHarm {
     fn insert(&mut self, h: Harm) {
         self.0 |= h.bit();
     }
+    /// Only the bounds (pose change, jitter), which no gain elsewhere pays for.
+    fn only_bounds(self) -> FrameHarm {
+        FrameHarm(self.0 & (Harm::PoseChange.bit() | Harm::Jitter.bit()))
+    }
+
     pub fn iter(self) -> impl Iterator<Item = Harm> {
         Harm::ALL.into_iter().filter(move |h| self.contains(*h))
     }
@@ -306,6 +314,14 @@ fn window_mean(v: &[f32], f: usize, half: usize) -> f32 {
         return 0.0;
     }
     v[a..=b].iter().sum::<f32>() / (b - a + 1) as f32
+}
+
+/// Whether frame `f` of `s` is clearly better than the copy's on penetration or contact: by
+/// more than the (loosened) tolerance `tol` allows it to be worse.
+fn frame_gains(s: &Signals, c: &Signals, f: usize, tol: &DoNoHarm) -> bool {
+    let penetration = c.penetration_pct[f] - s.penetration_pct[f] > tol.penetration_points;
+    let contact = f < s.contact.len() && c.contact_at(f) - s.contact_at(f) > tol.contact;
+    penetration || contact
 }
 
 /// What is worse at frame `f` of `s` than of the copy `c`, beyond `tol`; `jitter_floor` (m/s²)
@@ -695,6 +711,15 @@ pub fn check(
             rounds += 1;
             let harmed: Vec<(usize, FrameHarm)> = (0..frames)
                 .map(|f| (f, frame_harm(&now, &copy, f, &tol, half, jitter_floor)))
+                .map(|(f, h)| {
+                    // While the clip holds at a loose tolerance, a frame that gains clearly on
+                    // penetration or contact keeps its small losses on the noisy measures.
+                    if scale > 1.0 && frame_gains(&now, &copy, f, &tol) {
+                        (f, h.only_bounds())
+                    } else {
+                        (f, h)
+                    }
+                })
                 .filter(|(f, h)| !h.is_empty() && weight[*f] > 0.0)
                 .collect();
             if harmed.is_empty() {
@@ -822,6 +847,25 @@ mod tests {
         for f in 0..50 {
             assert!((wide[2 * f] - 1.0).abs() < 1e-12 && wide[2 * f + 1].abs() < 1e-12);
         }
+    }
+
+    #[test]
+    fn a_gain_elsewhere_pays_for_noisy_losses_but_never_for_the_bounds() {
+        let mut h = FrameHarm::default();
+        for r in [
+            Harm::Penetration,
+            Harm::FootSkating,
+            Harm::PoseChange,
+            Harm::Jitter,
+        ] {
+            h.insert(r);
+        }
+        let kept: Vec<Harm> = h.only_bounds().iter().collect();
+        assert_eq!(kept, vec![Harm::PoseChange, Harm::Jitter]);
+        let mut noisy = FrameHarm::default();
+        noisy.insert(Harm::Contact);
+        noisy.insert(Harm::Floor);
+        assert!(noisy.only_bounds().is_empty());
     }
 
     #[test]
