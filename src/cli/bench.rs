@@ -52,6 +52,33 @@ pub enum Which {
         #[arg(long)]
         only: Option<String>,
     },
+    /// A long take copied and solved at growing lengths, each in a fresh process: seconds,
+    /// peak memory (`getrusage`) and its growth per frame.
+    Long {
+        #[command(flatten)]
+        scene: OptionalScene,
+        /// Frame counts, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "300,2500,20000")]
+        frames: Vec<usize>,
+        /// Modes, comma-separated.
+        #[arg(long, value_delimiter = ',', default_value = "copy,solve")]
+        modes: Vec<super::long_bench::LongMode>,
+        /// Settings preset (RON or JSON).
+        #[arg(long)]
+        settings: Option<PathBuf>,
+    },
+    /// One row of `bench long`, in this process; prints one JSON line.
+    #[command(hide = true)]
+    LongRun {
+        #[command(flatten)]
+        scene: OptionalScene,
+        #[arg(long)]
+        frames: usize,
+        #[arg(long, value_enum)]
+        mode: super::long_bench::LongMode,
+        #[arg(long)]
+        settings: Option<PathBuf>,
+    },
     /// Copy fidelity over the corpus: every shared and built-in motion onto every shared and
     /// built-in body (`cli::corpus`), against the performer.
     Fidelity {
@@ -78,7 +105,7 @@ pub struct OptionalScene {
 }
 
 impl OptionalScene {
-    fn args(&self) -> SceneArgs {
+    pub fn args(&self) -> SceneArgs {
         SceneArgs::of(
             self.source.clone(),
             Some(self.motion.clone()),
@@ -659,6 +686,29 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
         Which::Perception { scene, frames } => ("Perception speed", perception(scene, *frames)?),
         Which::Speed { scene, frames } => ("Solver speed", speed(scene, *frames)?),
         Which::Quality { settings, only } => ("Quality", quality(settings, only)?),
+        Which::Long {
+            scene,
+            frames,
+            modes,
+            settings,
+        } => (
+            "Long takes",
+            super::long_bench::long(scene, frames, modes, settings.as_ref())?,
+        ),
+        Which::LongRun {
+            scene,
+            frames,
+            mode,
+            settings,
+        } => {
+            let settings = match settings {
+                Some(p) => RetargetSettings::load(p)?,
+                None => RetargetSettings::default(),
+            };
+            let row = super::long_bench::long_run(scene, *frames, *mode, &settings)?;
+            println!("{}", serde_json::to_string(&row)?);
+            return Ok(());
+        }
         Which::Fidelity { shared, results } => (
             if results.is_some() {
                 "Copy fidelity of other results"

@@ -6,6 +6,7 @@ pub mod bench;
 pub mod corpus;
 pub mod fidelity_bench;
 pub mod inspect;
+pub mod long_bench;
 pub mod render;
 pub mod retarget;
 pub mod sensors;
@@ -151,6 +152,21 @@ pub fn spinner(msg: &str) -> indicatif::ProgressBar {
     pb.set_message(msg.to_string());
     pb.enable_steady_tick(std::time::Duration::from_millis(120));
     pb
+}
+
+/// A bar over `frames` frames with the rate and the time left (frames overlapping two windows
+/// count once).
+pub fn frames_bar(frames: u64) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(frames);
+    b.set_style(
+        indicatif::ProgressStyle::with_template(
+            "{msg} [{bar:30}] {pos}/{len} frames, {per_sec}, {eta} left",
+        )
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+        .progress_chars("=> "),
+    );
+    b.enable_steady_tick(std::time::Duration::from_millis(200));
+    b
 }
 
 /// Run the parsed command line; errors print as one line and exit non-zero.

@@ -128,11 +128,11 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
     };
     pb.set_message("rendering");
     let mut items = vec![
-        (&scene.source, &scene.source_clip, SOURCE_COLOR),
-        (&scene.target, &scene.copy, TARGET_COLOR),
+        (&*scene.source, &scene.source_clip, SOURCE_COLOR),
+        (&*scene.target, &scene.copy, TARGET_COLOR),
     ];
     if let Some(clip) = &solved {
-        items.push((&scene.target, clip, SOLVED_COLOR));
+        items.push((&*scene.target, clip, SOLVED_COLOR));
     }
     let opts = RowOptions {
         view: Some(args.view.into()),

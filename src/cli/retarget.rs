@@ -7,10 +7,13 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use tangent_core::io::glb_export;
+use tangent_core::retarget::problem::ProblemError;
 use tangent_core::retarget::problem::{build_problem, RetargetSettings};
 use tangent_core::retarget::run::{measure, solve_prepared, Report};
 use tangent_core::retarget::scene::Scene;
 use tangent_core::retarget::solver::Progress;
+use tangent_core::retarget::windows::{measure_copy_windows, retarget_windows, WindowEvent};
+use tangent_core::rig::Clip;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Mode {
@@ -59,6 +62,53 @@ pub struct RetargetReport {
     pub measures: Report,
 }
 
+/// A take longer than `windows.whole_up_to`: copied, or solved in windows, and measured in
+/// bounded memory; the bar shows frames solved and the time left.
+fn long_take(
+    scene: &Scene,
+    settings: &RetargetSettings,
+    mode: Mode,
+    pb: indicatif::ProgressBar,
+) -> Result<(Clip, Report, usize), ProblemError> {
+    let frames = scene.copy.frame_count();
+    match mode {
+        Mode::Copy => {
+            pb.set_message(format!("measuring {frames} frames"));
+            let report = measure_copy_windows(scene, settings)?;
+            Ok((scene.copy.clone(), report, 0))
+        }
+        Mode::Solve => {
+            pb.set_message(format!("choosing pairs over {frames} frames"));
+            let cancel = AtomicBool::new(false);
+            let mut bar: Option<indicatif::ProgressBar> = None;
+            let (clip, report) = retarget_windows(scene, settings, &cancel, |e| match e {
+                WindowEvent::Started { frames, .. } => {
+                    pb.finish_and_clear();
+                    let b = super::frames_bar(frames as u64);
+                    b.set_message("solving in windows");
+                    bar = Some(b);
+                }
+                WindowEvent::Landed {
+                    owns: range,
+                    done,
+                    windows,
+                    ..
+                } => {
+                    if let Some(b) = &bar {
+                        b.inc(range.len() as u64);
+                        b.set_message(format!("window {done} of {windows}"));
+                    }
+                }
+            })?;
+            if let Some(b) = bar {
+                b.finish_and_clear();
+            }
+            let iterations = report.solve.as_ref().map_or(0, |s| s.iterations);
+            Ok((clip, report, iterations))
+        }
+    }
+}
+
 pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let spec = args.scene.spec();
@@ -82,35 +132,49 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
     };
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&spec)?;
-    let prepared = build_problem(&scene, &settings)
-        .map_err(|e| super::analyze::problem_error(e, args.settings.as_deref()))?;
-    if let Some(d) = &args.dump_problem {
-        pb.set_message("writing the problem");
-        let json = tangent_core::retarget::dump::problem_json(&prepared.problem, &settings)?;
-        tangent_core::io::write_atomic(d, json.as_bytes())?;
-    }
-    let (clip, measures, iterations) = match args.mode {
-        Mode::Copy => {
-            pb.set_message("measuring");
-            (scene.copy.clone(), measure(&scene, &prepared, None), 0)
+    let frames = scene.copy.frame_count();
+    let (clip, measures, iterations) = if settings.windows.applies(frames) {
+        if args.dump_problem.is_some() {
+            anyhow::bail!(
+                "--dump-problem: this take has {frames} frames and is solved in windows of {} \
+                 (settings `windows`), so there is no one problem to dump; raise \
+                 windows.whole_up_to above {frames} to solve and dump it whole",
+                settings.windows.frames
+            );
         }
-        Mode::Solve => {
-            pb.set_message("solving");
-            let cancel = AtomicBool::new(false);
-            let solved = solve_prepared(&scene, &prepared, &settings, &cancel, |p| {
-                if let Progress::Iteration {
-                    iteration, total, ..
-                } = p
-                {
-                    pb.set_message(format!("solving: iteration {iteration}, loss {total:.4}"));
-                }
-            });
-            pb.set_message("measuring");
-            let mut m = measure(&scene, &prepared, Some(&solved.clip));
-            let iterations = solved.result.iterations;
-            let clip = solved.clip.clone();
-            solved.into_report(&mut m);
-            (clip, m, iterations)
+        long_take(&scene, &settings, args.mode, pb.clone())
+            .map_err(|e| super::analyze::problem_error(e, args.settings.as_deref()))?
+    } else {
+        let prepared = build_problem(&scene, &settings)
+            .map_err(|e| super::analyze::problem_error(e, args.settings.as_deref()))?;
+        if let Some(d) = &args.dump_problem {
+            pb.set_message("writing the problem");
+            let json = tangent_core::retarget::dump::problem_json(&prepared.problem, &settings)?;
+            tangent_core::io::write_atomic(d, json.as_bytes())?;
+        }
+        match args.mode {
+            Mode::Copy => {
+                pb.set_message("measuring");
+                (scene.copy.clone(), measure(&scene, &prepared, None), 0)
+            }
+            Mode::Solve => {
+                pb.set_message("solving");
+                let cancel = AtomicBool::new(false);
+                let solved = solve_prepared(&scene, &prepared, &settings, &cancel, |p| {
+                    if let Progress::Iteration {
+                        iteration, total, ..
+                    } = p
+                    {
+                        pb.set_message(format!("solving: iteration {iteration}, loss {total:.4}"));
+                    }
+                });
+                pb.set_message("measuring");
+                let mut m = measure(&scene, &prepared, Some(&solved.clip));
+                let iterations = solved.result.iterations;
+                let clip = solved.clip.clone();
+                solved.into_report(&mut m);
+                (clip, m, iterations)
+            }
         }
     };
     pb.set_message("exporting");

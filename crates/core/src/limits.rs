@@ -13,11 +13,14 @@ pub const FILE_BYTES: u64 = 1 << 30;
 pub const TEXT_FILE_BYTES: u64 = 16 << 20;
 /// Bytes of the base-colour images of all materials together (each material keeps a copy).
 pub const TEXTURE_BYTES: u64 = 256 << 20;
-/// Frames of a scene's clip (the source's motion, and so the copy's): a retarget holds the
-/// problem, the posed sensors and the measures of every frame at once (about 225 KB a frame at
-/// the paper's density), so this keeps a take within a few GB until solving in windows lifts
-/// it.
-pub const SCENE_FRAMES: usize = 10_000;
+/// Frames of a scene's clip (the source's motion, and so the copy's). A long take is solved in
+/// windows ([`crate::retarget::windows`]): the whole clip holds only its clips, the solution
+/// and per-frame measures (a few KB a frame; see docs/benchmarks.md), so 100,000 frames (28
+/// minutes at 60 fps) stay within about 1 GB plus the windows in flight.
+pub const SCENE_FRAMES: usize = 100_000;
+/// Frames of one window of a long take (`windows.frames`): a window holds its problem, about
+/// 225 KB a frame at the paper's density, one per thread.
+pub const WINDOW_FRAMES: usize = 2_000;
 /// Joints in one skeleton (glTF skin joints and the nodes between them, or BVH joints and end
 /// sites). Skinned vertices store joint indices as `u16`, so this must stay below 65,536.
 pub const JOINTS: usize = 4096;

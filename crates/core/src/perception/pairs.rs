@@ -129,45 +129,126 @@ pub fn select_pairs_from(
     settings: &PairSettings,
 ) -> PairSet {
     let s = parts.len();
-    assert_eq!(valid.len(), s, "valid mask length");
     assert!(positions.len() >= s * frame_count, "positions too short");
-    let members = |part: BodyPart| -> Vec<usize> {
-        (0..s)
-            .filter(|&k| valid[k] && parts[k] == Some(part))
-            .collect()
-    };
-    let mut pairs = Vec::new();
-    for group in &settings.groups {
-        let observers = members(group.observer);
-        let targets: Vec<(BodyPart, Vec<usize>)> =
-            group.targets.iter().map(|&p| (p, members(p))).collect();
-        let per_observer: Vec<Vec<Pair>> = observers
+    let mut stats = PairStats::new(parts, valid, settings);
+    stats.add(&positions[..s * frame_count]);
+    stats.select(settings)
+}
+
+/// The distances pair selection ranks by, gathered frame by frame: for every observer and
+/// target part of every group, each candidate's minimum and summed distance (metres). A long
+/// take is posed and added a window at a time, so its sensors never need to be posed all at
+/// once; the result is the same as over the whole clip.
+pub struct PairStats {
+    sensors: usize,
+    frames: usize,
+    /// Per (group, observer): the observer and, per target part, its candidates with their
+    /// minimum and summed distances.
+    observers: Vec<ObserverStats>,
+}
+
+struct ObserverStats {
+    group: usize,
+    i: usize,
+    parts: Vec<PartStats>,
+}
+
+/// One target part of one observer: the part, its candidates, and each candidate's minimum and
+/// summed distance (metres).
+type PartStats = (BodyPart, Vec<usize>, Vec<f32>, Vec<f32>);
+
+impl PairStats {
+    /// Empty statistics for sensors of `parts` with their `valid` mask.
+    pub fn new(parts: &[Option<BodyPart>], valid: &[bool], settings: &PairSettings) -> PairStats {
+        let s = parts.len();
+        assert_eq!(valid.len(), s, "valid mask length");
+        let members = |part: BodyPart| -> Vec<usize> {
+            (0..s)
+                .filter(|&k| valid[k] && parts[k] == Some(part))
+                .collect()
+        };
+        let mut observers = Vec::new();
+        for (g, group) in settings.groups.iter().enumerate() {
+            let targets: Vec<(BodyPart, Vec<usize>)> =
+                group.targets.iter().map(|&p| (p, members(p))).collect();
+            for i in members(group.observer) {
+                let parts = targets
+                    .iter()
+                    .filter_map(|(part, cands)| {
+                        let cands: Vec<usize> = cands.iter().copied().filter(|&j| j != i).collect();
+                        let (n_near, n_far) = settings.split(cands.len());
+                        (n_near + n_far > 0).then(|| {
+                            let n = cands.len();
+                            (*part, cands, vec![f32::INFINITY; n], vec![0.0f32; n])
+                        })
+                    })
+                    .collect();
+                observers.push(ObserverStats { group: g, i, parts });
+            }
+        }
+        PairStats {
+            sensors: s,
+            frames: 0,
+            observers,
+        }
+    }
+
+    /// For a source set and the target's valid mask, as [`select_pairs`] takes them.
+    pub fn for_sensors(
+        source: &SensorSet,
+        target_valid: Option<&[bool]>,
+        settings: &PairSettings,
+    ) -> PairStats {
+        let (parts, valid) = parts_and_valid(source, target_valid);
+        PairStats::new(&parts, &valid, settings)
+    }
+
+    /// Add the frames of `positions` (`frame * sensors + sensor`, in clip order).
+    pub fn add(&mut self, positions: &[Vec3]) {
+        let s = self.sensors;
+        if s == 0 {
+            return;
+        }
+        let frames = positions.len() / s;
+        self.observers.par_iter_mut().for_each(|o| {
+            for (_, cands, min_d, sum_d) in &mut o.parts {
+                for f in 0..frames {
+                    let frame = &positions[f * s..(f + 1) * s];
+                    let pi = frame[o.i];
+                    for (c, &j) in cands.iter().enumerate() {
+                        let d = pi.distance(frame[j]);
+                        min_d[c] = min_d[c].min(d);
+                        sum_d[c] += d;
+                    }
+                }
+            }
+        });
+        self.frames += frames;
+    }
+
+    /// The frames added so far.
+    pub fn frame_count(&self) -> usize {
+        self.frames
+    }
+
+    /// The pairs: per observer and target part, the nearest by minimum distance, then the
+    /// farthest by mean distance among the rest.
+    pub fn select(&self, settings: &PairSettings) -> PairSet {
+        let frame_count = self.frames;
+        let per_observer: Vec<Vec<Pair>> = self
+            .observers
             .par_iter()
-            .map(|&i| {
+            .map(|o| {
+                let group = &settings.groups[o.group];
+                let i = o.i;
                 let mut out = Vec::new();
-                for (part, cands) in &targets {
-                    let cands: Vec<usize> = cands.iter().copied().filter(|&j| j != i).collect();
+                for (part, cands, min_d, sum_d) in &o.parts {
                     let (n_near, n_far) = settings.split(cands.len());
-                    if n_near + n_far == 0 {
-                        continue;
-                    }
-                    // Minimum and mean distance over the clip, per candidate.
-                    let mut min_d = vec![f32::INFINITY; cands.len()];
-                    let mut mean_d = vec![0.0f32; cands.len()];
-                    for f in 0..frame_count {
-                        let frame = &positions[f * s..(f + 1) * s];
-                        let pi = frame[i];
-                        for (c, &j) in cands.iter().enumerate() {
-                            let d = pi.distance(frame[j]);
-                            min_d[c] = min_d[c].min(d);
-                            mean_d[c] += d;
-                        }
-                    }
-                    if frame_count > 0 {
-                        for m in &mut mean_d {
-                            *m /= frame_count as f32;
-                        }
-                    }
+                    let mean_d: Vec<f32> = if frame_count > 0 {
+                        sum_d.iter().map(|m| m / frame_count as f32).collect()
+                    } else {
+                        sum_d.clone()
+                    };
                     let mut order: Vec<usize> = (0..cands.len()).collect();
                     order.sort_by(|&a, &b| {
                         min_d[a].total_cmp(&min_d[b]).then(cands[a].cmp(&cands[b]))
@@ -193,7 +274,8 @@ pub fn select_pairs_from(
                 out
             })
             .collect();
-        pairs.extend(per_observer.into_iter().flatten());
+        PairSet {
+            pairs: per_observer.into_iter().flatten().collect(),
+        }
     }
-    PairSet { pairs }
 }

@@ -18,3 +18,4 @@ pub mod solver;
 pub mod spine_curve;
 #[cfg(test)]
 pub(crate) mod test_rng;
+pub mod windows;

@@ -5,12 +5,14 @@ use super::do_no_harm::DoNoHarm;
 use super::kinematics::{forward, Rig};
 use super::objective::{pair_flags, PairIndex, Problem, SolverSensor, SourcePair, Weights};
 use super::reach::{give_up_unreachable, GivenUp};
+use super::report::POSE_CHUNK_FRAMES;
 use super::scene::Scene;
 use super::settings_check::SettingsError;
 use super::solver::SolveSettings;
+use super::windows::WindowSettings;
 use crate::io::{FileError, FileErrorKind};
 use crate::perception::measures::contact::arm_radius;
-use crate::perception::pairs::{pair_count, select_pairs, BodyPart, PairSet};
+use crate::perception::pairs::{pair_count, select_pairs, BodyPart, PairSet, PairStats};
 use crate::perception::sensors::{PosedSensors, SensorSet};
 use crate::perception::settings::PerceptionSettings;
 use crate::rig::{BoneMap, Character, Clip, ProfileBone, Skeleton};
@@ -40,6 +42,8 @@ pub struct RetargetSettings {
     pub trust_root_share: f64,
     /// The check after the solve: never worse than the copy beyond these tolerances.
     pub do_no_harm: DoNoHarm,
+    /// Long takes are solved in overlapping windows of frames ([`super::windows`]).
+    pub windows: WindowSettings,
 }
 
 impl Default for RetargetSettings {
@@ -54,6 +58,7 @@ impl Default for RetargetSettings {
             trust_deg: 20.0,
             trust_root_share: 0.05,
             do_no_harm: DoNoHarm::default(),
+            windows: WindowSettings::default(),
         }
     }
 }
@@ -373,8 +378,22 @@ pub fn globals_clip(rig: &Rig, clip: &Clip) -> Vec<DAffine3> {
     out
 }
 
-/// Build the problem for `scene` with `settings`.
-pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepared, ProblemError> {
+/// What a problem is built from that spans the whole clip: the sensors on both bodies and the
+/// pairs chosen over the whole source motion. A long take's windows share one.
+#[derive(Clone, Debug)]
+pub struct Perceived {
+    pub source_sensors: SensorSet,
+    pub target_sensors: SensorSet,
+    pub pairs: PairSet,
+}
+
+/// Sensors on both bodies, and the pair count refused when `problem_frames` frames of it
+/// would exceed [`crate::limits::PAIR_FRAMES`] (checked before the pairs are chosen).
+fn sensors_within_limit(
+    scene: &Scene,
+    settings: &RetargetSettings,
+    problem_frames: usize,
+) -> Result<(SensorSet, SensorSet), ProblemError> {
     settings.validate().map_err(ProblemError::Settings)?;
     let ps = &settings.perception;
     let source_sensors = SensorSet::build(&scene.source, &scene.source_map, &ps.sensors);
@@ -383,19 +402,211 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
     // the selection's time and the field's memory are spent on them.
     let target_valid = target_sensors.valid_mask();
     let pair_count = pair_count(&source_sensors, Some(&target_valid), &ps.pairs);
-    let pair_frames = pair_count.saturating_mul(scene.source_clip.frame_count());
-    if pair_frames > crate::limits::PAIR_FRAMES {
+    if pair_count.saturating_mul(problem_frames) > crate::limits::PAIR_FRAMES {
         return Err(ProblemError::TooManyPairFrames {
             pairs: pair_count,
-            frames: scene.source_clip.frame_count(),
+            frames: problem_frames,
         });
     }
-    let posed = source_sensors.posed_clip(&scene.source, &scene.source_clip);
-    let pairs = select_pairs(&source_sensors, &posed, Some(&target_valid), &ps.pairs);
-    debug_assert_eq!(pairs.len(), pair_count, "pair_count follows select_pairs");
+    Ok((source_sensors, target_sensors))
+}
 
-    let src_rig = solver_rig(&scene.source.skeleton, &scene.source_map, "source")?;
-    let rig = solver_rig(&scene.target.skeleton, &scene.target_map, "target")?;
+/// [`Perceived`] for a long take solved `window` frames at a time: the pairs are chosen over
+/// the whole source motion, posed [`POSE_CHUNK_FRAMES`] frames at a time, so no structure the
+/// size of the clip times the sensors is ever held.
+pub fn perceive_streamed(
+    scene: &Scene,
+    settings: &RetargetSettings,
+    window: usize,
+) -> Result<Perceived, ProblemError> {
+    let frames = scene.source_clip.frame_count();
+    let (source_sensors, target_sensors) =
+        sensors_within_limit(scene, settings, window.min(frames))?;
+    let ps = &settings.perception;
+    let mut stats = PairStats::for_sensors(
+        &source_sensors,
+        Some(&target_sensors.valid_mask()),
+        &ps.pairs,
+    );
+    for a in (0..frames).step_by(POSE_CHUNK_FRAMES) {
+        let chunk = scene
+            .source_clip
+            .window(a..(a + POSE_CHUNK_FRAMES).min(frames));
+        stats.add(&source_sensors.posed_clip(&scene.source, &chunk).positions);
+    }
+    Ok(Perceived {
+        pairs: stats.select(&ps.pairs),
+        source_sensors,
+        target_sensors,
+    })
+}
+
+/// Where the target's feet go, per frame of the whole clip: planted source feet stay put on
+/// the target (at the mean of the copy's foot positions over the plant), every other frame
+/// keeps the copy's foot height. `frame * feet + foot`; metres, target space.
+#[derive(Clone, Debug, Default)]
+pub struct FootPlan {
+    /// Per foot: the source's joint (none where the source has no such foot) and the target's.
+    pub feet: Vec<(Option<usize>, usize)>,
+    pub anchor: Vec<Option<DVec3>>,
+    pub height: Vec<f64>,
+}
+
+/// Global positions of `joints` in every frame of `clip` on `rig` (`frame * joints.len() + k`),
+/// posed a frame at a time (nothing the size of the clip times the skeleton is held).
+fn joint_positions(rig: &Rig, clip: &Clip, joints: &[usize]) -> Vec<DVec3> {
+    let n = rig.joint_count();
+    let k = joints.len();
+    let mut out = vec![DVec3::ZERO; clip.frame_count() * k];
+    if k == 0 {
+        return out;
+    }
+    let zero = vec![0.0; rig.vars_per_frame()];
+    out.par_chunks_mut(k).enumerate().for_each_init(
+        || {
+            (
+                vec![DQuat::IDENTITY; n],
+                vec![DVec3::ZERO; n],
+                vec![DAffine3::IDENTITY; n],
+            )
+        },
+        |(rot, trans, g), (f, o)| {
+            for j in 0..n {
+                rot[j] = clip.rotations_at(f)[j].as_dquat();
+                trans[j] = clip.translations_at(f)[j].as_dvec3();
+            }
+            forward(rig, rot, trans, &zero, g);
+            for (o, &j) in o.iter_mut().zip(joints) {
+                *o = g[j].translation;
+            }
+        },
+    );
+    out
+}
+
+impl FootPlan {
+    /// The plan for the whole of `scene`'s clip ([`RetargetSettings::foot_plant_speed`] and
+    /// [`RetargetSettings::foot_plant_height`] decide a plant).
+    pub fn of(scene: &Scene, src_rig: &Rig, rig: &Rig, settings: &RetargetSettings) -> FootPlan {
+        use ProfileBone::{LeftFoot, RightFoot};
+        let feet: Vec<(Option<usize>, usize)> = [LeftFoot, RightFoot]
+            .iter()
+            .filter_map(|b| Some((scene.source_map.get(*b), scene.target_map.get(*b)?)))
+            .collect();
+        let frames = scene.copy.frame_count();
+        let nf = feet.len();
+        let copy_feet: Vec<usize> = feet.iter().map(|f| f.1).collect();
+        let copy_pos = joint_positions(rig, &scene.copy, &copy_feet);
+        let src_feet: Vec<usize> = feet.iter().filter_map(|f| f.0).collect();
+        let src_pos = joint_positions(src_rig, &scene.source_clip, &src_feet);
+        let ns = src_feet.len();
+        let mut anchor = vec![None; frames * nf];
+        let height: Vec<f64> = copy_pos.iter().map(|p| p.y).collect();
+        let mut k = 0;
+        for (e, &(sj, _)) in feet.iter().enumerate() {
+            if sj.is_none() {
+                continue;
+            }
+            let at = |f: usize| src_pos[f * ns + k];
+            let floor = (0..frames).map(|f| at(f).y).fold(f64::INFINITY, f64::min);
+            let planted: Vec<bool> = (0..frames)
+                .map(|f| {
+                    let (a, b) = (f.saturating_sub(1), (f + 1).min(frames - 1));
+                    let dt = (b - a).max(1) as f64 / scene.copy.fps as f64;
+                    let speed = (at(b) - at(a)).length() / dt;
+                    speed < settings.foot_plant_speed
+                        && at(f).y < floor + settings.foot_plant_height
+                })
+                .collect();
+            for run in super::runs::runs(frames, |f| planted[f]) {
+                let mean =
+                    run.clone().map(|f| copy_pos[f * nf + e]).sum::<DVec3>() / run.len() as f64;
+                for f in run {
+                    anchor[f * nf + e] = Some(mean);
+                }
+            }
+            k += 1;
+        }
+        FootPlan {
+            feet,
+            anchor,
+            height,
+        }
+    }
+
+    /// Frames `range` of the plan.
+    pub fn window(&self, range: std::ops::Range<usize>) -> FootPlan {
+        let nf = self.feet.len();
+        FootPlan {
+            feet: self.feet.clone(),
+            anchor: self.anchor[range.start * nf..range.end * nf].to_vec(),
+            height: self.height[range.start * nf..range.end * nf].to_vec(),
+        }
+    }
+}
+
+/// The solver's rigs of the source and the target.
+pub fn solver_rigs(scene: &Scene) -> Result<(Rig, Rig), ProblemError> {
+    Ok((
+        solver_rig(&scene.source.skeleton, &scene.source_map, "source")?,
+        solver_rig(&scene.target.skeleton, &scene.target_map, "target")?,
+    ))
+}
+
+/// Build the problem for `scene` with `settings`.
+pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepared, ProblemError> {
+    let frames = scene.copy.frame_count();
+    if scene.source_clip.frame_count() != frames {
+        return Err(ProblemError::Lengths {
+            source_frames: scene.source_clip.frame_count(),
+            copy_frames: frames,
+        });
+    }
+    let (source_sensors, target_sensors) = sensors_within_limit(scene, settings, frames)?;
+    let ps = &settings.perception;
+    let posed = source_sensors.posed_clip(&scene.source, &scene.source_clip);
+    let pairs = select_pairs(
+        &source_sensors,
+        &posed,
+        Some(&target_sensors.valid_mask()),
+        &ps.pairs,
+    );
+    let (src_rig, rig) = solver_rigs(scene)?;
+    let plan = FootPlan::of(scene, &src_rig, &rig, settings);
+    let perceived = Perceived {
+        source_sensors,
+        target_sensors,
+        pairs,
+    };
+    build_window(scene, settings, perceived, &plan, Some(posed))
+}
+
+/// Build the problem for `scene` (the whole clip, or a window of a long take) from what spans
+/// the clip: `perceived` and the feet's `plan` (both for exactly `scene`'s frames), and the
+/// source sensors already posed through `scene`'s clip when at hand.
+pub fn build_window(
+    scene: &Scene,
+    settings: &RetargetSettings,
+    perceived: Perceived,
+    plan: &FootPlan,
+    posed: Option<PosedSensors>,
+) -> Result<Prepared, ProblemError> {
+    let Perceived {
+        source_sensors,
+        target_sensors,
+        pairs,
+    } = perceived;
+    let ps = &settings.perception;
+    let frames = scene.copy.frame_count();
+    if scene.source_clip.frame_count() != frames {
+        return Err(ProblemError::Lengths {
+            source_frames: scene.source_clip.frame_count(),
+            copy_frames: frames,
+        });
+    }
+    let posed =
+        posed.unwrap_or_else(|| source_sensors.posed_clip(&scene.source, &scene.source_clip));
+    let (src_rig, rig) = solver_rigs(scene)?;
     let src_sensors = solver_sensors(&scene.source, &source_sensors);
     let mut tgt_sensors = solver_sensors(&scene.target, &target_sensors);
     // Hand probes after the sensors (sensor indices stay as perception made them); observed by
@@ -419,13 +630,6 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
             probes.push(tgt_sensors.len());
             tgt_sensors.push(probe);
         }
-    }
-    let frames = scene.copy.frame_count();
-    if scene.source_clip.frame_count() != frames {
-        return Err(ProblemError::Lengths {
-            source_frames: scene.source_clip.frame_count(),
-            copy_frames: frames,
-        });
     }
     // The source's field with the solver's own sensor posing, so both sides agree.
     let (sp, sf) = pose_sensors_clip(&src_rig, &scene.source_clip, &src_sensors);
@@ -456,6 +660,7 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
             flags.push(bits);
         }
     }
+    drop((sp, sf));
 
     // End effectors keep the copy's global rotations (the copy matches the source's, after
     // rest alignment).
@@ -496,46 +701,12 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
             effector_rot.push(copy_globals[f * n + j].matrix3);
         }
     }
-    // Feet planted in the source stay put on the target; every target foot keeps the copy's
-    // height elsewhere (a source without feet plants none).
-    let feet: Vec<(Option<usize>, usize)> = [LeftFoot, RightFoot]
-        .iter()
-        .filter_map(|b| Some((scene.source_map.get(*b), scene.target_map.get(*b)?)))
-        .collect();
-    let src_globals = globals_clip(&src_rig, &scene.source_clip);
-    let ns = src_rig.joint_count();
-    let mut foot_anchor = vec![None; frames * feet.len()];
-    let mut foot_height = vec![0.0; frames * feet.len()];
-    for (e, &(sj, tj)) in feet.iter().enumerate() {
-        for f in 0..frames {
-            foot_height[f * feet.len() + e] = copy_globals[f * n + tj].translation.y;
-        }
-        let Some(sj) = sj else { continue };
-        let height: Vec<f64> = (0..frames)
-            .map(|f| src_globals[f * ns + sj].translation.y)
-            .collect();
-        let floor = height.iter().copied().fold(f64::INFINITY, f64::min);
-        let planted: Vec<bool> = (0..frames)
-            .map(|f| {
-                let a = src_globals[f.saturating_sub(1) * ns + sj].translation;
-                let b = src_globals[(f + 1).min(frames - 1) * ns + sj].translation;
-                let dt = ((f + 1).min(frames - 1) - f.saturating_sub(1)).max(1) as f64
-                    / scene.copy.fps as f64;
-                let speed = (b - a).length() / dt;
-                speed < settings.foot_plant_speed && height[f] < floor + settings.foot_plant_height
-            })
-            .collect();
-        for run in super::runs::runs(frames, |f| planted[f]) {
-            let mean = run
-                .clone()
-                .map(|k| copy_globals[k * n + tj].translation)
-                .sum::<DVec3>()
-                / run.len() as f64;
-            for k in run {
-                foot_anchor[k * feet.len() + e] = Some(mean);
-            }
-        }
-    }
+    drop(copy_globals);
+    assert_eq!(
+        plan.height.len(),
+        frames * plan.feet.len(),
+        "the foot plan is for this scene's frames"
+    );
     let (copy_rot, copy_trans) = clip64(&scene.copy);
     let problem = Problem {
         rig,
@@ -553,9 +724,9 @@ pub fn build_problem(scene: &Scene, settings: &RetargetSettings) -> Result<Prepa
         near_distance: settings.penetration_near_arm_radii * target_radius,
         effectors,
         effector_rot,
-        feet: feet.iter().map(|f| f.1).collect(),
-        foot_anchor,
-        foot_height,
+        feet: plan.feet.iter().map(|f| f.1).collect(),
+        foot_anchor: plan.anchor.clone(),
+        foot_height: plan.height.clone(),
         body_size: scene.target.height().max(0.1) as f64,
         trust_radius: settings.trust_deg.to_radians(),
         trust_root: settings.trust_root_share,

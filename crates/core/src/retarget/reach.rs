@@ -34,6 +34,10 @@ pub struct GivenUp {
     /// The largest gap given up and the reach at that pair-frame (cm).
     pub worst_gap_cm: f32,
     pub worst_reach_cm: f32,
+    /// Per frame: pair-frames given up and source contacts (what a long take's windows are
+    /// joined by, [`GivenUp::join`]).
+    #[serde(skip)]
+    pub frame_counts: Vec<[u32; 2]>,
 }
 
 impl GivenUp {
@@ -58,6 +62,30 @@ impl GivenUp {
             self.worst_gap_cm,
             self.worst_reach_cm
         ))
+    }
+
+    /// A long take's: `part`, given up over a window starting at clip frame `offset`, counted
+    /// over its frames `own` (window frames, the ones no other window counts).
+    pub fn join(&mut self, part: &GivenUp, offset: usize, own: std::ops::Range<usize>) {
+        let total = offset + own.end;
+        if self.frame_counts.len() < total {
+            self.frame_counts.resize(total, [0, 0]);
+        }
+        for f in own.clone() {
+            let c = part.frame_counts.get(f).copied().unwrap_or([0, 0]);
+            self.frame_counts[offset + f] = c;
+            self.pair_frames += c[0] as usize;
+            self.contact_pair_frames += c[1] as usize;
+        }
+        if part.worst_gap_cm > self.worst_gap_cm {
+            self.worst_gap_cm = part.worst_gap_cm;
+            self.worst_reach_cm = part.worst_reach_cm;
+        }
+        let counts = &self.frame_counts;
+        self.frames = super::runs::runs(counts.len(), |f| counts[f][0] > 0)
+            .into_iter()
+            .map(|r| (r.start, r.end))
+            .collect();
     }
 
     /// Per frame, whether a contact was given up there (for the editor's strip).
@@ -128,8 +156,10 @@ pub fn give_up_unreachable(
     let frames = flags.len().checked_div(np).unwrap_or(0);
     let theta = trust_radius * LEEWAY;
     let depth = depths(rig);
-    let mut out = GivenUp::default();
-    let mut frame_given = vec![false; frames];
+    let mut out = GivenUp {
+        frame_counts: vec![[0, 0]; frames],
+        ..GivenUp::default()
+    };
     let mut worst = 0.0f64;
     for f in 0..frames {
         let g = &copy_globals[f * n..(f + 1) * n];
@@ -140,6 +170,7 @@ pub fn give_up_unreachable(
                 continue;
             }
             out.contact_pair_frames += 1;
+            out.frame_counts[f][1] += 1;
             let (i, j) = (pair.i as usize, pair.j as usize);
             let (pi, pj) = (pos[i], pos[j]);
             let gap = pi.distance(pj) - target_radius * source[at].length as f64;
@@ -163,7 +194,7 @@ pub fn give_up_unreachable(
             if gap > reach + SLACK_ARM_RADII * target_radius {
                 flags[at] &= !pair_flags::CONTACT;
                 out.pair_frames += 1;
-                frame_given[f] = true;
+                out.frame_counts[f][0] += 1;
                 if gap > worst {
                     worst = gap;
                     out.worst_gap_cm = (100.0 * gap) as f32;
@@ -172,7 +203,8 @@ pub fn give_up_unreachable(
             }
         }
     }
-    out.frames = super::runs::runs(frames, |f| frame_given[f])
+    let counts = &out.frame_counts;
+    out.frames = super::runs::runs(frames, |f| counts[f][0] > 0)
         .into_iter()
         .map(|r| (r.start, r.end))
         .collect();

@@ -1,7 +1,7 @@
 //! The measures of METHOD.md §6 for the source, the copy and the solved motion, as the CLI's
 //! reports and the editor's strip show them.
 
-use crate::perception::measures::contact::{arm_radius, contact_error};
+use crate::perception::measures::contact::{arm_radius, contact_error_sums};
 use crate::perception::measures::fidelity::{fidelity, Fidelity, Performance};
 use crate::perception::measures::ground::{
     foot_skating, lowest_foot_cm, planted_feet, Floor, PlantRule,
@@ -12,6 +12,7 @@ use crate::perception::pairs::PairSet;
 use crate::perception::sensors::{PosedSensors, SensorSet};
 use crate::perception::BodyPart;
 use crate::rig::{BoneMap, Character, Clip, ProfileBone};
+use glam::Vec3;
 use serde::Serialize;
 
 /// One motion's measures. `None` where a measure does not apply (the source has no contact
@@ -74,7 +75,10 @@ pub struct SourceSide<'a> {
     pub character: &'a Character,
     pub map: &'a BoneMap,
     pub clip: &'a Clip,
-    pub posed: &'a PosedSensors,
+    /// The source's sensors, posed by the measures a chunk of frames at a time…
+    pub sensors: &'a SensorSet,
+    /// … unless already posed for the whole clip.
+    pub posed: Option<&'a PosedSensors>,
     pub radius: f32,
     /// Per frame, whether the source's left and right feet are planted ([`planted_feet`] with
     /// the default [`PlantRule`]).
@@ -109,6 +113,60 @@ pub fn measure_source(src: &SourceSide, parts: &ArmParts) -> Measures {
     }
 }
 
+/// Frames posed at a time by the measures: the sensors of a long take are never all posed at
+/// once (about 14 KB per frame at the paper's density).
+pub const POSE_CHUNK_FRAMES: usize = 256;
+
+/// Each frame's contact error of target `clip` against the source, and the clip's sums
+/// ([`contact_error_sums`]): the source's posed sensors where `src` holds them for the whole
+/// clip, else both sides posed [`POSE_CHUNK_FRAMES`] at a time.
+pub fn contact_per_frame(
+    src: &SourceSide,
+    target: &Character,
+    target_sensors: &SensorSet,
+    clip: &Clip,
+    hand_pairs: &[(u32, u32)],
+    r_tgt: f32,
+) -> (Vec<f32>, (f64, usize)) {
+    let frames = clip.frame_count().min(src.clip.frame_count());
+    let s = target_sensors.len();
+    let mut per_frame = Vec::with_capacity(frames);
+    let (mut sum, mut count) = (0.0f64, 0usize);
+    for a in (0..frames).step_by(POSE_CHUNK_FRAMES) {
+        let b = (a + POSE_CHUNK_FRAMES).min(frames);
+        let tgt = target_sensors.posed_clip(target, &clip.window(a..b));
+        let own;
+        let src_pos: &[Vec3] = match src.posed {
+            Some(p) if p.frame_count >= frames => &p.positions[a * s..b * s],
+            _ => {
+                own = src
+                    .sensors
+                    .posed_clip(src.character, &src.clip.window(a..b));
+                &own.positions
+            }
+        };
+        for f in 0..b - a {
+            let (fs, fc) = contact_error_sums(
+                &src_pos[f * s..(f + 1) * s],
+                &tgt.positions[f * s..(f + 1) * s],
+                1,
+                s,
+                hand_pairs,
+                src.radius,
+                r_tgt,
+            );
+            per_frame.push(if fc == 0 {
+                0.0
+            } else {
+                (fs / fc as f64) as f32
+            });
+            sum += fs;
+            count += fc;
+        }
+    }
+    (per_frame, (sum, count))
+}
+
 /// A target motion's measures against the source (`copy` is the reference for pose change);
 /// `parts` is the target's [`ArmParts`], built once for all its clips.
 #[allow(clippy::too_many_arguments)]
@@ -123,34 +181,16 @@ pub fn measure_target(
     hand_pairs: &[(u32, u32)],
 ) -> Measures {
     let pen = parts.clip(target, clip);
-    let posed = target_sensors.posed_clip(target, clip);
-    let frames = clip.frame_count().min(src.posed.frame_count);
-    let s = target_sensors.len();
     let r_tgt = arm_radius(target, target_map);
-    let per_frame_contact: Vec<f32> = (0..frames)
-        .map(|f| {
-            contact_error(
-                &src.posed.positions[f * s..(f + 1) * s],
-                &posed.positions[f * s..(f + 1) * s],
-                1,
-                s,
-                hand_pairs,
-                src.radius,
-                r_tgt,
-            )
-        })
-        .collect();
+    let (per_frame_contact, (sum, count)) =
+        contact_per_frame(src, target, target_sensors, clip, hand_pairs, r_tgt);
+    let total = if count == 0 {
+        0.0
+    } else {
+        (sum / count as f64) as f32
+    };
     let lowest = lowest_foot_cm(target, target_map, clip);
     let copy_lowest = lowest_foot_cm(target, target_map, copy);
-    let total = contact_error(
-        &src.posed.positions,
-        &posed.positions,
-        frames,
-        s,
-        hand_pairs,
-        src.radius,
-        r_tgt,
-    );
     Measures {
         penetration_pct: pen.clip_pct,
         contact_error: Some(total),

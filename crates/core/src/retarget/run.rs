@@ -2,7 +2,9 @@
 //! benchmarks and the editor call these.
 
 use super::do_no_harm::HarmReport;
-use super::problem::{apply_solution, build_problem, Prepared, ProblemError, RetargetSettings};
+use super::problem::{
+    apply_solution, build_problem, Perceived, Prepared, ProblemError, RetargetSettings,
+};
 use super::reach::GivenUp;
 use super::report::{contact_pairs, measure_source, measure_target, Measures, SourceSide};
 use super::scene::{Facing, References, Scene};
@@ -56,12 +58,17 @@ pub fn arm_parts(scene: &Scene) -> [ArmParts; 2] {
     ]
 }
 
-fn source_side<'a>(scene: &'a Scene, prepared: &'a Prepared) -> SourceSide<'a> {
+fn source_side<'a>(
+    scene: &'a Scene,
+    sensors: &'a crate::perception::SensorSet,
+    posed: Option<&'a crate::perception::sensors::PosedSensors>,
+) -> SourceSide<'a> {
     SourceSide {
         character: &scene.source,
         map: &scene.source_map,
         clip: &scene.source_clip,
-        posed: &prepared.source_posed,
+        sensors,
+        posed,
         radius: arm_radius(&scene.source, &scene.source_map),
         planted: SourceSide::planted_of(&scene.source, &scene.source_map, &scene.source_clip),
     }
@@ -77,7 +84,11 @@ pub fn measure_clip(
     clip: &Clip,
 ) -> Measures {
     measure_target(
-        &source_side(scene, prepared),
+        &source_side(
+            scene,
+            &prepared.source_sensors,
+            Some(&prepared.source_posed),
+        ),
         &scene.target,
         &scene.target_map,
         target_parts,
@@ -103,8 +114,35 @@ pub fn measure_with(
     target_parts: &ArmParts,
     solved: Option<&Clip>,
 ) -> Report {
-    let src = source_side(scene, prepared);
-    let hand_pairs = contact_pairs(&prepared.source_sensors, &prepared.pairs);
+    let perceived = Perceived {
+        source_sensors: prepared.source_sensors.clone(),
+        target_sensors: prepared.target_sensors.clone(),
+        pairs: prepared.pairs.clone(),
+    };
+    measure_perceived(
+        scene,
+        &perceived,
+        Some(&prepared.source_posed),
+        &prepared.given_up,
+        [source_parts, target_parts],
+        solved,
+    )
+}
+
+/// The report of `scene` from what spans its clip ([`Perceived`]): the source's sensors
+/// posed through the whole clip when at hand (`posed`), else posed a chunk at a time, so a
+/// long take is measured in bounded memory. `parts` are the source's and target's
+/// [`ArmParts`].
+pub fn measure_perceived(
+    scene: &Scene,
+    perceived: &Perceived,
+    posed: Option<&crate::perception::sensors::PosedSensors>,
+    given_up: &GivenUp,
+    [source_parts, target_parts]: [&ArmParts; 2],
+    solved: Option<&Clip>,
+) -> Report {
+    let src = source_side(scene, &perceived.source_sensors, posed);
+    let hand_pairs = contact_pairs(&perceived.source_sensors, &perceived.pairs);
     let performer = scene.performance();
     let target = |clip: &Clip| {
         measure_target(
@@ -112,7 +150,7 @@ pub fn measure_with(
             &scene.target,
             &scene.target_map,
             target_parts,
-            &prepared.target_sensors,
+            &perceived.target_sensors,
             clip,
             &scene.copy,
             &hand_pairs,
@@ -127,25 +165,25 @@ pub fn measure_with(
         frames: scene.copy.frame_count(),
         fps: scene.copy.fps,
         sensors: SensorCounts {
-            total: prepared.source_sensors.len(),
-            source_valid: prepared.source_sensors.valid_count(),
-            target_valid: prepared.target_sensors.valid_count(),
+            total: perceived.source_sensors.len(),
+            source_valid: perceived.source_sensors.valid_count(),
+            target_valid: perceived.target_sensors.valid_count(),
         },
-        pairs: prepared.pairs.len(),
+        pairs: perceived.pairs.len(),
         contact_pairs: hand_pairs.len(),
         source,
         copy: target(&scene.copy),
         solved: solved.map(target),
         solve: None,
         do_no_harm: None,
-        given_up: prepared.given_up.clone(),
+        given_up: given_up.clone(),
         facing: scene.facing(),
         references: scene.references(),
         notes: scene
             .notes
             .iter()
             .cloned()
-            .chain(prepared.given_up.summary())
+            .chain(given_up.summary())
             .collect(),
     }
 }

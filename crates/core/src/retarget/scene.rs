@@ -13,6 +13,7 @@ use crate::rig::reference::ReferenceError;
 use crate::rig::{fk, BoneMap, Character, Clip, Reference, RestChoice};
 use serde::Serialize;
 use std::path::{Path, PathBuf};
+use std::sync::Arc;
 
 /// What to load.
 #[derive(Clone, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -273,7 +274,8 @@ fn copy_error(
 /// another glTF's animation), with the reference its rotations are measured from.
 #[derive(Clone, Debug)]
 pub struct Performer {
-    pub character: Character,
+    /// Shared with every window of the scene.
+    pub character: Arc<Character>,
     pub map: BoneMap,
     pub clip: Clip,
     pub reference: Reference,
@@ -302,11 +304,12 @@ pub struct References {
 /// A loaded scene with the source's motion and the copy onto the target.
 #[derive(Clone, Debug)]
 pub struct Scene {
-    pub source: Character,
+    /// Shared: a window of the scene ([`Scene::window`]) holds the same bodies.
+    pub source: Arc<Character>,
     pub source_map: BoneMap,
     /// The source body's motion (after wearing the BVH, if one was given).
     pub source_clip: Clip,
-    pub target: Character,
+    pub target: Arc<Character>,
     pub target_map: BoneMap,
     /// The skeletal copy of `source_clip` onto the target.
     pub copy: Clip,
@@ -524,7 +527,7 @@ impl Scene {
                     )
                 })?;
                 let performer = Performer {
-                    character: performer.clone(),
+                    character: Arc::new(performer.clone()),
                     map: performer_map,
                     clip: clip.clone(),
                     reference: performer_ref,
@@ -613,10 +616,10 @@ impl Scene {
             &format!("the source {}", motion_name(&spec.source)),
         ));
         Ok(Scene {
-            source,
+            source: Arc::new(source),
             source_map,
             source_clip,
-            target,
+            target: Arc::new(target),
             target_map,
             copy,
             performer,
@@ -624,6 +627,29 @@ impl Scene {
             target_reference,
             notes,
         })
+    }
+
+    /// Frames `range` of this scene: the same bodies, maps and references (shared, not
+    /// copied), the clips cut to the range. Long takes are solved and checked window by window
+    /// this way ([`super::windows`]).
+    pub fn window(&self, range: std::ops::Range<usize>) -> Scene {
+        Scene {
+            source: self.source.clone(),
+            source_map: self.source_map.clone(),
+            source_clip: self.source_clip.window(range.clone()),
+            target: self.target.clone(),
+            target_map: self.target_map.clone(),
+            copy: self.copy.window(range.clone()),
+            performer: self.performer.as_ref().map(|p| Performer {
+                character: p.character.clone(),
+                map: p.map.clone(),
+                clip: p.clip.window(range.clone()),
+                reference: p.reference.clone(),
+            }),
+            source_reference: self.source_reference.clone(),
+            target_reference: self.target_reference.clone(),
+            notes: Vec::new(),
+        }
     }
 
     /// The motion as performed: the performer's skeleton and clip, or the source's own

@@ -30,6 +30,9 @@
 //! | `do_no_harm.jitter_ratio` | `[1, 1e6]` |
 //! | `do_no_harm.window_s`, `ramp_s` (s) | `(0, 10]` |
 //! | `do_no_harm.smooth_s`, `smooth_max_s` (s) | `[0, 1]` |
+//! | `windows.whole_up_to` | `0..=limits::FRAMES` |
+//! | `windows.frames` | `16..=limits::WINDOW_FRAMES` |
+//! | `windows.overlap` | `0..=windows.frames / 2` |
 //!
 //! Non-finite numbers (NaN, infinities) are outside every range.
 
@@ -37,6 +40,7 @@ use super::do_no_harm::DoNoHarm;
 use super::objective::Weights;
 use super::problem::RetargetSettings;
 use super::solver::SolveSettings;
+use super::windows::WindowSettings;
 use crate::limits;
 use crate::perception::settings::{BodyPart, PairSettings, PerceptionSettings, SensorSettings};
 
@@ -406,7 +410,35 @@ impl RetargetSettings {
         real("trust_root_share", self.trust_root_share, 0.0, false, 10.0)?;
         self.do_no_harm
             .validate()
-            .map_err(|e| e.within("do_no_harm"))
+            .map_err(|e| e.within("do_no_harm"))?;
+        self.windows.validate().map_err(|e| e.within("windows"))
+    }
+}
+
+impl WindowSettings {
+    /// Window length bounded (it bounds a window's memory), the overlap at most half of it.
+    pub fn validate(&self) -> Result<(), SettingsError> {
+        count(
+            "whole_up_to",
+            self.whole_up_to as u64,
+            0,
+            limits::FRAMES as u64,
+            true,
+        )?;
+        count(
+            "frames",
+            self.frames as u64,
+            16,
+            limits::WINDOW_FRAMES as u64,
+            true,
+        )?;
+        count(
+            "overlap",
+            self.overlap as u64,
+            0,
+            self.frames as u64 / 2,
+            false,
+        )
     }
 }
 

@@ -49,6 +49,22 @@ impl Clip {
         &mut self.translations[frame * self.joint_count..(frame + 1) * self.joint_count]
     }
 
+    /// Frames `range` of this clip as a clip of their own (a window of a long take); the
+    /// range is held to the clip.
+    pub fn window(&self, range: std::ops::Range<usize>) -> Clip {
+        let n = self.joint_count;
+        let end = range.end.min(self.frame_count());
+        let start = range.start.min(end);
+        Clip {
+            name: self.name.clone(),
+            fps: self.fps,
+            joint_count: n,
+            rotations: self.rotations[start * n..end * n].to_vec(),
+            translations: self.translations[start * n..end * n].to_vec(),
+            animated_translation: self.animated_translation.clone(),
+        }
+    }
+
     /// A clip of `frames` frames that holds the rest pose of `skeleton`.
     pub fn rest(skeleton: &super::Skeleton, frames: usize, fps: f32, name: &str) -> Clip {
         let n = skeleton.len();

@@ -1,0 +1,206 @@
+//! Long takes in windows: what spans the clip (pairs, the feet's plan) is the same gathered a
+//! chunk at a time as over the whole clip; a window's problem is the whole problem's frames;
+//! a windowed solve ends no worse than the copy and close to the whole-clip solve; cancel
+//! leaves the copy.
+
+use std::path::PathBuf;
+use std::sync::atomic::AtomicBool;
+use tangent_core::perception::pairs::{select_pairs, PairStats};
+use tangent_core::perception::SensorSet;
+use tangent_core::retarget::lbfgs::Stop;
+use tangent_core::retarget::problem::{
+    build_problem, build_window, perceive_streamed, solver_rigs, FootPlan, RetargetSettings,
+};
+use tangent_core::retarget::run::{measure, solve_prepared};
+use tangent_core::retarget::scene::{Scene, SceneSpec};
+use tangent_core::retarget::windows::{retarget_windows, solve_windows, WindowSettings};
+use tangent_core::rig::Clip;
+
+/// `clip` played forwards then backwards until it is `frames` long (no jump at the turn, so
+/// the take is smooth, as a real long take is).
+fn ping_pong(clip: &Clip, frames: usize) -> Clip {
+    let n = clip.joint_count;
+    let len = clip.frame_count();
+    let at = |k: usize| {
+        let period = 2 * (len - 1);
+        let p = k % period;
+        if p < len {
+            p
+        } else {
+            period - p
+        }
+    };
+    let mut out = clip.clone();
+    out.rotations = (0..frames * n)
+        .map(|k| clip.rotations[at(k / n) * n + k % n])
+        .collect();
+    out.translations = (0..frames * n)
+        .map(|k| clip.translations[at(k / n) * n + k % n])
+        .collect();
+    out
+}
+
+fn builtin(motion: &str, target: &str, frames: usize) -> Scene {
+    let mut s = Scene::load(&SceneSpec {
+        source: PathBuf::from("builtin:slim"),
+        motion: Some(PathBuf::from(motion)),
+        target: PathBuf::from(target),
+        ..Default::default()
+    })
+    .unwrap_or_else(|e| panic!("{e}"));
+    s.copy = ping_pong(&s.copy, frames);
+    s.source_clip = ping_pong(&s.source_clip, frames);
+    s
+}
+
+#[test]
+fn pairs_gathered_a_chunk_at_a_time_are_the_pairs_over_the_whole_clip() {
+    let scene = builtin("builtin:clap", "builtin:heavy", 300);
+    let settings = RetargetSettings::default();
+    let ps = &settings.perception;
+    let src = SensorSet::build(&scene.source, &scene.source_map, &ps.sensors);
+    let tgt = SensorSet::build(&scene.target, &scene.target_map, &ps.sensors);
+    let mask = tgt.valid_mask();
+    let posed = src.posed_clip(&scene.source, &scene.source_clip);
+    let whole = select_pairs(&src, &posed, Some(&mask), &ps.pairs);
+    let mut stats = PairStats::for_sensors(&src, Some(&mask), &ps.pairs);
+    let s = src.len();
+    for a in (0..300).step_by(37) {
+        let b = (a + 37).min(300);
+        stats.add(&posed.positions[a * s..b * s]);
+    }
+    assert_eq!(stats.frame_count(), 300);
+    let chunked = stats.select(&ps.pairs);
+    assert!(whole.len() > 1000, "{} pairs", whole.len());
+    assert_eq!(chunked.pairs, whole.pairs);
+    // And as the long path gathers them (posed a chunk at a time from the clip).
+    let streamed = perceive_streamed(&scene, &settings, 240).unwrap();
+    assert_eq!(streamed.pairs.pairs, whole.pairs);
+}
+
+#[test]
+fn a_window_of_the_problem_is_the_whole_problem_on_its_frames() {
+    let scene = builtin("builtin:hips", "builtin:child", 200);
+    let settings = RetargetSettings::default();
+    let whole = build_problem(&scene, &settings).unwrap();
+    let perceived = perceive_streamed(&scene, &settings, 80).unwrap();
+    let (src_rig, rig) = solver_rigs(&scene).unwrap();
+    let plan = FootPlan::of(&scene, &src_rig, &rig, &settings);
+    let range = 70..150;
+    let sub = scene.window(range.clone());
+    let w = build_window(
+        &sub,
+        &settings,
+        perceived,
+        &plan.window(range.clone()),
+        None,
+    )
+    .unwrap();
+    let (p, q) = (&whole.problem, &w.problem);
+    assert_eq!(q.frames, 80);
+    let np = p.pairs.len();
+    assert_eq!(q.pairs.len(), np);
+    let cut = |k: usize| range.start * k..range.end * k;
+    assert_eq!(q.flags[..], p.flags[cut(np)]);
+    for (a, b) in q.source.iter().zip(&p.source[cut(np)]) {
+        assert_eq!((a.unit, a.length), (b.unit, b.length));
+    }
+    let nf = p.feet.len();
+    assert!(nf == 2);
+    assert_eq!(q.foot_anchor[..], p.foot_anchor[cut(nf)]);
+    assert_eq!(q.foot_height[..], p.foot_height[cut(nf)]);
+    assert!(
+        p.foot_anchor.iter().any(|a| a.is_some()),
+        "the hips clip plants its feet"
+    );
+    let ne = p.effectors.len();
+    assert_eq!(q.effector_rot[..], p.effector_rot[cut(ne)]);
+    let nj = p.rig.joint_count();
+    assert_eq!(q.copy_rot[..], p.copy_rot[cut(nj)]);
+    // The contacts given up are decided frame by frame: the window's are the whole's.
+    let counts = &whole.given_up.frame_counts;
+    assert_eq!(w.given_up.frame_counts[..], counts[range.clone()]);
+}
+
+#[test]
+fn a_windowed_solve_ends_no_worse_than_the_copy_and_near_the_whole_solve() {
+    let scene = builtin("builtin:clap", "builtin:heavy", 300);
+    let settings = RetargetSettings {
+        windows: WindowSettings {
+            whole_up_to: 0,
+            frames: 120,
+            overlap: 30,
+        },
+        ..RetargetSettings::default()
+    };
+    let cancel = AtomicBool::new(false);
+    let mut landed = Vec::new();
+    let (clip, report) = retarget_windows(&scene, &settings, &cancel, |e| {
+        if let tangent_core::retarget::windows::WindowEvent::Landed { owns, .. } = e {
+            landed.push(owns);
+        }
+    })
+    .unwrap();
+    // Every frame is owned by exactly one landed window.
+    landed.sort_by_key(|r| r.start);
+    assert!(landed.len() >= 3, "{landed:?}");
+    assert_eq!(landed[0].start, 0);
+    assert_eq!(landed.last().unwrap().end, 300);
+    for p in landed.windows(2) {
+        assert_eq!(p[0].end, p[1].start);
+    }
+    let copy = &report.copy;
+    let solved = report.solved.as_ref().unwrap();
+    println!(
+        "windowed: penetration {:.2} → {:.2} %, contact {:?} → {:?}, pose {:?}, jitter {:.3} → {:.3}",
+        copy.penetration_pct,
+        solved.penetration_pct,
+        copy.contact_error,
+        solved.contact_error,
+        solved.pose_change_deg,
+        copy.jitter,
+        solved.jitter
+    );
+    assert_eq!(clip.frame_count(), 300);
+    assert!(solved.penetration_pct <= copy.penetration_pct + 0.2);
+    assert!(solved.contact_error.unwrap() <= copy.contact_error.unwrap() + 5e-4);
+    assert!(solved.jitter <= 1.5 * copy.jitter);
+    assert!(solved.pose_change_deg.unwrap() <= 10.0);
+    // It did something: the copy of the heavy body's clap goes through the belly.
+    assert!(solved.penetration_pct < 0.5 * copy.penetration_pct);
+
+    // The whole-clip solve of the same take, for comparison.
+    let prepared = build_problem(&scene, &settings).unwrap();
+    let whole = solve_prepared(&scene, &prepared, &settings, &cancel, |_| {});
+    let whole_m = measure(&scene, &prepared, Some(&whole.clip));
+    let wm = whole_m.solved.as_ref().unwrap();
+    println!(
+        "whole: penetration {:.2} %, contact {:?}, pose {:?}, jitter {:.3}",
+        wm.penetration_pct, wm.contact_error, wm.pose_change_deg, wm.jitter
+    );
+    assert!(
+        (solved.penetration_pct - wm.penetration_pct).abs() <= 0.5,
+        "windowed {} against whole {}",
+        solved.penetration_pct,
+        wm.penetration_pct
+    );
+    assert!(solved.jitter <= 1.1 * wm.jitter);
+}
+
+#[test]
+fn a_cancelled_windowed_solve_is_the_copy() {
+    let scene = builtin("builtin:clap", "builtin:heavy", 200);
+    let mut settings = RetargetSettings::default();
+    settings.windows.whole_up_to = 0;
+    settings.windows.frames = 80;
+    settings.windows.overlap = 20;
+    let cancel = AtomicBool::new(true);
+    let t = std::time::Instant::now();
+    let w = solve_windows(&scene, &settings, &cancel, |_| {}).unwrap();
+    assert_eq!(w.solved.result.stop, Stop::Cancelled);
+    assert!(w.solved.result.x.iter().all(|v| *v == 0.0));
+    for (a, b) in w.solved.clip.rotations.iter().zip(&scene.copy.rotations) {
+        assert!(a.dot(*b).abs() > 1.0 - 1e-6, "{a} against the copy's {b}");
+    }
+    println!("cancelled in {:.3} s", t.elapsed().as_secs_f64());
+}
