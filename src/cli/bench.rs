@@ -452,20 +452,16 @@ fn quality(settings_file: &Option<PathBuf>, only: &Option<String>) -> anyhow::Re
         let scene = Scene::load(&args.spec())?;
         let t_copy = t0.elapsed().as_secs_f64();
         let cancel = std::sync::atomic::AtomicBool::new(false);
-        let (prepared, solved) =
-            tangent_core::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
-                .map_err(anyhow::Error::msg)?;
-        let mut report =
-            tangent_core::retarget::run::measure(&scene, &prepared, Some(&solved.clip));
-        let result = solved.result.clone();
-        solved.into_report(&mut report);
+        // Solved whole, or in windows beyond `windows.whole_up_to` frames.
+        let done = tangent_core::retarget::run::retarget(&scene, &settings, &cancel, |_| {})
+            .map_err(anyhow::Error::msg)?;
+        let report = done.report;
         let solved = report.solved.as_ref().unwrap();
         // Tangent's seconds: the solve and the check after it.
-        let check_s = report.do_no_harm.as_ref().map_or(0.0, |h| h.seconds);
         let rows: [(&str, &tangent_core::retarget::report::Measures, f64); 3] = [
             ("Source", &report.source, 0.0),
             ("Copy", &report.copy, t_copy),
-            ("Tangent", solved, result.seconds + check_s),
+            ("Tangent", solved, done.solve_seconds),
         ];
         for (k, (method, m, secs)) in rows.iter().enumerate() {
             let floating = m.floor.as_ref().and_then(|f| f.floating_cm);

@@ -4,16 +4,19 @@
 //! leaves the copy.
 
 use std::path::PathBuf;
-use std::sync::atomic::AtomicBool;
+use std::sync::atomic::{AtomicBool, Ordering};
 use tangent_core::perception::pairs::{select_pairs, PairStats};
 use tangent_core::perception::SensorSet;
 use tangent_core::retarget::lbfgs::Stop;
 use tangent_core::retarget::problem::{
-    build_problem, build_window, perceive_streamed, solver_rigs, FootPlan, RetargetSettings,
+    build_problem, build_window, perceive_streamed, solver_rigs, FootPlan, ProblemError,
+    RetargetSettings,
 };
 use tangent_core::retarget::run::{measure, solve_prepared};
 use tangent_core::retarget::scene::{Scene, SceneSpec};
-use tangent_core::retarget::windows::{retarget_windows, solve_windows, WindowSettings};
+use tangent_core::retarget::windows::{
+    retarget_windows, solve_windows, WindowEvent, WindowSettings,
+};
 use tangent_core::rig::Clip;
 
 /// `clip` played forwards then backwards until it is `frames` long (no jump at the turn, so
@@ -74,7 +77,7 @@ fn pairs_gathered_a_chunk_at_a_time_are_the_pairs_over_the_whole_clip() {
     assert!(whole.len() > 1000, "{} pairs", whole.len());
     assert_eq!(chunked.pairs, whole.pairs);
     // And as the long path gathers them (posed a chunk at a time from the clip).
-    let streamed = perceive_streamed(&scene, &settings, 240).unwrap();
+    let streamed = perceive_streamed(&scene, &settings, 240, &AtomicBool::new(false)).unwrap();
     assert_eq!(streamed.pairs.pairs, whole.pairs);
 }
 
@@ -83,7 +86,7 @@ fn a_window_of_the_problem_is_the_whole_problem_on_its_frames() {
     let scene = builtin("builtin:hips", "builtin:child", 200);
     let settings = RetargetSettings::default();
     let whole = build_problem(&scene, &settings).unwrap();
-    let perceived = perceive_streamed(&scene, &settings, 80).unwrap();
+    let perceived = perceive_streamed(&scene, &settings, 80, &AtomicBool::new(false)).unwrap();
     let (src_rig, rig) = solver_rigs(&scene).unwrap();
     let plan = FootPlan::of(&scene, &src_rig, &rig, &settings);
     let range = 70..150;
@@ -136,7 +139,7 @@ fn a_windowed_solve_ends_no_worse_than_the_copy_and_near_the_whole_solve() {
     let cancel = AtomicBool::new(false);
     let mut landed = Vec::new();
     let (clip, report) = retarget_windows(&scene, &settings, &cancel, |e| {
-        if let tangent_core::retarget::windows::WindowEvent::Landed { owns, .. } = e {
+        if let WindowEvent::Landed { owns, .. } = e {
             landed.push(owns);
         }
     })
@@ -188,19 +191,63 @@ fn a_windowed_solve_ends_no_worse_than_the_copy_and_near_the_whole_solve() {
 }
 
 #[test]
-fn a_cancelled_windowed_solve_is_the_copy() {
-    let scene = builtin("builtin:clap", "builtin:heavy", 200);
+fn cancel_stops_a_windowed_solve_and_keeps_what_landed() {
+    let scene = builtin("builtin:clap", "builtin:heavy", 600);
     let mut settings = RetargetSettings::default();
     settings.windows.whole_up_to = 0;
     settings.windows.frames = 80;
     settings.windows.overlap = 20;
+    // Cancelled before it starts: the pair selection stops.
     let cancel = AtomicBool::new(true);
-    let t = std::time::Instant::now();
-    let w = solve_windows(&scene, &settings, &cancel, |_| {}).unwrap();
+    let r = solve_windows(&scene, &settings, &cancel, |_| {});
+    assert!(matches!(r, Err(ProblemError::Cancelled)), "{:?}", r.err());
+
+    // Cancelled when the first windows land: the rest stay the copy.
+    let cancel = AtomicBool::new(false);
+    let mut landed: Vec<std::ops::Range<usize>> = Vec::new();
+    let w = solve_windows(&scene, &settings, &cancel, |e| {
+        if let WindowEvent::Landed { frames, .. } = e {
+            landed.push(frames);
+            cancel.store(true, Ordering::Relaxed);
+        }
+    })
+    .unwrap();
     assert_eq!(w.solved.result.stop, Stop::Cancelled);
-    assert!(w.solved.result.x.iter().all(|v| *v == 0.0));
-    for (a, b) in w.solved.clip.rotations.iter().zip(&scene.copy.rotations) {
-        assert!(a.dot(*b).abs() > 1.0 - 1e-6, "{a} against the copy's {b}");
+    assert!(!landed.is_empty());
+    let vpf = w.solved.result.x.len() / 600;
+    let x_at = |f: usize| &w.solved.result.x[f * vpf..(f + 1) * vpf];
+    let mut untouched = 0;
+    for f in 0..600 {
+        if !landed.iter().any(|r| r.contains(&f)) {
+            assert!(x_at(f).iter().all(|v| *v == 0.0), "frame {f}");
+            untouched += 1;
+        }
     }
-    println!("cancelled in {:.3} s", t.elapsed().as_secs_f64());
+    assert!(landed
+        .iter()
+        .any(|r| r.clone().any(|f| x_at(f).iter().any(|v| *v != 0.0))));
+    // With fewer threads than windows, some windows never ran.
+    if landed.len() < w.windows.len() {
+        assert!(untouched > 0);
+    }
+
+    // Cancelled from another thread mid-solve: it returns within one evaluation (the check
+    // and the measures of a cancelled window are skipped). Loose bound: not a timing test.
+    let cancel = AtomicBool::new(false);
+    let (w, asked, end) = std::thread::scope(|s| {
+        let asker = s.spawn(|| {
+            std::thread::sleep(std::time::Duration::from_millis(1500));
+            cancel.store(true, Ordering::Relaxed);
+            std::time::Instant::now()
+        });
+        let w = solve_windows(&scene, &settings, &cancel, |_| {});
+        let end = std::time::Instant::now();
+        (w, asker.join().unwrap(), end)
+    });
+    let w = w.unwrap();
+    if w.solved.result.stop == Stop::Cancelled {
+        let late = end.saturating_duration_since(asked).as_secs_f64();
+        println!("stopped {late:.3} s after the cancel");
+        assert!(late < 1.0, "stopped {late} s after the cancel");
+    }
 }

@@ -141,6 +141,9 @@ pub enum ProblemError {
     #[error("bad settings: {0}")]
     Settings(SettingsError),
     /// More pair-frames than [`crate::limits::PAIR_FRAMES`].
+    /// Asked to stop while choosing a long take's pairs.
+    #[error("cancelled")]
+    Cancelled,
     #[error("{pairs} pairs × {frames} frames = {pair_frames} pair-frames: allowed at most {max} (fewer targets per part, fewer sensors or a shorter clip; {how})", pair_frames = pairs.saturating_mul(*frames), max = crate::limits::PAIR_FRAMES, how = crate::limits::HOW_TO_RAISE)]
     TooManyPairFrames { pairs: usize, frames: usize },
 }
@@ -414,10 +417,12 @@ fn sensors_within_limit(
 /// [`Perceived`] for a long take solved `window` frames at a time: the pairs are chosen over
 /// the whole source motion, posed [`POSE_CHUNK_FRAMES`] frames at a time, so no structure the
 /// size of the clip times the sensors is ever held.
+/// `cancel` is read between chunks.
 pub fn perceive_streamed(
     scene: &Scene,
     settings: &RetargetSettings,
     window: usize,
+    cancel: &std::sync::atomic::AtomicBool,
 ) -> Result<Perceived, ProblemError> {
     let frames = scene.source_clip.frame_count();
     let (source_sensors, target_sensors) =
@@ -429,6 +434,9 @@ pub fn perceive_streamed(
         &ps.pairs,
     );
     for a in (0..frames).step_by(POSE_CHUNK_FRAMES) {
+        if cancel.load(std::sync::atomic::Ordering::Relaxed) {
+            return Err(ProblemError::Cancelled);
+        }
         let chunk = scene
             .source_clip
             .window(a..(a + POSE_CHUNK_FRAMES).min(frames));

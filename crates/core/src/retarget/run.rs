@@ -267,3 +267,42 @@ pub fn check_harm(
 ) -> (Vec<f64>, HarmReport) {
     super::do_no_harm::check(scene, prepared, target_parts, x, &settings.do_no_harm)
 }
+
+/// A retarget's outcome: the clip to export, its report, and the seconds the solve and its
+/// check took (wall time; a long take's windows run side by side).
+pub struct Retargeted {
+    pub clip: Clip,
+    pub report: Report,
+    pub solve_seconds: f64,
+}
+
+/// The whole job on `scene`: solve (whole, or in windows for a take longer than
+/// `settings.windows.whole_up_to`), check, measure. `on_window` sees a long take's windows.
+pub fn retarget(
+    scene: &Scene,
+    settings: &RetargetSettings,
+    cancel: &AtomicBool,
+    on_window: impl FnMut(super::windows::WindowEvent),
+) -> Result<Retargeted, ProblemError> {
+    if settings.windows.applies(scene.copy.frame_count()) {
+        let t = std::time::Instant::now();
+        let w = super::windows::solve_windows(scene, settings, cancel, on_window)?;
+        let solve_seconds = t.elapsed().as_secs_f64();
+        let report = super::windows::report_windows(scene, w);
+        return Ok(Retargeted {
+            clip: report.1,
+            report: report.0,
+            solve_seconds,
+        });
+    }
+    let (prepared, solved) = solve_scene(scene, settings, cancel, |_| {})?;
+    let mut report = measure(scene, &prepared, Some(&solved.clip));
+    let solve_seconds = solved.result.seconds + solved.harm.seconds;
+    let clip = solved.clip.clone();
+    solved.into_report(&mut report);
+    Ok(Retargeted {
+        clip,
+        report,
+        solve_seconds,
+    })
+}

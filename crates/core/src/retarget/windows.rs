@@ -175,7 +175,8 @@ pub struct WindowedSolve {
 
 /// Solve `scene` window by window ([`WindowSettings::layout`] of `settings.windows`), at most
 /// [`in_flight`] windows at a time; `on_event` sees every window as it lands. `cancel` stops
-/// within one objective evaluation of every running window; windows not yet started are
+/// within one objective evaluation of every running window (or one chunk of the pair
+/// selection, which then answers [`ProblemError::Cancelled`]); windows that had not landed are
 /// left as the copy.
 pub fn solve_windows(
     scene: &Scene,
@@ -192,7 +193,7 @@ pub fn solve_windows(
         });
     }
     let windows = settings.windows.layout(frames);
-    let perceived = perceive_streamed(scene, settings, settings.windows.frames)?;
+    let perceived = perceive_streamed(scene, settings, settings.windows.frames, cancel)?;
     let (src_rig, rig) = solver_rigs(scene)?;
     let plan = FootPlan::of(scene, &src_rig, &rig, settings);
     let parts = ArmParts::new(
@@ -246,6 +247,11 @@ pub fn solve_windows(
             cancel,
             |_| {},
         );
+        // Cancelled mid-solve: the window is left as the copy, unchecked (the check takes
+        // seconds and would delay the stop).
+        if cancel.load(Ordering::Relaxed) {
+            return Ok(None);
+        }
         let (xw, h) = super::run::check_harm(&sub, &prepared, &parts, &r.x, settings);
         Ok(Some(WindowResult {
             x: xw,
@@ -396,6 +402,13 @@ pub fn retarget_windows(
     on_event: impl FnMut(WindowEvent),
 ) -> Result<(Clip, Report), ProblemError> {
     let w = solve_windows(scene, settings, cancel, on_event)?;
+    let (report, clip) = report_windows(scene, w);
+    Ok((clip, report))
+}
+
+/// The report of a windowed solve: source, copy and solution measured over the whole clip, in
+/// bounded memory; and the solved clip.
+pub fn report_windows(scene: &Scene, w: WindowedSolve) -> (Report, Clip) {
     let [source_parts, target_parts] = super::run::arm_parts(scene);
     let mut report = measure_perceived(
         scene,
@@ -406,14 +419,13 @@ pub fn retarget_windows(
         Some(&w.solved.clip),
     );
     report.notes.push(format!(
-        "solved in {} windows of up to {} frames, {} shared",
+        "solved in {} windows of {} frames",
         w.windows.len(),
-        settings.windows.frames,
-        settings.windows.overlap
+        w.windows.first().map_or(0, |r| r.len()),
     ));
     let clip = w.solved.clip.clone();
     w.solved.into_report(&mut report);
-    Ok((clip, report))
+    (report, clip)
 }
 
 /// A long take's copy measured in bounded memory (no solve): the report `tangent retarget
@@ -422,7 +434,12 @@ pub fn measure_copy_windows(
     scene: &Scene,
     settings: &RetargetSettings,
 ) -> Result<Report, ProblemError> {
-    let perceived = perceive_streamed(scene, settings, settings.windows.frames)?;
+    let perceived = perceive_streamed(
+        scene,
+        settings,
+        settings.windows.frames,
+        &AtomicBool::new(false),
+    )?;
     let [source_parts, target_parts] = super::run::arm_parts(scene);
     Ok(measure_perceived(
         scene,
