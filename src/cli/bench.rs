@@ -327,6 +327,113 @@ fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
             c.pairs, c.evaluation_ms
         );
     }
+    out += &bytes_per_frame(&scene, frames, &paper)?;
+    Ok(out)
+}
+
+/// Bytes per frame of every structure a retarget builds for a clip, at the paper's density:
+/// the difference between `frames` and twice as many, over `frames` (fixed parts cancel).
+fn bytes_per_frame(
+    scene: &Scene,
+    frames: usize,
+    settings: &RetargetSettings,
+) -> anyhow::Result<String> {
+    use std::mem::size_of_val;
+    use tangent_core::retarget::objective::Workspace;
+    let sizes = |n: usize| -> anyhow::Result<Vec<(&'static str, usize, bool)>> {
+        let mut s = scene.clone();
+        s.source_clip = cycled(&s.source_clip, n);
+        s.copy = cycled(&s.copy, n);
+        let prepared = build_problem(&s, settings).map_err(anyhow::Error::msg)?;
+        let p = &prepared.problem;
+        let ws = Workspace::new(p);
+        let posed = &prepared.source_posed;
+        let clip_bytes =
+            |c: &Clip| size_of_val(&c.rotations[..]) + size_of_val(&c.translations[..]);
+        let x = p.variable_count() * 8;
+        let parts = tangent_core::retarget::run::arm_parts(&s);
+        let report = tangent_core::retarget::run::measure_with(
+            &s,
+            &prepared,
+            &parts[0],
+            &parts[1],
+            Some(&s.copy),
+        );
+        let per_frame = |m: &tangent_core::retarget::report::Measures| {
+            let f = &m.per_frame;
+            4 * (f.penetration_pct.len()
+                + f.contact_error.as_ref().map_or(0, |v| v.len())
+                + f.fidelity_deg.as_ref().map_or(0, |v| v.len())
+                + f.lowest_foot_cm.len())
+        };
+        let measures = per_frame(&report.source)
+            + per_frame(&report.copy)
+            + report.solved.as_ref().map_or(0, per_frame);
+        // (name, bytes, held for the whole clip on the windowed path)
+        Ok(vec![
+            (
+                "problem: source DMI field and flags (pairs × 17 B)",
+                size_of_val(&p.source[..]) + size_of_val(&p.flags[..]),
+                false,
+            ),
+            (
+                "problem: copy pose, effectors, feet",
+                p.heap_bytes() - size_of_val(&p.source[..]) - size_of_val(&p.flags[..]),
+                false,
+            ),
+            (
+                "evaluation workspace (scratch per chunk of frames, terms per frame)",
+                ws.heap_bytes(),
+                false,
+            ),
+            (
+                "solver: start, x, trial x, gradients, direction; L-BFGS's 2 × memory corrections",
+                x * (7 + 2 * settings.solve.memory),
+                false,
+            ),
+            (
+                "source sensors posed through the clip (pair selection, check)",
+                size_of_val(&posed.positions[..]) + size_of_val(&posed.frames[..]),
+                false,
+            ),
+            (
+                "clips: source, copy and solved",
+                clip_bytes(&s.source_clip) + 2 * clip_bytes(&s.copy),
+                true,
+            ),
+            ("the solution's variables (f64)", x, true),
+            (
+                "per-frame measures of source, copy and solved",
+                measures,
+                true,
+            ),
+        ])
+    };
+    let a = sizes(frames)?;
+    let b = sizes(2 * frames)?;
+    let mut out = format!(
+        "\nBytes per frame of what a retarget builds, at the paper's density: the size at {} frames \
+         less the size at {frames}, over {frames} (fixed parts cancel). The whole-clip solve holds \
+         every row for the whole clip; a take solved in windows (`retarget/windows.rs`) holds the \
+         rows marked *window* for the windows in flight only (one per thread).\n\n\
+         | structure | bytes / frame | held |\n|---|---:|---|\n",
+        2 * frames
+    );
+    let (mut whole, mut clip_wide) = (0.0, 0.0);
+    for ((name, x, wide), (_, y, _)) in a.iter().zip(&b) {
+        let per = (*y as f64 - *x as f64) / frames as f64;
+        whole += per;
+        if *wide {
+            clip_wide += per;
+        }
+        out += &format!(
+            "| {name} | {per:.0} | {} |\n",
+            if *wide { "whole clip" } else { "window" }
+        );
+    }
+    out += &format!(
+        "| **total, whole-clip solve** | **{whole:.0}** | |\n| **total held for the whole clip, in windows** | **{clip_wide:.0}** | |\n"
+    );
     Ok(out)
 }
 

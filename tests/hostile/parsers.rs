@@ -505,7 +505,7 @@ fn accessor_counts_are_bounded_before_any_data_is_read() {
 #[test]
 fn a_take_too_long_to_retarget_is_refused_before_the_copy() {
     // Within every import limit (inspect reads it), but a retarget holds every frame several
-    // times over: 1,000,000 frames of 26 joints aborted after 10 s. 20,000 frames are refused
+    // times over: 1,000,000 frames of 26 joints aborted after 10 s. 200,000 frames are refused
     // by the scene limit before anything of the scene is built.
     let frames = tangent_core::limits::SCENE_FRAMES * 2;
     let mut text = format!("{BVH_HEAD}Frames: {frames}\nFrame Time: 0.001\n");

@@ -251,3 +251,48 @@ fn cancel_stops_a_windowed_solve_and_keeps_what_landed() {
         assert!(late < 1.0, "stopped {late} s after the cancel");
     }
 }
+
+#[test]
+fn a_coarse_start_converges_in_fewer_iterations_to_the_same_solve() {
+    use tangent_core::retarget::coarse::every;
+    let scene = builtin("builtin:clap", "builtin:heavy", 300);
+    // Every 4th frame, the last one kept.
+    let (c, picked) = every(&scene.copy, 4);
+    assert_eq!(picked.len(), 76);
+    assert_eq!((picked[1], picked[74], picked[75]), (4, 296, 299));
+    assert_eq!(c.frame_count(), 76);
+    assert_eq!(c.fps, scene.copy.fps / 4.0);
+    let n = c.joint_count;
+    assert_eq!(c.rotations[n..2 * n], scene.copy.rotations[4 * n..5 * n]);
+
+    let cancel = AtomicBool::new(false);
+    let mut from_copy = RetargetSettings::default();
+    from_copy.solve.iterations = 400;
+    from_copy.do_no_harm.enabled = false;
+    let mut coarse = from_copy.clone();
+    coarse.solve.coarse_step = 4;
+    let prepared = build_problem(&scene, &from_copy).unwrap();
+    let a = solve_prepared(&scene, &prepared, &from_copy, &cancel, |_| {});
+    let b = solve_prepared(&scene, &prepared, &coarse, &cancel, |_| {});
+    println!(
+        "from the copy: {} iterations to {:.6}; from the coarse solve: {} + {} coarse to {:.6}",
+        a.result.iterations,
+        a.result.total,
+        b.result.iterations,
+        b.result.coarse_iterations,
+        b.result.total
+    );
+    assert!(b.result.coarse_iterations > 0);
+    assert!(b.result.iterations < a.result.iterations);
+    assert!(
+        (b.result.total - a.result.total).abs() <= 0.02 * a.result.total,
+        "{} against {}",
+        b.result.total,
+        a.result.total
+    );
+    // Below the coarse level's frame floor, no coarse solve.
+    let short = builtin("builtin:clap", "builtin:heavy", 200);
+    let p = build_problem(&short, &coarse).unwrap();
+    let s = solve_prepared(&short, &p, &coarse, &cancel, |_| {});
+    assert_eq!(s.result.coarse_iterations, 0);
+}

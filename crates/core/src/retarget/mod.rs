@@ -1,6 +1,7 @@
 //! Retargeting: the skeletal copy (METHOD.md §2) and the scene it runs in, the problem the
 //! solver optimises (METHOD.md §5), the solver, and the report of measures.
 
+pub mod coarse;
 pub mod copy;
 pub mod do_no_harm;
 pub mod dump;

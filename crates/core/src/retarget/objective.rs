@@ -266,7 +266,7 @@ pub struct Problem {
     pub trust_root: f64,
 }
 
-/// Per-frame scratch, allocated once per problem.
+/// One frame's scratch: a chunk of frames reuses one, allocated once per problem.
 #[derive(Clone, Debug)]
 pub struct FrameWork {
     global: Vec<DAffine3>,
@@ -283,8 +283,18 @@ pub struct FrameWork {
 /// Workspace for evaluations of one problem.
 #[derive(Clone, Debug)]
 pub struct Workspace {
+    /// One frame's scratch per chunk of frames (a chunk's frames run one after another).
     work: Vec<FrameWork>,
+    /// Each frame's term values (summed in frame order, so the total does not depend on the
+    /// chunking).
+    terms: Vec<TermValues>,
+    /// Frames per chunk.
+    chunk: usize,
 }
+
+/// Chunks of frames per thread: enough to balance the load, few enough that the scratch does
+/// not grow with the clip (a frame's scratch is about 75 KB at the paper's density).
+const CHUNKS_PER_THREAD: usize = 4;
 
 impl Workspace {
     pub fn new(problem: &Problem) -> Self {
@@ -300,9 +310,27 @@ impl Workspace {
             wrenches: Wrenches::new(n),
             terms: TermValues::default(),
         };
+        let chunks = CHUNKS_PER_THREAD * rayon::current_num_threads().max(1);
+        let chunk = problem.frames.div_ceil(chunks).max(1);
         Workspace {
-            work: vec![fw; problem.frames],
+            work: vec![fw; problem.frames.div_ceil(chunk)],
+            terms: vec![TermValues::default(); problem.frames],
+            chunk,
         }
+    }
+
+    /// Bytes the workspace holds on the heap (for the benchmarks).
+    pub fn heap_bytes(&self) -> usize {
+        use std::mem::size_of_val;
+        let per = self.work.first().map_or(0, |w| {
+            size_of_val(&w.global[..])
+                + size_of_val(&w.skin[..])
+                + size_of_val(&w.positions[..])
+                + size_of_val(&w.frames[..])
+                + size_of_val(&w.grad_p[..])
+                + size_of_val(&w.grad_t[..])
+        });
+        per * self.work.len() + size_of_val(&self.terms[..])
     }
 }
 
@@ -354,20 +382,26 @@ impl Problem {
     ) -> (f64, TermValues) {
         let vpf = self.rig.vars_per_frame();
         grad.fill(0.0);
+        let chunk = ws.chunk;
         ws.work
             .par_iter_mut()
-            .zip(grad.par_chunks_mut(vpf))
+            .zip(grad.par_chunks_mut(vpf * chunk))
+            .zip(ws.terms.par_chunks_mut(chunk))
             .enumerate()
-            .for_each(|(f, (w, g))| {
-                if cancel.load(Ordering::Relaxed) {
-                    w.terms = TermValues::default();
-                    return;
+            .for_each(|(c, ((w, g), t))| {
+                for (i, (g, t)) in g.chunks_mut(vpf).zip(t.iter_mut()).enumerate() {
+                    if cancel.load(Ordering::Relaxed) {
+                        *t = TermValues::default();
+                        continue;
+                    }
+                    let f = c * chunk + i;
+                    self.frame(weights, f, &x[f * vpf..(f + 1) * vpf], g, w);
+                    *t = w.terms;
                 }
-                self.frame(weights, f, &x[f * vpf..(f + 1) * vpf], g, w)
             });
         let mut terms = TermValues::default();
-        for w in &ws.work {
-            terms += w.terms;
+        for t in &ws.terms {
+            terms += *t;
         }
         terms[Term::Smoothness] = self.smoothness(weights.smoothness, x, grad);
         (terms.total(), terms)

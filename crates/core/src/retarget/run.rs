@@ -233,7 +233,9 @@ pub fn solve_prepared(
     cancel: &AtomicBool,
     on_progress: impl FnMut(Progress),
 ) -> Solved {
-    let x0 = vec![0.0; prepared.problem.variable_count()];
+    let t = std::time::Instant::now();
+    let (x0, coarse_iterations) = start_of(scene, prepared, settings, cancel);
+    let coarse_s = t.elapsed().as_secs_f64();
     let mut result = solve(
         &prepared.problem,
         &settings.weights,
@@ -242,6 +244,8 @@ pub fn solve_prepared(
         cancel,
         on_progress,
     );
+    result.coarse_iterations = coarse_iterations;
+    result.seconds += coarse_s;
     let target_parts = ArmParts::new(
         &scene.target,
         &scene.target_map,
@@ -253,6 +257,21 @@ pub fn solve_prepared(
         clip: apply_solution(&prepared.problem, &scene.copy, &result.x),
         result,
         harm,
+    }
+}
+
+/// Where the solve of `prepared` starts: the copy, or the coarse solve's answer
+/// (`settings.solve.coarse_step`, [`super::coarse`]); and the coarse iterations taken.
+pub fn start_of(
+    scene: &Scene,
+    prepared: &Prepared,
+    settings: &RetargetSettings,
+    cancel: &AtomicBool,
+) -> (Vec<f64>, usize) {
+    let n = prepared.problem.variable_count();
+    match super::coarse::coarse_start(scene, settings, settings.solve.coarse_step, cancel) {
+        Ok(Some((x, it))) if x.len() == n => (x, it),
+        _ => (vec![0.0; n], 0),
     }
 }
 

@@ -19,6 +19,7 @@
 //! | `solve.tolerance` | `[0, 1]` |
 //! | `solve.memory` | `1..=limits::LBFGS_MEMORY` |
 //! | `solve.snapshot_every` | `0..=limits::ITERATIONS` |
+//! | `solve.coarse_step` | `0..=16` |
 //! | `penetration_near_arm_radii` | `(0, 100]` |
 //! | `foot_plant_speed` (m/s) | `[0, 100]` |
 //! | `foot_plant_height` (m) | `[0, 10]` |
@@ -378,7 +379,8 @@ impl SolveSettings {
             0,
             iterations,
             false,
-        )
+        )?;
+        count("coarse_step", self.coarse_step as u64, 0, 16, false)
     }
 }
 

@@ -23,6 +23,9 @@ pub struct SolveSettings {
     pub memory: usize,
     /// Send the current solution every this many iterations (0: never).
     pub snapshot_every: usize,
+    /// Start from a solve of every this-many-th frame ([`super::coarse`]; 0 or 1: from the
+    /// copy).
+    pub coarse_step: usize,
 }
 
 impl Default for SolveSettings {
@@ -32,6 +35,7 @@ impl Default for SolveSettings {
             tolerance: 1e-6,
             memory: 8,
             snapshot_every: 5,
+            coarse_step: 0,
         }
     }
 }
@@ -58,6 +62,8 @@ pub struct SolveResult {
     #[serde(skip)]
     pub x: Vec<f64>,
     pub iterations: usize,
+    /// Iterations of the coarse solves it started from ([`super::coarse`]; 0 from the copy).
+    pub coarse_iterations: usize,
     pub seconds: f64,
     pub stop: Stop,
     pub initial: f64,
@@ -130,6 +136,7 @@ pub fn solve(
     SolveResult {
         x,
         iterations,
+        coarse_iterations: 0,
         seconds: start.elapsed().as_secs_f64(),
         stop,
         initial,

@@ -212,6 +212,7 @@ pub fn solve_windows(
     let mut result = SolveResult {
         x: Vec::new(),
         iterations: 0,
+        coarse_iterations: 0,
         seconds: 0.0,
         stop: Stop::Converged,
         initial: 0.0,
@@ -238,8 +239,8 @@ pub fn solve_windows(
             &plan.window(range.clone()),
             None,
         )?;
-        let x0 = vec![0.0; prepared.problem.variable_count()];
-        let r = solve(
+        let (x0, coarse_iterations) = super::run::start_of(&sub, &prepared, settings, cancel);
+        let mut r = solve(
             &prepared.problem,
             &settings.weights,
             &x0,
@@ -247,6 +248,7 @@ pub fn solve_windows(
             cancel,
             |_| {},
         );
+        r.coarse_iterations = coarse_iterations;
         // Cancelled mid-solve: the window is left as the copy, unchecked (the check takes
         // seconds and would delay the stop).
         if cancel.load(Ordering::Relaxed) {
@@ -278,6 +280,7 @@ pub fn solve_windows(
             given_up.join(&w.given_up, range.start, own.clone());
             join_harm(&mut harm, &w.harm, range.start, own.clone());
             result.iterations += w.result.iterations;
+            result.coarse_iterations += w.result.coarse_iterations;
             result.initial += w.result.initial;
             result.total += w.result.total;
             result.terms += w.result.terms;
