@@ -150,10 +150,16 @@ pub fn run(args: &AnalyzeArgs) -> anyhow::Result<()> {
     let pb = super::spinner("loading and copying");
     let scene = Scene::load(&args.scene.spec())?;
     pb.set_message("sensors and pairs");
-    let prepared =
-        build_problem(&scene, &settings).map_err(|e| problem_error(e, args.settings.as_deref()))?;
-    pb.set_message("measuring");
-    let report = measure(&scene, &prepared, None);
+    // A long take is measured in bounded memory, as `retarget` solves it (in windows).
+    let report = if settings.windows.applies(scene.copy.frame_count()) {
+        tangent_core::retarget::windows::measure_copy_windows(&scene, &settings)
+            .map_err(|e| problem_error(e, args.settings.as_deref()))?
+    } else {
+        let prepared = build_problem(&scene, &settings)
+            .map_err(|e| problem_error(e, args.settings.as_deref()))?;
+        pb.set_message("measuring");
+        measure(&scene, &prepared, None)
+    };
     pb.finish_and_clear();
     println!("{} frames at {} fps", report.frames, report.fps);
     print_measures(&report);

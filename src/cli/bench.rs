@@ -241,7 +241,8 @@ struct SpeedCase {
     pairs: usize,
     problem_bytes: usize,
     evaluation_ms: f64,
-    solve: Option<(f64, usize)>,
+    /// Seconds, iterations, coarse iterations, how it stopped.
+    solve: Option<(f64, usize, usize, String)>,
 }
 
 /// [`SpeedCase`] for `scene` cut to `frames` frames with `settings`.
@@ -263,10 +264,15 @@ fn speed_case(
     let (t_eval, _) = time_ms(10, || p.evaluate(w, &x, &mut g, &mut ws).0);
     let solve = if solve {
         let cancel = std::sync::atomic::AtomicBool::new(false);
-        let (t, r) = time_ms(1, || {
-            tangent_core::retarget::solver::solve(p, w, &x, &settings.solve, &cancel, |_| {})
+        // As a retarget solves: from the coarse solve when `solve.coarse_step` asks for one.
+        let (t, (r, coarse)) = time_ms(1, || {
+            let (x0, coarse) =
+                tangent_core::retarget::run::start_of(&scene, &prepared, settings, &cancel);
+            let r =
+                tangent_core::retarget::solver::solve(p, w, &x0, &settings.solve, &cancel, |_| {});
+            (r, coarse)
         });
-        Some((t / 1e3, r.iterations))
+        Some((t / 1e3, r.iterations, coarse, format!("{:?}", r.stop)))
     } else {
         None
     };
@@ -286,10 +292,17 @@ fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
     let mut dense = RetargetSettings::default();
     dense.perception.sensors.l_count = 8;
     dense.perception.sensors.phi_count = 8;
+    let with_step = |s: &RetargetSettings, step: usize| {
+        let mut s = s.clone();
+        s.solve.coarse_step = step;
+        s
+    };
     let mut out = format!(
         "Scene: `{}` wearing `{}`, onto `{}` ({joints} joints); clip cycled to the frame counts below; \
          {} threads. Evaluation = objective + analytic gradient over all frames (median of 10); \
-         solve = L-BFGS from the copy with the default settings ({} iterations at most); problem = the \
+         solve = L-BFGS with the default settings ({} iterations at most per level), from the copy or from \
+         a solve of every 4th frame (`solve.coarse_step`, `retarget/coarse.rs`): iterations are the full \
+         solve's + the coarse one's, and the stop is the full solve's; problem = the \
          arrays the solver reads (`Problem::heap_bytes`), shared by every run: a run with new weights \
          copies none of it.\n\n\
          | case | sensors valid | pairs | frames | problem MB | evaluation ms | solve s | iterations |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
@@ -300,13 +313,21 @@ fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
         paper.solve.iterations,
     );
     for (name, settings) in [
-        ("paper density (4×4 per bone, L = 20)", &paper),
-        ("4× density (8×8 per bone, L = 20)", &dense),
+        (
+            "paper density (4×4 per bone, L = 20), from the copy",
+            with_step(&paper, 0),
+        ),
+        ("paper density, coarse to fine", with_step(&paper, 4)),
+        (
+            "4× density (8×8 per bone, L = 20), from the copy",
+            with_step(&dense, 0),
+        ),
+        ("4× density, coarse to fine", with_step(&dense, 4)),
     ] {
-        let c = speed_case(&scene, frames, settings, true)?;
-        let (ts, it) = c.solve.unwrap_or((0.0, 0));
+        let c = speed_case(&scene, frames, &settings, true)?;
+        let (ts, it, coarse, stop) = c.solve.unwrap_or((0.0, 0, 0, String::new()));
         out += &format!(
-            "| {name} | {} | {} | {frames} | {:.1} | {:.1} | {ts:.2} | {it} |\n",
+            "| {name} | {} | {} | {frames} | {:.1} | {:.1} | {ts:.2} | {it} + {coarse} coarse, {stop} |\n",
             c.sensors,
             c.pairs,
             c.problem_bytes as f64 / 1e6,

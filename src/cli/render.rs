@@ -119,10 +119,18 @@ pub fn run(args: &RenderArgs) -> anyhow::Result<()> {
             None => Default::default(),
         };
         let cancel = std::sync::atomic::AtomicBool::new(false);
-        let (_, solved) =
-            tangent_core::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
-                .map_err(anyhow::Error::msg)?;
-        Some(solved.clip)
+        if settings.windows.applies(scene.copy.frame_count()) {
+            // A long take, in windows (and so in bounded memory).
+            let w =
+                tangent_core::retarget::windows::solve_windows(&scene, &settings, &cancel, |_| {})
+                    .map_err(anyhow::Error::msg)?;
+            Some(w.solved.clip)
+        } else {
+            let (_, solved) =
+                tangent_core::retarget::run::solve_scene(&scene, &settings, &cancel, |_| {})
+                    .map_err(anyhow::Error::msg)?;
+            Some(solved.clip)
+        }
     } else {
         None
     };

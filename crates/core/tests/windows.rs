@@ -202,16 +202,25 @@ fn cancel_stops_a_windowed_solve_and_keeps_what_landed() {
     let r = solve_windows(&scene, &settings, &cancel, |_| {});
     assert!(matches!(r, Err(ProblemError::Cancelled)), "{:?}", r.err());
 
-    // Cancelled when the first windows land: the rest stay the copy.
+    // Cancelled when the first windows land: the rest stay the copy. Two threads, so two
+    // windows are in flight and the other seven never start.
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(2)
+        .build()
+        .unwrap();
     let cancel = AtomicBool::new(false);
     let mut landed: Vec<std::ops::Range<usize>> = Vec::new();
-    let w = solve_windows(&scene, &settings, &cancel, |e| {
-        if let WindowEvent::Landed { frames, .. } = e {
-            landed.push(frames);
-            cancel.store(true, Ordering::Relaxed);
-        }
-    })
-    .unwrap();
+    let w = pool
+        .install(|| {
+            solve_windows(&scene, &settings, &cancel, |e| {
+                if let WindowEvent::Landed { frames, .. } = e {
+                    landed.push(frames);
+                    cancel.store(true, Ordering::Relaxed);
+                }
+            })
+        })
+        .unwrap();
+    assert!(w.windows.len() > 2, "{:?}", w.windows);
     assert_eq!(w.solved.result.stop, Stop::Cancelled);
     assert!(!landed.is_empty());
     let vpf = w.solved.result.x.len() / 600;
@@ -233,6 +242,9 @@ fn cancel_stops_a_windowed_solve_and_keeps_what_landed() {
 
     // Cancelled from another thread mid-solve: it returns within one evaluation (the check
     // and the measures of a cancelled window are skipped). Loose bound: not a timing test.
+    // Solved far past convergence, so it is still running when the cancel comes.
+    settings.solve.iterations = 5000;
+    settings.solve.tolerance = 0.0;
     let cancel = AtomicBool::new(false);
     let (w, asked, end) = std::thread::scope(|s| {
         let asker = s.spawn(|| {
@@ -245,11 +257,10 @@ fn cancel_stops_a_windowed_solve_and_keeps_what_landed() {
         (w, asker.join().unwrap(), end)
     });
     let w = w.unwrap();
-    if w.solved.result.stop == Stop::Cancelled {
-        let late = end.saturating_duration_since(asked).as_secs_f64();
-        println!("stopped {late:.3} s after the cancel");
-        assert!(late < 1.0, "stopped {late} s after the cancel");
-    }
+    assert_eq!(w.solved.result.stop, Stop::Cancelled);
+    let late = end.saturating_duration_since(asked).as_secs_f64();
+    println!("stopped {late:.3} s after the cancel");
+    assert!(late < 1.0, "stopped {late} s after the cancel");
 }
 
 #[test]

@@ -770,19 +770,31 @@ impl EditorState {
         }
         let prepared = doc.perception().prepared.clone();
         let n = prepared.problem.variable_count();
+        // From the current solution, else from the copy, or from a coarse solve of every
+        // `coarse_step`-th frame (on the solver's thread).
         let x0 = match &doc.solution {
-            Some(s) if s.x.len() == n => s.x.clone(),
-            _ => vec![0.0; n],
+            Some(s) if s.x.len() == n => Some(s.x.clone()),
+            _ => None,
         };
         let offset = doc.solution.as_ref().map_or(0, |s| s.iterations);
         // A check of the previous solution still running would land on this run's start.
         self.jobs.forget(Work::Measure);
         let settings = &self.edits.settings;
         // The problem is shared with the run (an `Arc`), the weights are the run's own.
-        let job = SolverJob::start(
+        let start = {
+            let (scene, prepared, settings) =
+                (doc.loaded.scene.clone(), prepared.clone(), settings.clone());
+            move |cancel: &std::sync::atomic::AtomicBool| match x0 {
+                Some(x) => x,
+                None => {
+                    tangent_core::retarget::run::start_of(&scene, &prepared, &settings, cancel).0
+                }
+            }
+        };
+        let job = SolverJob::start_from(
             prepared.problem.clone(),
             settings.weights,
-            x0,
+            start,
             settings.solve,
         );
         self.solver = Some(Running {

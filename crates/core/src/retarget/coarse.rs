@@ -3,11 +3,14 @@
 //! frames, so its iterations cost a `step`-th as much; it settles the slow part of the motion,
 //! which is what most of the full solve's iterations go to.
 //!
+//! The coarse level is the same problem on fewer frames: the fine problem's sensors and pairs
+//! (chosen over every frame) and its feet's plan at the kept frames.
+//!
 //! The smoothness term penalises second differences of the variables per frame: on a grid
 //! `step` times coarser the same motion has `step²` times larger second differences, so the
 //! coarse problem's smoothness weight is divided by `step⁴` to ask for the same smoothness.
 
-use super::problem::{build_problem, ProblemError, RetargetSettings};
+use super::problem::{build_window, FootPlan, Perceived, Prepared, ProblemError, RetargetSettings};
 use super::scene::Scene;
 use super::solver::solve;
 use crate::rig::Clip;
@@ -40,18 +43,20 @@ pub fn every(clip: &Clip, step: usize) -> (Clip, Vec<usize>) {
 /// alone).
 const MIN_COARSE_FRAMES: usize = 60;
 
-/// The variables of every frame of `scene` (`frames × vars_per_frame`), from a solve of every
-/// `step`-th frame linearly interpolated, and the coarse iterations it took (every level);
-/// `None` when the clip is too short to coarsen. The coarse solve starts from a coarser one in
-/// turn, while the clip allows.
+/// The variables of every frame of `prepared` (`frames × vars_per_frame`), from a solve of
+/// every `step`-th frame of the same problem (the same sensors and pairs, the feet's plan at
+/// those frames) linearly interpolated, and the coarse iterations it took (every level); `None`
+/// when the clip is too short to coarsen. The coarse solve starts from a coarser one in turn,
+/// while the clip allows.
 pub fn coarse_start(
     scene: &Scene,
+    prepared: &Prepared,
     settings: &RetargetSettings,
     step: usize,
     cancel: &AtomicBool,
 ) -> Result<Option<(Vec<f64>, usize)>, ProblemError> {
     let frames = scene.copy.frame_count();
-    if step < 2 || frames / step < MIN_COARSE_FRAMES {
+    if step < 2 || frames / step < MIN_COARSE_FRAMES || prepared.problem.frames != frames {
         return Ok(None);
     }
     let mut coarse = scene.window(0..frames);
@@ -63,9 +68,27 @@ pub fn coarse_start(
     }
     let mut s = settings.clone();
     s.weights.smoothness /= (step as f64).powi(4);
-    let prepared = build_problem(&coarse, &s)?;
-    let p = &prepared.problem;
-    let (x0, below) = match coarse_start(&coarse, &s, step, cancel)? {
+    let fine = &prepared.problem;
+    let nf = fine.feet.len();
+    let plan = FootPlan {
+        feet: fine.feet.iter().map(|&t| (None, t)).collect(),
+        anchor: picked
+            .iter()
+            .flat_map(|&f| fine.foot_anchor[f * nf..(f + 1) * nf].iter().copied())
+            .collect(),
+        height: picked
+            .iter()
+            .flat_map(|&f| fine.foot_height[f * nf..(f + 1) * nf].iter().copied())
+            .collect(),
+    };
+    let perceived = Perceived {
+        source_sensors: prepared.source_sensors.clone(),
+        target_sensors: prepared.target_sensors.clone(),
+        pairs: prepared.pairs.clone(),
+    };
+    let coarse_prepared = build_window(&coarse, &s, perceived, &plan, None)?;
+    let p = &coarse_prepared.problem;
+    let (x0, below) = match coarse_start(&coarse, &coarse_prepared, &s, step, cancel)? {
         Some((x, it)) if x.len() == p.variable_count() => (x, it),
         _ => (vec![0.0; p.variable_count()], 0),
     };

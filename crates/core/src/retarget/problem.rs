@@ -140,10 +140,10 @@ pub enum ProblemError {
     /// Settings out of range (those given without a file: built in code or by the editor).
     #[error("bad settings: {0}")]
     Settings(SettingsError),
-    /// More pair-frames than [`crate::limits::PAIR_FRAMES`].
     /// Asked to stop while choosing a long take's pairs.
     #[error("cancelled")]
     Cancelled,
+    /// More pair-frames than [`crate::limits::PAIR_FRAMES`].
     #[error("{pairs} pairs × {frames} frames = {pair_frames} pair-frames: allowed at most {max} (fewer targets per part, fewer sensors or a shorter clip; {how})", pair_frames = pairs.saturating_mul(*frames), max = crate::limits::PAIR_FRAMES, how = crate::limits::HOW_TO_RAISE)]
     TooManyPairFrames { pairs: usize, frames: usize },
 }

@@ -1,7 +1,7 @@
 //! The measures of METHOD.md §6 for the source, the copy and the solved motion, as the CLI's
 //! reports and the editor's strip show them.
 
-use crate::perception::measures::contact::{arm_radius, contact_error_sums};
+use crate::perception::measures::contact::{arm_radius, contact_error_terms};
 use crate::perception::measures::fidelity::{fidelity, Fidelity, Performance};
 use crate::perception::measures::ground::{
     foot_skating, lowest_foot_cm, planted_feet, Floor, PlantRule,
@@ -145,24 +145,31 @@ pub fn contact_per_frame(
                 &own.positions
             }
         };
-        for f in 0..b - a {
-            let (fs, fc) = contact_error_sums(
-                &src_pos[f * s..(f + 1) * s],
-                &tgt.positions[f * s..(f + 1) * s],
-                1,
-                s,
-                hand_pairs,
-                src.radius,
-                r_tgt,
-            );
-            per_frame.push(if fc == 0 {
+        // Every term added to the clip's sum in frame then pair order, as one pass over the
+        // whole clip would (the same total to the last bit).
+        let mut frame_sums = vec![(0.0f64, 0usize); b - a];
+        contact_error_terms(
+            src_pos,
+            &tgt.positions,
+            b - a,
+            s,
+            hand_pairs,
+            src.radius,
+            r_tgt,
+            |f, e| {
+                frame_sums[f].0 += e;
+                frame_sums[f].1 += 1;
+                sum += e;
+                count += 1;
+            },
+        );
+        per_frame.extend(frame_sums.iter().map(|&(fs, fc)| {
+            if fc == 0 {
                 0.0
             } else {
                 (fs / fc as f64) as f32
-            });
-            sum += fs;
-            count += fc;
-        }
+            }
+        }));
     }
     (per_frame, (sum, count))
 }

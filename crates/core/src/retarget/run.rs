@@ -269,7 +269,13 @@ pub fn start_of(
     cancel: &AtomicBool,
 ) -> (Vec<f64>, usize) {
     let n = prepared.problem.variable_count();
-    match super::coarse::coarse_start(scene, settings, settings.solve.coarse_step, cancel) {
+    match super::coarse::coarse_start(
+        scene,
+        prepared,
+        settings,
+        settings.solve.coarse_step,
+        cancel,
+    ) {
         Ok(Some((x, it))) if x.len() == n => (x, it),
         _ => (vec![0.0; n], 0),
     }

@@ -162,12 +162,28 @@ impl SolverJob {
         x0: Vec<f64>,
         settings: SolveSettings,
     ) -> SolverJob {
+        SolverJob::start_from(problem, weights, move |_| x0, settings)
+    }
+
+    /// [`SolverJob::start`] from the variables `start` gives, computed on the solver's thread
+    /// (a coarse solve, [`super::run::start_of`]); it sees the job's cancel flag. A start of the
+    /// wrong length is the copy.
+    pub fn start_from(
+        problem: Arc<Problem>,
+        weights: Weights,
+        start: impl FnOnce(&AtomicBool) -> Vec<f64> + Send + 'static,
+        settings: SolveSettings,
+    ) -> SolverJob {
         let (tx, rx) = mpsc::channel();
         let cancel = Arc::new(AtomicBool::new(false));
         let flag = cancel.clone();
         let thread = std::thread::Builder::new()
             .name("tangent-solver".into())
             .spawn(move || {
+                let mut x0 = start(&flag);
+                if x0.len() != problem.variable_count() {
+                    x0 = vec![0.0; problem.variable_count()];
+                }
                 let result = solve(&problem, &weights, &x0, &settings, &flag, |p| {
                     let _ = tx.send(p);
                 });

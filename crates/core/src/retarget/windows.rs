@@ -91,13 +91,17 @@ impl WindowSettings {
     }
 }
 
-/// Windows solved at once: one per thread, so memory holds at most this many problems.
-pub fn in_flight() -> usize {
-    rayon::current_num_threads().max(1)
+/// Windows solved at once: one per thread, and no more than keep the pair-frames in memory
+/// within [`crate::limits::PAIR_FRAMES`] (`pairs` per frame, `window` frames each).
+pub fn in_flight(pairs: usize, window: usize) -> usize {
+    let fit = crate::limits::PAIR_FRAMES / pairs.saturating_mul(window).max(1);
+    rayon::current_num_threads().min(fit).max(1)
 }
 
 /// Each window's weight on its own frames (`window.len()` values): 1 inside, a smoothstep
-/// ramp across the frames shared with the window before and after.
+/// ramp across the frames shared with the window before and after. Where the layout spreads
+/// windows so that three share a frame the weights do not sum to 1: the join divides by their
+/// sum.
 fn blend_weights(windows: &[Range<usize>], k: usize) -> Vec<f64> {
     let w = &windows[k];
     let smooth = |t: f64| {
@@ -164,8 +168,9 @@ struct WindowResult {
     given_up: GivenUp,
 }
 
-/// A long take's solve: the clip, the optimiser's result summed over the windows, the check's
-/// report joined over the windows, and the contacts given up.
+/// A long take's solve: the clip, the optimiser's result over the windows (iterations summed;
+/// objective values weighted by the frames each window owns), the check's report joined over
+/// the windows, and the contacts given up.
 pub struct WindowedSolve {
     pub solved: Solved,
     pub given_up: GivenUp,
@@ -219,9 +224,10 @@ pub fn solve_windows(
         total: 0.0,
         terms: TermValues::default(),
     };
+    // Frames of windows that never land (cancelled) keep the copy: weight 0.
     let mut harm = HarmReport {
         checked: settings.do_no_harm.enabled,
-        weight: vec![1.0; frames],
+        weight: vec![0.0; frames],
         ..HarmReport::default()
     };
     let mut given_up = GivenUp::default();
@@ -262,7 +268,8 @@ pub fn solve_windows(
             given_up: prepared.given_up.clone(),
         }))
     };
-    for batch in (0..windows.len()).collect::<Vec<_>>().chunks(in_flight()) {
+    let batch_size = in_flight(perceived.pairs.len(), settings.windows.frames);
+    for batch in (0..windows.len()).collect::<Vec<_>>().chunks(batch_size) {
         let results: Vec<Result<Option<WindowResult>, ProblemError>> =
             batch.par_iter().map(|&k| solve_one(k)).collect();
         for (&k, r) in batch.iter().zip(results) {
@@ -281,9 +288,14 @@ pub fn solve_windows(
             join_harm(&mut harm, &w.harm, range.start, own.clone());
             result.iterations += w.result.iterations;
             result.coarse_iterations += w.result.coarse_iterations;
-            result.initial += w.result.initial;
-            result.total += w.result.total;
-            result.terms += w.result.terms;
+            // Each window's objective is a mean over its frames: weighted by the frames it
+            // owns, the sum is the clip's mean.
+            let share = own.len() as f64 / frames as f64;
+            result.initial += share * w.result.initial;
+            result.total += share * w.result.total;
+            for t in super::objective::Term::ALL {
+                result.terms[t] += share * w.result.terms[t];
+            }
             result.stop = worse_stop(result.stop, w.result.stop);
             done += 1;
             on_event(WindowEvent::Landed {
@@ -309,6 +321,7 @@ pub fn solve_windows(
             }
         }
     }
+    harm.blended.sort_by_key(|r| r.start);
     harm.blended_frames = harm.weight.iter().filter(|w| **w < 1.0).count();
     result.seconds = start.elapsed().as_secs_f64();
     let clip = apply_rig_solution(&rig, &scene.copy, &x);
@@ -359,14 +372,24 @@ fn join_harm(into: &mut HarmReport, part: &HarmReport, offset: usize, own: Range
     }
     into.rounds = into.rounds.max(part.rounds);
     into.smooth_s = into.smooth_s.max(part.smooth_s);
-    if into.whole_clip.is_none() {
-        if let Some(why) = &part.whole_clip {
-            into.whole_clip = Some(format!(
-                "frames {}–{} fell back to the copy: {why}",
-                offset + own.start,
-                offset + own.end - 1
-            ));
+    // A window that fell back whole is a blended run of the clip (weight 0), not the clip.
+    if part.whole_clip.is_some() && !own.is_empty() {
+        let mut why = Vec::new();
+        for r in &part.blended {
+            for h in &r.why {
+                if !why.contains(h) {
+                    why.push(*h);
+                }
+            }
         }
+        into.blended
+            .retain(|r| r.end <= offset + own.start || r.start >= offset + own.end);
+        into.blended.push(BlendedRange {
+            start: offset + own.start,
+            end: offset + own.end,
+            min_weight: 0.0,
+            why,
+        });
     }
     into.seconds += part.seconds;
 }
@@ -444,14 +467,20 @@ pub fn measure_copy_windows(
         &AtomicBool::new(false),
     )?;
     let [source_parts, target_parts] = super::run::arm_parts(scene);
-    Ok(measure_perceived(
+    let mut report = measure_perceived(
         scene,
         &perceived,
         None,
         &GivenUp::default(),
         [&source_parts, &target_parts],
         None,
-    ))
+    );
+    report.notes.push(
+        "a long take's contacts out of the target's reach are decided window by window when it \
+         is solved: the copy's report does not list them"
+            .into(),
+    );
+    Ok(report)
 }
 
 #[cfg(test)]
@@ -492,24 +521,49 @@ mod tests {
     }
 
     #[test]
-    fn blend_weights_sum_to_one_and_owners_partition() {
-        let ws = settings(100, 30).layout(777);
-        let mut sum = vec![0.0; 777];
-        let mut owners = vec![0; 777];
+    fn blend_weights_cover_every_frame_and_owners_partition() {
+        let mut layouts = vec![(777, 100, 30), (2401, 240, 120), (31, 16, 2), (26, 16, 7)];
+        for n in [17, 50, 333, 1000] {
+            for (w, o) in [(16, 0), (16, 1), (16, 8), (40, 20), (100, 3), (240, 48)] {
+                layouts.push((n, w, o));
+            }
+        }
+        for (n, w, o) in layouts {
+            let ws = settings(w, o).layout(n);
+            let mut sum = vec![0.0; n];
+            let mut owners = vec![0; n];
+            for k in 0..ws.len() {
+                for (i, b) in blend_weights(&ws, k).iter().enumerate() {
+                    assert!((0.0..=1.0).contains(b), "{b}");
+                    sum[ws[k].start + i] += b;
+                }
+                for f in own_frames(&ws, k) {
+                    owners[ws[k].start + f] += 1;
+                }
+            }
+            for f in 0..n {
+                // Two windows' ramps sum to 1; where three share a frame, a little more (the
+                // join divides by the sum).
+                assert!(
+                    (1.0 - 1e-12..1.1).contains(&sum[f]),
+                    "{n}/{w}/{o} frame {f}: {}",
+                    sum[f]
+                );
+                assert_eq!(owners[f], 1, "{n}/{w}/{o} frame {f}");
+            }
+        }
+        // With the default layout every frame's weights sum to exactly 1.
+        let ws = settings(240, 48).layout(5000);
+        let mut sum = vec![0.0; 5000];
         for k in 0..ws.len() {
             for (i, b) in blend_weights(&ws, k).iter().enumerate() {
                 sum[ws[k].start + i] += b;
             }
-            for f in own_frames(&ws, k) {
-                owners[ws[k].start + f] += 1;
-            }
         }
-        for f in 0..777 {
-            assert!((sum[f] - 1.0).abs() < 1e-12, "frame {f}: {}", sum[f]);
-            assert_eq!(owners[f], 1, "frame {f}");
-        }
+        assert!(sum.iter().all(|s| (s - 1.0).abs() < 1e-12));
         // The ramp is smooth: no step between neighbouring frames larger than the overlap's
         // share.
+        let ws = settings(100, 30).layout(777);
         let b = blend_weights(&ws, 1);
         for p in b.windows(2) {
             assert!((p[1] - p[0]).abs() < 2.0 / 30.0, "{p:?}");

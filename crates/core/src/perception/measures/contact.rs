@@ -43,15 +43,44 @@ pub fn contact_error_sums(
     r_src: f32,
     r_tgt: f32,
 ) -> (f64, usize) {
+    let mut sum = 0.0f64;
+    let mut count = 0usize;
+    contact_error_terms(
+        src_pos,
+        tgt_pos,
+        frames,
+        sensors,
+        pairs,
+        r_src,
+        r_tgt,
+        |_, e| {
+            count += 1;
+            sum += e;
+        },
+    );
+    (sum, count)
+}
+
+/// Every counted (pair, frame) entry of [`contact_error`], in frame then pair order:
+/// `visit(frame, error)` (0 where the target pair is no farther apart than the source's).
+#[allow(clippy::too_many_arguments)]
+pub fn contact_error_terms(
+    src_pos: &[Vec3],
+    tgt_pos: &[Vec3],
+    frames: usize,
+    sensors: usize,
+    pairs: &[(u32, u32)],
+    r_src: f32,
+    r_tgt: f32,
+    mut visit: impl FnMut(usize, f64),
+) {
     assert!(
         src_pos.len() >= frames * sensors && tgt_pos.len() >= frames * sensors,
         "sensor arrays shorter than frames × sensors"
     );
     if !(r_src > 0.0 && r_tgt > 0.0) {
-        return (0.0, 0);
+        return;
     }
-    let mut sum = 0.0f64;
-    let mut count = 0usize;
     for f in 0..frames {
         let s = &src_pos[f * sensors..(f + 1) * sensors];
         let t = &tgt_pos[f * sensors..(f + 1) * sensors];
@@ -61,15 +90,18 @@ pub fn contact_error_sums(
             if !(ds < 2.0 * r_src) {
                 continue;
             }
-            count += 1;
             let ns = ds / r_src;
             let nt = t[i].distance(t[j]) / r_tgt;
-            if nt > ns {
-                sum += ((ns - nt) as f64).powi(2);
-            }
+            visit(
+                f,
+                if nt > ns {
+                    ((ns - nt) as f64).powi(2)
+                } else {
+                    0.0
+                },
+            );
         }
     }
-    (sum, count)
 }
 
 /// The arm radius of a character (metres): the mean distance of the forearm vertices to the
