@@ -236,6 +236,11 @@ fn the_dumped_problem_holds_what_it_documents() {
     let o = &v["optimiser"];
     assert_eq!(o["method"], "lbfgs-armijo");
     assert_eq!(o["memory"], settings.solve.memory);
+    assert_eq!(o["coarse_step"], settings.solve.coarse_step);
+    assert_eq!(
+        o["coarse_min_frames"],
+        tangent_core::retarget::coarse::MIN_COARSE_FRAMES
+    );
     assert_eq!(o["armijo_c1"], tangent_core::retarget::lbfgs::ARMIJO_C1);
     assert_eq!(o["halvings"], tangent_core::retarget::lbfgs::HALVINGS);
     assert_eq!(

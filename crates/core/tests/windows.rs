@@ -278,6 +278,7 @@ fn a_coarse_start_converges_in_fewer_iterations_to_the_same_solve() {
 
     let cancel = AtomicBool::new(false);
     let mut from_copy = RetargetSettings::default();
+    from_copy.solve.coarse_step = 0;
     from_copy.solve.iterations = 400;
     from_copy.do_no_harm.enabled = false;
     let mut coarse = from_copy.clone();

@@ -41,7 +41,7 @@ pub fn every(clip: &Clip, step: usize) -> (Clip, Vec<usize>) {
 /// solve starts the next level worse than the copy does (measured: 300 frames at step 4 took
 /// 38 fine iterations from a 19-frame level under the 75-frame one, 22 from the 75-frame one
 /// alone).
-const MIN_COARSE_FRAMES: usize = 60;
+pub const MIN_COARSE_FRAMES: usize = 60;
 
 /// The variables of every frame of `prepared` (`frames × vars_per_frame`), from a solve of
 /// every `step`-th frame of the same problem (the same sensors and pairs, the feet's plan at

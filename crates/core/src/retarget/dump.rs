@@ -65,6 +65,11 @@ struct Dump<'a> {
 #[derive(Serialize)]
 struct Optimiser {
     method: &'static str,
+    /// The start: the copy (0 or 1), or a solve of every this-many-th frame, interpolated
+    /// (`retarget/coarse.rs`; clips of at least 60 × this many frames).
+    coarse_step: usize,
+    /// The fewest frames a coarse level keeps.
+    coarse_min_frames: usize,
     memory: usize,
     max_iterations: usize,
     /// Stop when `(f_prev − f) / max(|f|, 1)` falls below this.
@@ -169,6 +174,8 @@ pub fn problem_json(
         probe_weight: super::objective::PROBE_WEIGHT,
         optimiser: Optimiser {
             method: "lbfgs-armijo",
+            coarse_step: settings.solve.coarse_step,
+            coarse_min_frames: super::coarse::MIN_COARSE_FRAMES,
             memory: settings.solve.memory.clamp(1, crate::limits::LBFGS_MEMORY),
             max_iterations: settings.solve.iterations.min(crate::limits::ITERATIONS),
             tolerance: settings.solve.tolerance,

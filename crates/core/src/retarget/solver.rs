@@ -24,7 +24,9 @@ pub struct SolveSettings {
     /// Send the current solution every this many iterations (0: never).
     pub snapshot_every: usize,
     /// Start from a solve of every this-many-th frame ([`super::coarse`]; 0 or 1: from the
-    /// copy).
+    /// copy). 4 by default: on the quality benchmark's clips long enough for it (240 frames and
+    /// more) the same measures, and the full solve converges in about 10 iterations instead of
+    /// stopping at 80.
     pub coarse_step: usize,
 }
 
@@ -35,7 +37,7 @@ impl Default for SolveSettings {
             tolerance: 1e-6,
             memory: 8,
             snapshot_every: 5,
-            coarse_step: 0,
+            coarse_step: 4,
         }
     }
 }
