@@ -751,21 +751,26 @@ pub fn build_window(
 
 /// The target clip for solution `x`: the copy with the rotation changes and root shift applied.
 pub fn apply_solution(problem: &Problem, copy: &Clip, x: &[f64]) -> Clip {
+    apply_rig_solution(&problem.rig, copy, x)
+}
+
+/// The target clip for the variables `x` of every frame on `rig`: the copy with the rotation
+/// changes and the root shift applied.
+pub fn apply_rig_solution(rig: &Rig, copy: &Clip, x: &[f64]) -> Clip {
     let mut out = copy.clone();
-    let vpf = problem.rig.vars_per_frame();
-    let nv = problem.rig.var_joints.len();
-    for f in 0..problem.frames {
+    let vpf = rig.vars_per_frame();
+    let nv = rig.var_joints.len();
+    for f in 0..copy.frame_count().min(x.len() / vpf.max(1)) {
         let xf = &x[f * vpf..(f + 1) * vpf];
         let rot = out.rotations_at_mut(f);
-        for (v, &j) in problem.rig.var_joints.iter().enumerate() {
+        for (v, &j) in rig.var_joints.iter().enumerate() {
             let d = DVec3::new(xf[3 * v], xf[3 * v + 1], xf[3 * v + 2]);
             rot[j] = (rot[j].as_dquat() * DQuat::from_scaled_axis(d))
                 .normalize()
                 .as_quat();
         }
         let t = out.translations_at_mut(f);
-        let r = problem.rig.root;
-        t[r] += Vec3::new(
+        t[rig.root] += Vec3::new(
             xf[3 * nv] as f32,
             xf[3 * nv + 1] as f32,
             xf[3 * nv + 2] as f32,

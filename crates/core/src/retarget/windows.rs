@@ -30,7 +30,6 @@ use super::scene::Scene;
 use super::solver::{solve, SolveResult};
 use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
 use crate::rig::Clip;
-use glam::{DQuat, DVec3, Vec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
@@ -324,7 +323,7 @@ pub fn solve_windows(
     harm.blended.sort_by_key(|r| r.start);
     harm.blended_frames = harm.weight.iter().filter(|w| **w < 1.0).count();
     result.seconds = start.elapsed().as_secs_f64();
-    let clip = apply_rig_solution(&rig, &scene.copy, &x);
+    let clip = super::problem::apply_rig_solution(&rig, &scene.copy, &x);
     result.x = x;
     Ok(WindowedSolve {
         solved: Solved { clip, result, harm },
@@ -392,31 +391,6 @@ fn join_harm(into: &mut HarmReport, part: &HarmReport, offset: usize, own: Range
         });
     }
     into.seconds += part.seconds;
-}
-
-/// The target clip for the variables `x` of every frame on `rig`: the copy with the rotation
-/// changes and the root shift applied.
-pub fn apply_rig_solution(rig: &super::kinematics::Rig, copy: &Clip, x: &[f64]) -> Clip {
-    let mut out = copy.clone();
-    let vpf = rig.vars_per_frame();
-    let nv = rig.var_joints.len();
-    for f in 0..copy.frame_count().min(x.len() / vpf.max(1)) {
-        let xf = &x[f * vpf..(f + 1) * vpf];
-        let rot = out.rotations_at_mut(f);
-        for (v, &j) in rig.var_joints.iter().enumerate() {
-            let d = DVec3::new(xf[3 * v], xf[3 * v + 1], xf[3 * v + 2]);
-            rot[j] = (rot[j].as_dquat() * DQuat::from_scaled_axis(d))
-                .normalize()
-                .as_quat();
-        }
-        let t = out.translations_at_mut(f);
-        t[rig.root] += Vec3::new(
-            xf[3 * nv] as f32,
-            xf[3 * nv + 1] as f32,
-            xf[3 * nv + 2] as f32,
-        );
-    }
-    out
 }
 
 /// The whole job on a long take: solve in windows, then measure source, copy and solution over
