@@ -88,11 +88,18 @@ fn run_controls(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) 
         let total = run.iterations.max(1);
         let (it, loss, secs) = run.last.unwrap_or((run.iteration_offset, f64::NAN, 0.0));
         let done = it.saturating_sub(run.iteration_offset);
-        ui.add(
-            egui::ProgressBar::new(done as f32 / total as f32).text(format!(
-                "iteration {done}/{total} · loss {loss:.4} · {secs:.1} s"
-            )),
-        );
+        let text = if run.last.is_none() && run.coarse_first() {
+            "starting from a solve of every few frames…".to_string()
+        } else if done == 0 {
+            "starting…".to_string()
+        } else {
+            // At the cap at the latest: the solve usually converges sooner.
+            let left = secs / done as f64 * total.saturating_sub(done) as f64;
+            format!(
+                "iteration {done}/{total} · loss {loss:.4} · {secs:.1} s · at most {left:.0} s left"
+            )
+        };
+        ui.add(egui::ProgressBar::new(done as f32 / total as f32).text(text));
     } else if state.run_pending() {
         ui.add(
             egui::ProgressBar::new(0.0)
@@ -100,14 +107,31 @@ fn run_controls(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) 
                 .animate(true),
         );
     } else if let Some(sol) = doc.and_then(|d| d.solution.as_ref()) {
+        // The coarse solve it started from, when there was one.
+        let coarse = |r: &tangent_core::retarget::solver::SolveResult| {
+            if r.coarse_iterations > 0 {
+                format!(" (+ {} on every few frames first)", r.coarse_iterations)
+            } else {
+                String::new()
+            }
+        };
         match &sol.result {
             Some(r) if state.options().hide_timings => ui.label(format!(
-                "solved: {} iterations, loss {:.4} to {:.4} ({:?})",
-                r.iterations, r.initial, r.total, r.stop
+                "solved: {} iterations{}, loss {:.4} to {:.4} ({:?})",
+                r.iterations,
+                coarse(r),
+                r.initial,
+                r.total,
+                r.stop
             )),
             Some(r) => ui.label(format!(
-                "solved: {} iterations in {:.1} s, loss {:.4} to {:.4} ({:?})",
-                r.iterations, r.seconds, r.initial, r.total, r.stop
+                "solved: {} iterations{} in {:.1} s, loss {:.4} to {:.4} ({:?})",
+                r.iterations,
+                coarse(r),
+                r.seconds,
+                r.initial,
+                r.total,
+                r.stop
             )),
             None => ui.label(format!("stopped after {} iterations", sol.iterations)),
         };

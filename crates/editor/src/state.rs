@@ -86,6 +86,18 @@ pub struct Running {
     settings: RetargetSettings,
 }
 
+impl Running {
+    /// Whether this run starts from a coarse solve ([`tangent_core::retarget::coarse`]), which
+    /// reports no iterations while it runs.
+    pub fn coarse_first(&self) -> bool {
+        let step = self.settings.solve.coarse_step;
+        self.iteration_offset == 0
+            && step >= 2
+            && self.prepared.problem.frames / step
+                >= tangent_core::retarget::coarse::MIN_COARSE_FRAMES
+    }
+}
+
 /// The open scene and its solution.
 pub struct Doc {
     pub loaded: Loaded,
@@ -785,10 +797,8 @@ impl EditorState {
             let (scene, prepared, settings) =
                 (doc.loaded.scene.clone(), prepared.clone(), settings.clone());
             move |cancel: &std::sync::atomic::AtomicBool| match x0 {
-                Some(x) => x,
-                None => {
-                    tangent_core::retarget::run::start_of(&scene, &prepared, &settings, cancel).0
-                }
+                Some(x) => (x, 0),
+                None => tangent_core::retarget::run::start_of(&scene, &prepared, &settings, cancel),
             }
         };
         let job = SolverJob::start_from(

@@ -164,16 +164,17 @@ impl SolverJob {
         x0: Vec<f64>,
         settings: SolveSettings,
     ) -> SolverJob {
-        SolverJob::start_from(problem, weights, move |_| x0, settings)
+        SolverJob::start_from(problem, weights, move |_| (x0, 0), settings)
     }
 
-    /// [`SolverJob::start`] from the variables `start` gives, computed on the solver's thread
-    /// (a coarse solve, [`super::run::start_of`]); it sees the job's cancel flag. A start of the
-    /// wrong length is the copy.
+    /// [`SolverJob::start`] from the variables `start` gives, with the coarse iterations it
+    /// took, computed on the solver's thread (a coarse solve, [`super::run::start_of`]); it sees
+    /// the job's cancel flag. A start of the wrong length is the copy. The result's seconds
+    /// include the start's.
     pub fn start_from(
         problem: Arc<Problem>,
         weights: Weights,
-        start: impl FnOnce(&AtomicBool) -> Vec<f64> + Send + 'static,
+        start: impl FnOnce(&AtomicBool) -> (Vec<f64>, usize) + Send + 'static,
         settings: SolveSettings,
     ) -> SolverJob {
         let (tx, rx) = mpsc::channel();
@@ -182,13 +183,17 @@ impl SolverJob {
         let thread = std::thread::Builder::new()
             .name("tangent-solver".into())
             .spawn(move || {
-                let mut x0 = start(&flag);
+                let t = Instant::now();
+                let (mut x0, coarse) = start(&flag);
                 if x0.len() != problem.variable_count() {
                     x0 = vec![0.0; problem.variable_count()];
                 }
-                let result = solve(&problem, &weights, &x0, &settings, &flag, |p| {
+                let start_s = t.elapsed().as_secs_f64();
+                let mut result = solve(&problem, &weights, &x0, &settings, &flag, |p| {
                     let _ = tx.send(p);
                 });
+                result.coarse_iterations = coarse;
+                result.seconds += start_s;
                 let _ = tx.send(Progress::Done(result));
             })
             .expect("spawn solver thread");
