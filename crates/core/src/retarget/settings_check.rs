@@ -635,6 +635,21 @@ mod tests {
             "trust_deg is inf: allowed a number in [0, 180]"
         );
         assert_eq!(
+            err(|s| s.windows.overlap = 121),
+            "windows.overlap is 121: allowed 0..=120"
+        );
+        assert_eq!(
+            err(|s| s.windows.frames = 8),
+            format!(
+                "windows.frames is 8: allowed 16..=2000 ({})",
+                limits::HOW_TO_RAISE
+            )
+        );
+        assert_eq!(
+            err(|s| s.solve.coarse_step = 17),
+            "solve.coarse_step is 17: allowed 0..=16"
+        );
+        assert_eq!(
             err(|s| s.perception.sensors.crown = 100),
             "perception.sensors.crown is 100: allowed 0..=64"
         );
