@@ -16,7 +16,9 @@ pub const TEXTURE_BYTES: u64 = 256 << 20;
 /// Frames of a scene's clip (the source's motion, and so the copy's). A long take is solved in
 /// windows ([`crate::retarget::windows`]): the whole clip holds only its clips, the solution
 /// and per-frame measures (a few KB a frame; see docs/benchmarks.md), so 100,000 frames (28
-/// minutes at 60 fps) stay within about 1 GB plus the windows in flight.
+/// minutes at 60 fps) stay within about 1 GB plus the windows in flight. The editor still
+/// solves a clip whole, so there [`PAIR_FRAMES`] bounds it (about 6,000 frames at the paper's
+/// density).
 pub const SCENE_FRAMES: usize = 100_000;
 /// Frames of one window of a long take (`windows.frames`): a window holds its problem, about
 /// 225 KB a frame at the paper's density, one per thread.
