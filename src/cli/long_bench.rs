@@ -9,9 +9,9 @@ use std::path::PathBuf;
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use tangent_core::retarget::problem::RetargetSettings;
-use tangent_core::retarget::run::{measure, solve_prepared};
+use tangent_core::retarget::run::{measure, retarget};
 use tangent_core::retarget::scene::Scene;
-use tangent_core::retarget::windows::{measure_copy_windows, retarget_windows};
+use tangent_core::retarget::windows::measure_copy_windows;
 
 /// What to do with the take.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
@@ -31,6 +31,7 @@ pub struct LongRow {
     pub seconds: f64,
     /// The process's peak resident memory (KB, `getrusage` max RSS).
     pub max_rss_kb: u64,
+    /// Windows solved (0 for a copy, 1 for a whole solve).
     pub windows: usize,
     pub iterations: usize,
     pub stop: String,
@@ -66,21 +67,16 @@ pub fn long_run(
         p.clip = cycled(&p.clip, frames);
     }
     let windowed = settings.windows.applies(frames);
-    let cancel = AtomicBool::new(false);
-    let (clip, report) = match (mode, windowed) {
-        (LongMode::Copy, true) => (scene.copy.clone(), measure_copy_windows(&scene, settings)?),
-        (LongMode::Solve, true) => retarget_windows(&scene, settings, &cancel, |_| {})?,
-        (LongMode::Copy, false) => {
+    let (clip, report) = match mode {
+        LongMode::Copy if windowed => (scene.copy.clone(), measure_copy_windows(&scene, settings)?),
+        LongMode::Copy => {
             let prepared = tangent_core::retarget::problem::build_problem(&scene, settings)?;
             (scene.copy.clone(), measure(&scene, &prepared, None))
         }
-        (LongMode::Solve, false) => {
-            let prepared = tangent_core::retarget::problem::build_problem(&scene, settings)?;
-            let solved = solve_prepared(&scene, &prepared, settings, &cancel, |_| {});
-            let mut report = measure(&scene, &prepared, Some(&solved.clip));
-            let clip = solved.clip.clone();
-            solved.into_report(&mut report);
-            (clip, report)
+        // As `tangent retarget` does it: whole, or in windows.
+        LongMode::Solve => {
+            let done = retarget(&scene, settings, &AtomicBool::new(false), |_| {})?;
+            (done.clip, done.report)
         }
     };
     let dir = tempfile::tempdir()?;
@@ -90,10 +86,11 @@ pub fn long_run(
         &dir.path().join("long.glb"),
         &[],
     )?;
-    let windows = if windowed {
-        settings.windows.layout(frames).len()
-    } else {
-        1
+    // Windows solved (a copy is measured, not solved in windows).
+    let windows = match mode {
+        LongMode::Copy => 0,
+        LongMode::Solve if windowed => settings.windows.layout(frames).len(),
+        LongMode::Solve => 1,
     };
     Ok(LongRow {
         frames,
@@ -194,11 +191,15 @@ pub fn long(
             ),
             _ => "–".into(),
         };
+        let windows = if r.windows == 0 {
+            "–".to_string()
+        } else {
+            r.windows.to_string()
+        };
         out += &format!(
-            "| {:?} | {} | {} | {:.1} | {:.2} | {:.0} | {growth} | {} | {} | {:.2} → {} |\n",
+            "| {:?} | {} | {windows} | {:.1} | {:.2} | {:.0} | {growth} | {} | {} | {:.2} → {} |\n",
             r.mode,
             r.frames,
-            r.windows,
             r.seconds,
             1e3 * r.seconds / r.frames as f64,
             r.max_rss_kb as f64 / 1024.0,

@@ -12,7 +12,9 @@ use tangent_core::retarget::problem::{build_problem, RetargetSettings};
 use tangent_core::retarget::run::{measure, solve_prepared, Report};
 use tangent_core::retarget::scene::Scene;
 use tangent_core::retarget::solver::Progress;
-use tangent_core::retarget::windows::{measure_copy_windows, retarget_windows, WindowEvent};
+use tangent_core::retarget::windows::{
+    measure_copy_windows, report_windows, solve_windows, WindowEvent,
+};
 use tangent_core::rig::Clip;
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
@@ -81,7 +83,7 @@ fn long_take(
             pb.set_message(format!("choosing pairs over {frames} frames"));
             let cancel = AtomicBool::new(false);
             let mut bar: Option<indicatif::ProgressBar> = None;
-            let (clip, report) = retarget_windows(scene, settings, &cancel, |e| match e {
+            let solved = solve_windows(scene, settings, &cancel, |e| match e {
                 WindowEvent::Started { frames, .. } => {
                     pb.finish_and_clear();
                     let b = super::frames_bar(frames as u64);
@@ -103,6 +105,10 @@ fn long_take(
             if let Some(b) = bar {
                 b.finish_and_clear();
             }
+            // Measuring source, copy and solution over the whole take takes a while too.
+            let measuring = super::spinner(&format!("measuring {frames} frames"));
+            let (report, clip) = report_windows(scene, solved);
+            measuring.finish_and_clear();
             let iterations = report.solve.as_ref().map_or(0, |s| s.iterations);
             Ok((clip, report, iterations))
         }

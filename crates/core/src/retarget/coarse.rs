@@ -10,7 +10,7 @@
 //! `step` times coarser the same motion has `step²` times larger second differences, so the
 //! coarse problem's smoothness weight is divided by `step⁴` to ask for the same smoothness.
 
-use super::problem::{build_window, FootPlan, Perceived, Prepared, ProblemError, RetargetSettings};
+use super::problem::{build_window, FootPlan, Prepared, ProblemError, RetargetSettings};
 use super::scene::Scene;
 use super::solver::solve;
 use crate::rig::Clip;
@@ -81,12 +81,7 @@ pub fn coarse_start(
             .flat_map(|&f| fine.foot_height[f * nf..(f + 1) * nf].iter().copied())
             .collect(),
     };
-    let perceived = Perceived {
-        source_sensors: prepared.source_sensors.clone(),
-        target_sensors: prepared.target_sensors.clone(),
-        pairs: prepared.pairs.clone(),
-    };
-    let coarse_prepared = build_window(&coarse, &s, perceived, &plan, None)?;
+    let coarse_prepared = build_window(&coarse, &s, prepared.perceived(), &plan, None)?;
     let p = &coarse_prepared.problem;
     let (x0, below) = match coarse_start(&coarse, &coarse_prepared, &s, step, cancel)? {
         Some((x, it)) if x.len() == p.variable_count() => (x, it),

@@ -144,7 +144,7 @@ pub enum ProblemError {
     #[error("cancelled")]
     Cancelled,
     /// More pair-frames than [`crate::limits::PAIR_FRAMES`].
-    #[error("{pairs} pairs × {frames} frames = {pair_frames} pair-frames: allowed at most {max} (fewer targets per part, fewer sensors or a shorter clip; {how})", pair_frames = pairs.saturating_mul(*frames), max = crate::limits::PAIR_FRAMES, how = crate::limits::HOW_TO_RAISE)]
+    #[error("{pairs} pairs × {frames} frames = {pair_frames} pair-frames: allowed at most {max} (fewer targets per part, fewer sensors or a shorter clip; `tangent retarget` solves a take longer than `windows.whole_up_to` frames in windows; {how})", pair_frames = pairs.saturating_mul(*frames), max = crate::limits::PAIR_FRAMES, how = crate::limits::HOW_TO_RAISE)]
     TooManyPairFrames { pairs: usize, frames: usize },
 }
 
@@ -388,6 +388,43 @@ pub struct Perceived {
     pub source_sensors: SensorSet,
     pub target_sensors: SensorSet,
     pub pairs: PairSet,
+}
+
+/// [`Perceived`] borrowed (from a [`Perceived`] or a [`Prepared`]): what the measures read.
+#[derive(Clone, Copy, Debug)]
+pub struct Seen<'a> {
+    pub source_sensors: &'a SensorSet,
+    pub target_sensors: &'a SensorSet,
+    pub pairs: &'a PairSet,
+}
+
+impl Perceived {
+    pub fn seen(&self) -> Seen<'_> {
+        Seen {
+            source_sensors: &self.source_sensors,
+            target_sensors: &self.target_sensors,
+            pairs: &self.pairs,
+        }
+    }
+}
+
+impl Prepared {
+    pub fn seen(&self) -> Seen<'_> {
+        Seen {
+            source_sensors: &self.source_sensors,
+            target_sensors: &self.target_sensors,
+            pairs: &self.pairs,
+        }
+    }
+
+    /// What spans this problem's clip, copied (a coarse level or a window builds from it).
+    pub fn perceived(&self) -> Perceived {
+        Perceived {
+            source_sensors: self.source_sensors.clone(),
+            target_sensors: self.target_sensors.clone(),
+            pairs: self.pairs.clone(),
+        }
+    }
 }
 
 /// Sensors on both bodies, and the pair count refused when `problem_frames` frames of it

@@ -3,7 +3,7 @@
 
 use super::do_no_harm::HarmReport;
 use super::problem::{
-    apply_solution, build_problem, Perceived, Prepared, ProblemError, RetargetSettings,
+    apply_solution, build_problem, Prepared, ProblemError, RetargetSettings, Seen,
 };
 use super::reach::GivenUp;
 use super::report::{contact_pairs, measure_source, measure_target, Measures, SourceSide};
@@ -114,14 +114,9 @@ pub fn measure_with(
     target_parts: &ArmParts,
     solved: Option<&Clip>,
 ) -> Report {
-    let perceived = Perceived {
-        source_sensors: prepared.source_sensors.clone(),
-        target_sensors: prepared.target_sensors.clone(),
-        pairs: prepared.pairs.clone(),
-    };
     measure_perceived(
         scene,
-        &perceived,
+        prepared.seen(),
         Some(&prepared.source_posed),
         &prepared.given_up,
         [source_parts, target_parts],
@@ -129,20 +124,20 @@ pub fn measure_with(
     )
 }
 
-/// The report of `scene` from what spans its clip ([`Perceived`]): the source's sensors
+/// The report of `scene` from what spans its clip ([`Seen`]): the source's sensors
 /// posed through the whole clip when at hand (`posed`), else posed a chunk at a time, so a
 /// long take is measured in bounded memory. `parts` are the source's and target's
 /// [`ArmParts`].
 pub fn measure_perceived(
     scene: &Scene,
-    perceived: &Perceived,
+    perceived: Seen,
     posed: Option<&crate::perception::sensors::PosedSensors>,
     given_up: &GivenUp,
     [source_parts, target_parts]: [&ArmParts; 2],
     solved: Option<&Clip>,
 ) -> Report {
-    let src = source_side(scene, &perceived.source_sensors, posed);
-    let hand_pairs = contact_pairs(&perceived.source_sensors, &perceived.pairs);
+    let src = source_side(scene, perceived.source_sensors, posed);
+    let hand_pairs = contact_pairs(perceived.source_sensors, perceived.pairs);
     let performer = scene.performance();
     let target = |clip: &Clip| {
         measure_target(
@@ -150,7 +145,7 @@ pub fn measure_perceived(
             &scene.target,
             &scene.target_map,
             target_parts,
-            &perceived.target_sensors,
+            perceived.target_sensors,
             clip,
             &scene.copy,
             &hand_pairs,

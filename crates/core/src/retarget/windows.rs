@@ -412,7 +412,7 @@ pub fn report_windows(scene: &Scene, w: WindowedSolve) -> (Report, Clip) {
     let [source_parts, target_parts] = super::run::arm_parts(scene);
     let mut report = measure_perceived(
         scene,
-        &w.perceived,
+        w.perceived.seen(),
         None,
         &w.given_up,
         [&source_parts, &target_parts],
@@ -443,7 +443,7 @@ pub fn measure_copy_windows(
     let [source_parts, target_parts] = super::run::arm_parts(scene);
     let mut report = measure_perceived(
         scene,
-        &perceived,
+        perceived.seen(),
         None,
         &GivenUp::default(),
         [&source_parts, &target_parts],
