@@ -186,7 +186,7 @@ pub fn solve_windows(
     scene: &Scene,
     settings: &RetargetSettings,
     cancel: &AtomicBool,
-    on_event: impl FnMut(WindowEvent),
+    mut on_event: impl FnMut(WindowEvent),
 ) -> Result<WindowedSolve, ProblemError> {
     let start = Instant::now();
     let frames = scene.copy.frame_count();
@@ -206,7 +206,6 @@ pub fn solve_windows(
         &PenetrationSettings::default(),
     );
     let vpf = rig.vars_per_frame();
-    let mut on_event = on_event;
     on_event(WindowEvent::Started {
         windows: windows.len(),
         frames,
