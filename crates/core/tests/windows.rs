@@ -308,3 +308,50 @@ fn a_coarse_start_converges_in_fewer_iterations_to_the_same_solve() {
     let s = solve_prepared(&short, &p, &coarse, &cancel, |_| {});
     assert_eq!(s.result.coarse_iterations, 0);
 }
+
+#[test]
+fn the_check_of_a_long_take_posed_a_chunk_at_a_time_is_the_whole_clip_check() {
+    use tangent_core::perception::measures::penetration::{ArmParts, PenetrationSettings};
+    use tangent_core::retarget::do_no_harm::{check, check_input, CheckInput};
+    use tangent_core::retarget::solver::solve;
+    // Longer than a pose chunk (256 frames), so the chunks meet inside the clip.
+    let scene = builtin("builtin:clap", "builtin:heavy", 300);
+    let mut settings = RetargetSettings::default();
+    settings.solve.iterations = 15;
+    settings.solve.coarse_step = 0;
+    let prepared = build_problem(&scene, &settings).unwrap();
+    let x0 = vec![0.0; prepared.problem.variable_count()];
+    let cancel = AtomicBool::new(false);
+    let r = solve(
+        &prepared.problem,
+        &settings.weights,
+        &x0,
+        &settings.solve,
+        &cancel,
+        |_| {},
+    );
+    let parts = ArmParts::new(
+        &scene.target,
+        &scene.target_map,
+        &PenetrationSettings::default(),
+    );
+    // A rule tight enough that the check blends some frames back.
+    let mut rule = settings.do_no_harm;
+    rule.pose_deg = 2.0;
+    let (x_whole, whole) = check(&scene, &prepared, &parts, &r.x, &rule);
+    let input = CheckInput {
+        rig: &prepared.problem.rig,
+        seen: prepared.seen(),
+        source_posed: None,
+    };
+    let (x_chunked, chunked) = check_input(&scene, input, &parts, &r.x, &rule);
+    println!(
+        "blended {} of 300 frames in {} rounds",
+        whole.blended_frames, whole.rounds
+    );
+    assert!(whole.checked && whole.blended_frames > 0, "{:?}", whole.summary(300));
+    assert_eq!(whole.weight, chunked.weight);
+    assert_eq!(whole.blended_frames, chunked.blended_frames);
+    assert_eq!(whole.whole_clip, chunked.whole_clip);
+    assert_eq!(x_whole, x_chunked);
+}

@@ -23,10 +23,12 @@
 //! frame is held only as tightly as the clip needed (a ramp frame left between two rounds is
 //! judged with the clip).
 
-use super::problem::{apply_solution, Prepared};
-use super::report::contact_pairs;
+use super::problem::{apply_rig_solution, Prepared, Seen};
+use super::report::{contact_pairs, contact_sums_per_frame, SourceSide};
 use super::scene::Scene;
-use crate::perception::measures::contact::{arm_radius, contact_error_sums};
+use crate::perception::measures::contact::arm_radius;
+use crate::perception::sensors::{PosedSensors, SensorSet};
+use crate::retarget::kinematics::Rig;
 use crate::perception::measures::ground::{lowest_foot_cm, planted_foot_speeds, PlantRule};
 use crate::perception::measures::penetration::ArmParts;
 use crate::perception::measures::planted_feet;
@@ -244,18 +246,44 @@ impl Signals {
     }
 }
 
+/// What the check measures a solve with: the target's solver rig (how variables pose the
+/// copy), the sensors and pairs, and the source's sensors posed over the whole clip where
+/// they are at hand (else posed a chunk of frames at a time, for a long take).
+#[derive(Clone, Copy)]
+pub struct CheckInput<'a> {
+    pub rig: &'a Rig,
+    pub seen: Seen<'a>,
+    pub source_posed: Option<&'a PosedSensors>,
+}
+
+impl<'a> CheckInput<'a> {
+    /// What a whole-clip problem holds.
+    pub fn of(prepared: &'a Prepared) -> CheckInput<'a> {
+        CheckInput {
+            rig: &prepared.problem.rig,
+            seen: prepared.seen(),
+            source_posed: Some(&prepared.source_posed),
+        }
+    }
+}
+
 /// What measuring needs, built once per check.
 struct Measurer<'a> {
     scene: &'a Scene,
-    prepared: &'a Prepared,
+    rig: &'a Rig,
+    src: SourceSide<'a>,
+    target_sensors: &'a SensorSet,
     parts: &'a ArmParts,
     hand_pairs: Vec<(u32, u32)>,
-    planted: Vec<[bool; 2]>,
-    source_radius: f32,
     target_radius: f32,
 }
 
 impl Measurer<'_> {
+    /// `x` applied to the copy.
+    fn apply(&self, x: &[f64]) -> Clip {
+        apply_rig_solution(self.rig, &self.scene.copy, x)
+    }
+
     /// The signals of `clip`; with `previous`, penetration is measured again only on the
     /// frames marked changed (the costly measure), the rest taken from it.
     fn signals(&self, clip: &Clip, previous: Option<(&Signals, &[bool])>) -> Signals {
@@ -274,28 +302,20 @@ impl Measurer<'_> {
             }
             None => self.parts.clip(target, clip).per_frame_pct,
         };
-        let posed = self.prepared.target_sensors.posed_clip(target, clip);
-        let src = &self.prepared.source_posed;
-        let s = self.prepared.target_sensors.len();
-        let contact = (0..frames.min(src.frame_count))
-            .map(|f| {
-                contact_error_sums(
-                    &src.positions[f * s..(f + 1) * s],
-                    &posed.positions[f * s..(f + 1) * s],
-                    1,
-                    s,
-                    &self.hand_pairs,
-                    self.source_radius,
-                    self.target_radius,
-                )
-            })
-            .collect();
+        let (contact, _) = contact_sums_per_frame(
+            &self.src,
+            target,
+            self.target_sensors,
+            clip,
+            &self.hand_pairs,
+            self.target_radius,
+        );
         Signals {
             penetration_pct,
             contact,
             pose_deg: pose_change_per_frame_deg(&target.skeleton, map, &scene.copy, clip),
             lowest_cm: lowest_foot_cm(target, map, clip),
-            foot_speed: planted_foot_speeds(target, map, clip, &self.planted),
+            foot_speed: planted_foot_speeds(target, map, clip, &self.src.planted),
             acceleration: acceleration_per_frame(&target.skeleton, map, clip),
         }
     }
@@ -600,10 +620,21 @@ pub fn check(
     x: &[f64],
     rule: &DoNoHarm,
 ) -> (Vec<f64>, HarmReport) {
+    check_input(scene, CheckInput::of(prepared), parts, x, rule)
+}
+
+/// [`check`] of the variables `x` of the whole of `scene`'s clip, measured with `input`: a long
+/// take's windows, joined, are checked as one clip.
+pub fn check_input(
+    scene: &Scene,
+    input: CheckInput,
+    parts: &ArmParts,
+    x: &[f64],
+    rule: &DoNoHarm,
+) -> (Vec<f64>, HarmReport) {
     let start = std::time::Instant::now();
-    let problem = &prepared.problem;
-    let frames = problem.frames;
-    let vpf = problem.rig.vars_per_frame();
+    let frames = scene.copy.frame_count();
+    let vpf = input.rig.vars_per_frame();
     if !rule.enabled || frames == 0 || x.len() != frames * vpf {
         return (
             x.to_vec(),
@@ -637,16 +668,24 @@ pub fn check(
     }
     let m = Measurer {
         scene,
-        prepared,
+        rig: input.rig,
+        src: SourceSide {
+            character: &scene.source,
+            map: &scene.source_map,
+            clip: &scene.source_clip,
+            sensors: input.seen.source_sensors,
+            posed: input.source_posed,
+            radius: arm_radius(&scene.source, &scene.source_map),
+            planted: planted_feet(
+                &scene.source,
+                &scene.source_map,
+                &scene.source_clip,
+                PlantRule::default(),
+            ),
+        },
+        target_sensors: input.seen.target_sensors,
         parts,
-        hand_pairs: contact_pairs(&prepared.source_sensors, &prepared.pairs),
-        planted: planted_feet(
-            &scene.source,
-            &scene.source_map,
-            &scene.source_clip,
-            PlantRule::default(),
-        ),
-        source_radius: arm_radius(&scene.source, &scene.source_map),
+        hand_pairs: contact_pairs(input.seen.source_sensors, input.seen.pairs),
         target_radius: arm_radius(&scene.target, &scene.target_map),
     };
     let fps = scene.copy.fps.max(1.0);
@@ -681,7 +720,7 @@ pub fn check(
         let acc = acceleration_per_frame(
             &target.skeleton,
             map,
-            &apply_solution(problem, &scene.copy, &xs),
+            &m.apply(&xs),
         );
         let harmed = jitter_harmed(&acc);
         if best.is_none_or(|(h, _)| harmed < h) {
@@ -699,7 +738,7 @@ pub fn check(
     // Per frame, the most weight it may keep: lowered where a round finds harm, never raised.
     let mut cap = vec![1.0f32; frames];
     let mut why = vec![FrameHarm::default(); frames];
-    let mut clip = apply_solution(problem, &scene.copy, x);
+    let mut clip = m.apply(x);
     let mut now = m.signals(&clip, None);
     let mut rounds = 0;
     // Frame by frame the measures are noisy (a frame's penetration is a few vertices), so the
@@ -750,7 +789,7 @@ pub fn check(
             }
             // Only the frames whose weight changed are measured again (penetration).
             let changed: Vec<bool> = (0..frames).map(|f| weight[f] != old[f]).collect();
-            clip = apply_solution(problem, &scene.copy, &weighted(x, &weight, vpf));
+            clip = m.apply(&weighted(x, &weight, vpf));
             now = m.signals(&clip, Some((&now, &changed)));
         }
         if clip_miss(&now, &copy, rule).is_none() {

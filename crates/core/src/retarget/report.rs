@@ -118,7 +118,7 @@ pub fn measure_source(src: &SourceSide, parts: &ArmParts) -> Measures {
 pub const POSE_CHUNK_FRAMES: usize = 256;
 
 /// Each frame's contact error of target `clip` against the source, and the clip's sums
-/// ([`contact_error_sums`]): the source's posed sensors where `src` holds them for the whole
+/// ([`contact_error_sums`](crate::perception::measures::contact::contact_error_sums)): the source's posed sensors where `src` holds them for the whole
 /// clip, else both sides posed [`POSE_CHUNK_FRAMES`] at a time.
 pub fn contact_per_frame(
     src: &SourceSide,
@@ -128,9 +128,35 @@ pub fn contact_per_frame(
     hand_pairs: &[(u32, u32)],
     r_tgt: f32,
 ) -> (Vec<f32>, (f64, usize)) {
+    let (frame_sums, total) =
+        contact_sums_per_frame(src, target, target_sensors, clip, hand_pairs, r_tgt);
+    let per_frame = frame_sums
+        .iter()
+        .map(|&(fs, fc)| {
+            if fc == 0 {
+                0.0
+            } else {
+                (fs / fc as f64) as f32
+            }
+        })
+        .collect();
+    (per_frame, total)
+}
+
+/// Each frame's contact error sum and count (as
+/// [`contact_error_sums`](crate::perception::measures::contact::contact_error_sums)), and the clip's, posed as
+/// [`contact_per_frame`] poses them.
+pub fn contact_sums_per_frame(
+    src: &SourceSide,
+    target: &Character,
+    target_sensors: &SensorSet,
+    clip: &Clip,
+    hand_pairs: &[(u32, u32)],
+    r_tgt: f32,
+) -> (Vec<(f64, usize)>, (f64, usize)) {
     let frames = clip.frame_count().min(src.clip.frame_count());
     let s = target_sensors.len();
-    let mut per_frame = Vec::with_capacity(frames);
+    let mut frame_sums = vec![(0.0f64, 0usize); frames];
     let (mut sum, mut count) = (0.0f64, 0usize);
     for a in (0..frames).step_by(POSE_CHUNK_FRAMES) {
         let b = (a + POSE_CHUNK_FRAMES).min(frames);
@@ -147,7 +173,7 @@ pub fn contact_per_frame(
         };
         // Every term added to the clip's sum in frame then pair order, as one pass over the
         // whole clip would (the same total to the last bit).
-        let mut frame_sums = vec![(0.0f64, 0usize); b - a];
+        let chunk = &mut frame_sums[a..b];
         contact_error_terms(
             src_pos,
             &tgt.positions,
@@ -157,21 +183,14 @@ pub fn contact_per_frame(
             src.radius,
             r_tgt,
             |f, e| {
-                frame_sums[f].0 += e;
-                frame_sums[f].1 += 1;
+                chunk[f].0 += e;
+                chunk[f].1 += 1;
                 sum += e;
                 count += 1;
             },
         );
-        per_frame.extend(frame_sums.iter().map(|&(fs, fc)| {
-            if fc == 0 {
-                0.0
-            } else {
-                (fs / fc as f64) as f32
-            }
-        }));
     }
-    (per_frame, (sum, count))
+    (frame_sums, (sum, count))
 }
 
 /// A target motion's measures against the source (`copy` is the reference for pose change);

@@ -5,19 +5,23 @@
 //! its own. What spans the whole clip is decided once, over the whole clip, and shared by every
 //! window: the sensors, the pairs (chosen over the whole source motion, posed a chunk at a
 //! time: [`perceive_streamed`]) and the feet's plan ([`FootPlan`]: a plant that crosses a
-//! seam keeps one anchor). Each window then builds its own problem, solves it from the copy,
-//! and checks it against the copy ([`super::do_no_harm`]) on its own frames.
+//! seam keeps one anchor). Each window then builds its own problem and solves it.
 //!
 //! Neighbouring windows share [`WindowSettings::overlap`] frames. Across them the solution
 //! (rotation-vector changes from the copy, and the root's shift) is cross-faded with a
 //! smoothstep weight, so the joined solve has no step and no kink at a seam. Every frame's
-//! counts (contacts given up, frames blended) come from the one window that owns it: the
-//! first half of an overlap belongs to the earlier window.
+//! contacts given up come from the one window that owns it: the first half of an overlap
+//! belongs to the earlier window.
+//!
+//! The joined clip is then checked against the copy once, as a whole clip is
+//! ([`super::do_no_harm::check_input`], measured a chunk of frames at a time): the rule bounds
+//! the clip's measures, and a window checked on its own would take back gains that the clip as
+//! a whole can afford.
 //!
 //! Memory: at most [`in_flight`] windows are built at a time; the whole clip holds only its
 //! clips, the solution's variables and per-frame measures.
 
-use super::do_no_harm::{BlendedRange, HarmReport};
+use super::do_no_harm::{check_input, CheckInput, HarmReport};
 use super::lbfgs::Stop;
 use super::objective::TermValues;
 use super::problem::{
@@ -145,9 +149,9 @@ fn own_frames(windows: &[Range<usize>], k: usize) -> Range<usize> {
 pub enum WindowEvent {
     /// Perception over the whole clip is done: the solve starts, in `windows` windows.
     Started { windows: usize, frames: usize },
-    /// A window has been solved and checked: its clip frames, the ones it owns (no other
-    /// window's), its checked variables (its frames × the variables per frame), and how far
-    /// the whole solve has come.
+    /// A window has been solved: its clip frames, the ones it owns (no other window's), its
+    /// variables (its frames × the variables per frame; not yet checked: the joined clip is
+    /// checked once every window has landed), and how far the whole solve has come.
     Landed {
         index: usize,
         frames: Range<usize>,
@@ -163,7 +167,6 @@ pub enum WindowEvent {
 struct WindowResult {
     x: Vec<f64>,
     result: SolveResult,
-    harm: HarmReport,
     given_up: GivenUp,
 }
 
@@ -222,12 +225,6 @@ pub fn solve_windows(
         total: 0.0,
         terms: TermValues::default(),
     };
-    // Frames of windows that never land (cancelled) keep the copy: weight 0.
-    let mut harm = HarmReport {
-        checked: settings.do_no_harm.enabled,
-        weight: vec![0.0; frames],
-        ..HarmReport::default()
-    };
     let mut given_up = GivenUp::default();
     let mut done = 0;
     let solve_one = |k: usize| -> Result<Option<WindowResult>, ProblemError> {
@@ -253,16 +250,13 @@ pub fn solve_windows(
             |_| {},
         );
         r.coarse_iterations = coarse_iterations;
-        // Cancelled mid-solve: the window is left as the copy, unchecked (the check takes
-        // seconds and would delay the stop).
+        // Cancelled mid-solve: the window is left as the copy.
         if cancel.load(Ordering::Relaxed) {
             return Ok(None);
         }
-        let (xw, h) = super::run::check_harm(&sub, &prepared, &parts, &r.x, settings);
         Ok(Some(WindowResult {
-            x: xw,
+            x: std::mem::take(&mut r.x),
             result: r,
-            harm: h,
             given_up: prepared.given_up.clone(),
         }))
     };
@@ -283,7 +277,6 @@ pub fn solve_windows(
             }
             let own = own_frames(&windows, k);
             given_up.join(&w.given_up, range.start, own.clone());
-            join_harm(&mut harm, &w.harm, range.start, own.clone());
             result.iterations += w.result.iterations;
             result.coarse_iterations += w.result.coarse_iterations;
             // Each window's objective is a mean over its frames: weighted by the frames it
@@ -319,8 +312,24 @@ pub fn solve_windows(
             }
         }
     }
-    harm.blended.sort_by_key(|r| r.start);
-    harm.blended_frames = harm.weight.iter().filter(|w| **w < 1.0).count();
+    // One check over the joined clip, as the whole solve has: each window checked against its
+    // own copy would take back what the clip as a whole can afford (the clip's measures are
+    // what the rule bounds). A cancelled solve is not checked: the check takes seconds.
+    let (x, harm) = if result.stop == Stop::Cancelled {
+        let harm = HarmReport {
+            // Landed frames keep the solve, unchecked; the rest are the copy.
+            weight: weight.iter().map(|&w| if w > 0.0 { 1.0 } else { 0.0 }).collect(),
+            ..HarmReport::default()
+        };
+        (x, harm)
+    } else {
+        let input = CheckInput {
+            rig: &rig,
+            seen: perceived.seen(),
+            source_posed: None,
+        };
+        check_input(scene, input, &parts, &x, &settings.do_no_harm)
+    };
     result.seconds = start.elapsed().as_secs_f64();
     let clip = super::problem::apply_rig_solution(&rig, &scene.copy, &x);
     result.x = x;
@@ -347,49 +356,6 @@ fn worse_stop(a: Stop, b: Stop) -> Stop {
     } else {
         a
     }
-}
-
-/// Join a window's check into the clip's: its own frames' weights and blended runs (clip
-/// frames), the rounds and smoothing at most, the seconds summed.
-fn join_harm(into: &mut HarmReport, part: &HarmReport, offset: usize, own: Range<usize>) {
-    for f in own.clone() {
-        if let Some(w) = part.weight.get(f) {
-            into.weight[offset + f] = *w;
-        }
-    }
-    for r in &part.blended {
-        let (a, b) = (r.start.max(own.start), r.end.min(own.end));
-        if a < b {
-            into.blended.push(BlendedRange {
-                start: offset + a,
-                end: offset + b,
-                min_weight: r.min_weight,
-                why: r.why.clone(),
-            });
-        }
-    }
-    into.rounds = into.rounds.max(part.rounds);
-    into.smooth_s = into.smooth_s.max(part.smooth_s);
-    // A window that fell back whole is a blended run of the clip (weight 0), not the clip.
-    if part.whole_clip.is_some() && !own.is_empty() {
-        let mut why = Vec::new();
-        for r in &part.blended {
-            for h in &r.why {
-                if !why.contains(h) {
-                    why.push(*h);
-                }
-            }
-        }
-        into.blended
-            .retain(|r| r.end <= offset + own.start || r.start >= offset + own.end);
-        into.blended.push(BlendedRange {
-            start: offset + own.start,
-            end: offset + own.end,
-            min_weight: 0.0,
-            why,
-        });
-    }
-    into.seconds += part.seconds;
 }
 
 /// The whole job on a long take: solve in windows, then measure source, copy and solution over
