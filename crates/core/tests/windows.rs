@@ -349,7 +349,11 @@ fn the_check_of_a_long_take_posed_a_chunk_at_a_time_is_the_whole_clip_check() {
         "blended {} of 300 frames in {} rounds",
         whole.blended_frames, whole.rounds
     );
-    assert!(whole.checked && whole.blended_frames > 0, "{:?}", whole.summary(300));
+    assert!(
+        whole.checked && whole.blended_frames > 0,
+        "{:?}",
+        whole.summary(300)
+    );
     assert_eq!(whole.weight, chunked.weight);
     assert_eq!(whole.blended_frames, chunked.blended_frames);
     assert_eq!(whole.whole_clip, chunked.whole_clip);

@@ -3,6 +3,7 @@
 //! functions on the frame worker (`worker`) when the frame, the clip or the overlays change; the
 //! views draw the last finished one.
 
+use super::document::Basis;
 use super::document::Side;
 use super::session::TargetShow;
 use glam::{Affine3A, Mat3, Vec3};
@@ -12,7 +13,6 @@ use tangent_core::perception::heatmap::{sensor_contact_into, SkinSpread};
 use tangent_core::perception::measures::penetration::ArmParts;
 use tangent_core::perception::pairs::PairSet;
 use tangent_core::perception::sensors::SensorSet;
-use tangent_core::retarget::problem::Prepared;
 use tangent_core::retarget::scene::Scene;
 use tangent_core::rig::{fk, Character, Clip};
 use tangent_render::palette;
@@ -75,7 +75,7 @@ pub struct SideInput<'a> {
 #[derive(Clone)]
 pub struct FrameInputs {
     pub scene: Arc<Scene>,
-    pub prepared: Arc<Prepared>,
+    pub basis: Basis,
     /// Source, target.
     pub spreads: [Arc<SkinSpread>; 2],
     pub parts: [Arc<ArmParts>; 2],
@@ -90,13 +90,13 @@ impl FrameInputs {
     /// The source's and the target's frame.
     pub fn build(&self) -> (SideFrame, SideFrame) {
         let s = &self.scene;
-        let p = &self.prepared;
+        let p = self.basis.seen();
         let source = SideInput {
             side: Side::Source,
             character: &s.source,
             clip: &s.source_clip,
-            sensors: &p.source_sensors,
-            pairs: &p.pairs,
+            sensors: p.source_sensors,
+            pairs: p.pairs,
             spread: &self.spreads[0],
             parts: &self.parts[0],
             contact_radius: self.contact_radii[0],
@@ -106,8 +106,8 @@ impl FrameInputs {
             side: Side::Target,
             character: &s.target,
             clip: self.solved.as_deref().unwrap_or(&s.copy),
-            sensors: &p.target_sensors,
-            pairs: &p.pairs,
+            sensors: p.target_sensors,
+            pairs: p.pairs,
             spread: &self.spreads[1],
             parts: &self.parts[1],
             contact_radius: self.contact_radii[1],

@@ -84,7 +84,35 @@ fn run_controls(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) 
             out.push(Command::ResetToCopy);
         }
     });
-    if let Some(run) = state.solver() {
+    if let Some(run) = state.solver().filter(|r| r.in_windows()) {
+        let bar = match run.windows {
+            None => egui::ProgressBar::new(0.0)
+                .text("starting the windows…")
+                .animate(true),
+            Some(w) if w.landed >= w.windows => egui::ProgressBar::new(1.0)
+                .text(format!(
+                    "{} windows landed: checking the joined clip against the copy…",
+                    w.windows
+                ))
+                .animate(true),
+            Some(w) => {
+                let text = if w.landed == 0 {
+                    format!(
+                        "solving {} frames in {} windows, the first in flight…",
+                        w.frames, w.windows
+                    )
+                } else {
+                    let left = w.elapsed_s / w.landed as f64 * (w.windows - w.landed) as f64;
+                    format!(
+                        "window {}/{} landed · {} frames · {:.1} s · about {left:.0} s left",
+                        w.landed, w.windows, w.frames, w.elapsed_s
+                    )
+                };
+                egui::ProgressBar::new(w.landed as f32 / w.windows.max(1) as f32).text(text)
+            }
+        };
+        ui.add(bar);
+    } else if let Some(run) = state.solver() {
         let total = run.iterations.max(1);
         let (it, loss, secs) = run.last.unwrap_or((run.iteration_offset, f64::NAN, 0.0));
         let done = it.saturating_sub(run.iteration_offset);
@@ -109,11 +137,14 @@ fn run_controls(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) 
     } else if let Some(sol) = doc.and_then(|d| d.solution.as_ref()) {
         // The coarse solve it started from, when there was one.
         let coarse = |r: &tangent_core::retarget::solver::SolveResult| {
+            let mut s = String::new();
             if r.coarse_iterations > 0 {
-                format!(" (+ {} on every few frames first)", r.coarse_iterations)
-            } else {
-                String::new()
+                s += &format!(" (+ {} on every few frames first)", r.coarse_iterations);
             }
+            if sol.windows > 0 {
+                s += &format!(" over {} windows", sol.windows);
+            }
+            s
         };
         match &sol.result {
             Some(r) if state.options().hide_timings => ui.label(format!(
@@ -150,7 +181,7 @@ fn run_controls(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) 
     } else {
         ui.weak("not solved yet: the target shows the skeletal copy");
     }
-    if let Some(line) = doc.and_then(|d| d.perception().prepared.given_up.summary()) {
+    if let Some(line) = doc.and_then(|d| d.given_up().and_then(|g| g.summary())) {
         ui.colored_label(ui.visuals().warn_fg_color, format!("Warning: {line}"))
             .on_hover_text("shaded on the contact strip");
     }

@@ -11,7 +11,7 @@
 
 use super::camera::OrbitCamera;
 use super::command::{CameraChange, Command};
-use super::document::{self, needs_rebuild, Loaded, LossPoint, Perception, Side, Solution};
+use super::document::{self, needs_rebuild, Basis, Loaded, LossPoint, Perception, Side, Solution};
 use super::error::EditorError;
 use super::files::{self, Recent};
 use super::frame::{FrameInputs, FrameKey, Layers, SideFrame};
@@ -28,10 +28,12 @@ use std::time::Instant;
 use tangent_core::io::builtin::{DEFAULT_MOTION, DEFAULT_SOURCE, DEFAULT_TARGET};
 use tangent_core::io::FileError;
 use tangent_core::retarget::do_no_harm::HarmReport;
+use tangent_core::retarget::lbfgs::Stop;
 use tangent_core::retarget::problem::{apply_solution, ProblemError, RetargetSettings};
 use tangent_core::retarget::report::Measures;
 use tangent_core::retarget::scene::{MapOverride, MapOverrides, SceneSpec};
 use tangent_core::retarget::solver::{Progress, SolverJob};
+use tangent_core::retarget::windows::{WindowEvent, WindowProgress, WindowsJob};
 use tangent_core::rig::bone_map::BoneMap;
 use tangent_core::rig::{Clip, ProfileBone, RestChoice};
 
@@ -71,11 +73,51 @@ impl Message {
     }
 }
 
+/// The solve a run drives.
+enum RunJob {
+    /// The whole clip as one problem (the run has its own weights).
+    Whole {
+        job: SolverJob,
+        prepared: Arc<tangent_core::retarget::problem::Prepared>,
+    },
+    /// A long take, window by window; each window's solve shows as it lands.
+    Windows(WindowsJob),
+}
+
+impl RunJob {
+    fn cancel(&self) {
+        match self {
+            RunJob::Whole { job, .. } => job.cancel(),
+            RunJob::Windows(job) => job.cancel(),
+        }
+    }
+
+    fn is_finished(&self) -> bool {
+        match self {
+            RunJob::Whole { job, .. } => job.is_finished(),
+            RunJob::Windows(job) => job.is_finished(),
+        }
+    }
+}
+
+/// How far a long take's windowed solve has come.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WindowsDone {
+    pub landed: usize,
+    pub windows: usize,
+    /// Frames of the clip.
+    pub frames: usize,
+    /// Seconds since the run started.
+    pub elapsed_s: f64,
+}
+
 /// A solve in progress.
 pub struct Running {
-    job: SolverJob,
-    /// The perception and problem it solves (the run has its own weights).
-    pub prepared: Arc<tangent_core::retarget::problem::Prepared>,
+    job: RunJob,
+    /// Frames of the clip it solves.
+    frames: usize,
+    /// A long take's windows, once the solve has started (`None` for a whole-clip solve).
+    pub windows: Option<WindowsDone>,
     /// Iterations done before this run (runs continue the loss curve).
     pub iteration_offset: usize,
     /// Iterations this run may take.
@@ -91,10 +133,15 @@ impl Running {
     /// reports no iterations while it runs.
     pub fn coarse_first(&self) -> bool {
         let step = self.settings.solve.coarse_step;
-        self.iteration_offset == 0
+        matches!(self.job, RunJob::Whole { .. })
+            && self.iteration_offset == 0
             && step >= 2
-            && self.prepared.problem.frames / step
-                >= tangent_core::retarget::coarse::MIN_COARSE_FRAMES
+            && self.frames / step >= tangent_core::retarget::coarse::MIN_COARSE_FRAMES
+    }
+
+    /// Whether this run solves a long take in windows.
+    pub fn in_windows(&self) -> bool {
+        matches!(self.job, RunJob::Windows(_))
     }
 }
 
@@ -115,6 +162,15 @@ pub struct Doc {
 impl Doc {
     pub fn perception(&self) -> &Perception {
         &self.loaded.perception
+    }
+
+    /// The contacts given up as out of the target's reach: the whole clip's problem's, or a
+    /// long take's once its windows were solved.
+    pub fn given_up(&self) -> Option<&tangent_core::retarget::reach::GivenUp> {
+        self.solution
+            .as_ref()
+            .and_then(|s| s.given_up.as_ref())
+            .or_else(|| self.perception().basis.given_up())
     }
 
     /// The skeleton and loaded map of one side.
@@ -780,40 +836,77 @@ impl EditorState {
             }
             return;
         }
-        let prepared = doc.perception().prepared.clone();
-        let n = prepared.problem.variable_count();
-        // From the current solution, else from the copy, or from a coarse solve of every
-        // `coarse_step`-th frame (on the solver's thread).
-        let x0 = match &doc.solution {
-            Some(s) if s.x.len() == n => Some(s.x.clone()),
-            _ => None,
-        };
-        let offset = doc.solution.as_ref().map_or(0, |s| s.iterations);
+        let settings = &self.edits.settings;
+        let frames = doc.loaded.scene.copy.frame_count();
         // A check of the previous solution still running would land on this run's start.
         self.jobs.forget(Work::Measure);
-        let settings = &self.edits.settings;
-        // The problem is shared with the run (an `Arc`), the weights are the run's own.
-        let start = {
-            let (scene, prepared, settings) =
-                (doc.loaded.scene.clone(), prepared.clone(), settings.clone());
-            move |cancel: &std::sync::atomic::AtomicBool| match x0 {
-                Some(x) => (x, 0),
-                None => tangent_core::retarget::run::start_of(&scene, &prepared, &settings, cancel),
+        let job = match &doc.perception().basis {
+            Basis::Whole(prepared) => {
+                let n = prepared.problem.variable_count();
+                // From the current solution, else from the copy, or from a coarse solve of
+                // every `coarse_step`-th frame (on the solver's thread).
+                let x0 = match &doc.solution {
+                    Some(s) if s.x.len() == n => Some(s.x.clone()),
+                    _ => None,
+                };
+                // The problem is shared with the run (an `Arc`), the weights are the run's own.
+                let start = {
+                    let (scene, prepared, settings) =
+                        (doc.loaded.scene.clone(), prepared.clone(), settings.clone());
+                    move |cancel: &std::sync::atomic::AtomicBool| match x0 {
+                        Some(x) => (x, 0),
+                        None => tangent_core::retarget::run::start_of(
+                            &scene, &prepared, &settings, cancel,
+                        ),
+                    }
+                };
+                RunJob::Whole {
+                    job: SolverJob::start_from(
+                        prepared.problem.clone(),
+                        settings.weights,
+                        start,
+                        settings.solve,
+                    ),
+                    prepared: prepared.clone(),
+                }
+            }
+            // A long take's windows are solved from the copy (or their coarse start) every run.
+            Basis::Windows { perceived, .. } => {
+                match WindowsJob::start(
+                    doc.loaded.scene.clone(),
+                    settings.clone(),
+                    (**perceived).clone(),
+                ) {
+                    Ok(job) => RunJob::Windows(job),
+                    Err(e) => {
+                        self.error(EditorError::Lost {
+                            what: format!("the solver (no thread: {e})"),
+                        });
+                        return;
+                    }
+                }
             }
         };
-        let job = SolverJob::start_from(
-            prepared.problem.clone(),
-            settings.weights,
-            start,
-            settings.solve,
-        );
+        let windowed = matches!(job, RunJob::Windows(_));
+        let offset = match (&doc.solution, windowed) {
+            (Some(s), false) => s.iterations,
+            _ => 0,
+        };
+        if windowed {
+            // A windowed run starts over: its curve is per window, not per iteration.
+            if let Some(doc) = &mut self.doc {
+                doc.history.clear();
+            }
+        }
+        let settings = self.edits.settings.clone();
         self.solver = Some(Running {
             job,
-            prepared,
+            frames,
+            windows: None,
             iteration_offset: offset,
             iterations: settings.solve.iterations,
             last: None,
-            settings: settings.clone(),
+            settings,
         });
         self.view.target_show = TargetShow::Solved;
     }
@@ -1152,43 +1245,122 @@ impl EditorState {
         // A thread seen ended before draining has sent all it will: without its `Done`,
         // it panicked.
         let ended = run.job.is_finished();
-        let (done, snapshot) = drain_progress(run, doc);
-        if done.is_none() && ended {
-            self.solver = None;
-            self.error(EditorError::Lost {
-                what: "the solver".into(),
-            });
-            return;
-        }
-        let prepared = run.prepared.clone();
-        let offset = run.iteration_offset;
-        let run_settings = run.settings.clone();
-        let copy = &doc.loaded.scene.copy;
-        let finished = done.is_some();
-        let latest = match done {
-            Some(result) => Some((result.iterations, result.x.clone(), Some(result))),
-            None => snapshot.map(|(it, x)| (it, x, None)),
+        let finished = match &run.job {
+            RunJob::Whole { job, prepared } => {
+                let prepared = prepared.clone();
+                let (done, snapshot) =
+                    drain_progress(job, run.iteration_offset, &mut run.last, doc);
+                if done.is_none() && ended {
+                    return self.solver_lost();
+                }
+                let offset = run.iteration_offset;
+                let copy = &doc.loaded.scene.copy;
+                let finished = done.is_some();
+                let latest = match done {
+                    Some(result) => Some((result.iterations, result.x.clone(), Some(result))),
+                    None => snapshot.map(|(it, x)| (it, x, None)),
+                };
+                if let Some((it, x, result)) = latest {
+                    let clip = apply_solution(&prepared.problem, copy, &x);
+                    doc.solution = Some(Solution {
+                        x,
+                        clip: Arc::new(clip),
+                        iterations: offset + it,
+                        measures: None,
+                        result,
+                        harm: None,
+                        check_with: None,
+                        given_up: None,
+                        windows: 0,
+                    });
+                    doc.clip_version += 1;
+                }
+                // To be checked against the copy, with the run's settings.
+                finished.then_some(true)
+            }
+            RunJob::Windows(job) => {
+                let mut done = None;
+                let mut landed = false;
+                while let Some(p) = job.try_recv() {
+                    match p {
+                        WindowProgress::Event(WindowEvent::Started { windows, frames }) => {
+                            run.windows = Some(WindowsDone {
+                                landed: 0,
+                                windows,
+                                frames,
+                                elapsed_s: 0.0,
+                            });
+                        }
+                        WindowProgress::Event(WindowEvent::Landed {
+                            frames,
+                            owns,
+                            x,
+                            done,
+                            windows,
+                            elapsed_s,
+                            ..
+                        }) => {
+                            show_window(doc, frames.start, owns, &x);
+                            landed = true;
+                            if let Some(w) = &mut run.windows {
+                                w.landed = done;
+                                w.windows = windows;
+                                w.elapsed_s = elapsed_s;
+                            }
+                        }
+                        WindowProgress::Done(r) => done = Some(*r),
+                    }
+                }
+                if landed {
+                    doc.clip_version += 1;
+                }
+                match done {
+                    None if ended => return self.solver_lost(),
+                    None => None,
+                    Some(Ok(w)) => {
+                        let cancelled = w.solved.result.stop == Stop::Cancelled;
+                        doc.solution = Some(Solution {
+                            x: w.solved.result.x.clone(),
+                            clip: Arc::new(w.solved.clip),
+                            iterations: w.solved.result.iterations,
+                            measures: None,
+                            // A cancelled windowed solve is not checked: the measuring job
+                            // checks it, as it does a whole clip's.
+                            harm: (!cancelled).then_some(w.solved.harm),
+                            result: Some(w.solved.result),
+                            check_with: None,
+                            given_up: Some(w.given_up),
+                            windows: w.windows.len(),
+                        });
+                        doc.clip_version += 1;
+                        Some(cancelled)
+                    }
+                    Some(Err(e)) => {
+                        self.solver = None;
+                        self.error(EditorError::Problem(e));
+                        return;
+                    }
+                }
+            }
         };
-        if let Some((it, x, result)) = latest {
-            let clip = apply_solution(&prepared.problem, copy, &x);
-            doc.solution = Some(Solution {
-                x,
-                clip: Arc::new(clip),
-                iterations: offset + it,
-                measures: None,
-                result,
-                harm: None,
-                check_with: None,
-            });
-            doc.clip_version += 1;
-        }
-        if finished {
+        if let Some(check) = finished {
+            let run_settings = run.settings.clone();
             self.solver = None;
-            if let Some(sol) = self.doc.as_mut().and_then(|d| d.solution.as_mut()) {
-                sol.check_with = Some(Box::new(run_settings));
+            if check {
+                if let Some(sol) = self.doc.as_mut().and_then(|d| d.solution.as_mut()) {
+                    sol.check_with = Some(Box::new(run_settings));
+                }
             }
             self.measure_solution();
         }
+    }
+
+    /// The solver's thread ended without its result.
+    fn solver_lost(&mut self) {
+        self.solver = None;
+        self.error(EditorError::Lost {
+            what: "the solver".into(),
+        });
     }
 
     /// Measure the current solution in the background; a run's result not yet checked
@@ -1199,7 +1371,7 @@ impl EditorState {
         let Some(sol) = &doc.solution else { return };
         let check_with = sol.check_with.clone();
         let scene = doc.loaded.scene.clone();
-        let prepared = doc.perception().prepared.clone();
+        let basis = doc.perception().basis.clone();
         let clip = sol.clip.clone();
         let x = sol.x.clone();
         let parts = doc.loaded.target_parts.clone();
@@ -1209,18 +1381,20 @@ impl EditorState {
             "checking and measuring the solution",
             move || {
                 let checked = check_with.map(|settings| {
-                    let (x, harm) = tangent_core::retarget::run::check_harm(
-                        &scene, &prepared, &parts, &x, &settings,
+                    let (x, harm) = tangent_core::retarget::do_no_harm::check_input(
+                        &scene,
+                        basis.check_input(),
+                        &parts,
+                        &x,
+                        &settings.do_no_harm,
                     );
-                    let clip = Arc::new(apply_solution(&prepared.problem, &scene.copy, &x));
+                    let clip = Arc::new(basis.apply(&scene.copy, &x));
                     Box::new(Checked { x, clip, harm })
                 });
                 let clip = checked.as_ref().map_or(clip, |c| c.clip.clone());
                 Finished::Measured {
                     version,
-                    measures: Box::new(tangent_core::retarget::run::measure_clip(
-                        &scene, &prepared, &parts, &clip,
-                    )),
+                    measures: Box::new(basis.measure_clip(&scene, &parts, &clip)),
                     checked,
                 }
             },
@@ -1262,7 +1436,7 @@ impl EditorState {
         let p = doc.perception();
         let inputs = FrameInputs {
             scene: l.scene.clone(),
-            prepared: p.prepared.clone(),
+            basis: p.basis.clone(),
             spreads: [p.source_spread.clone(), p.target_spread.clone()],
             parts: [l.source_parts.clone(), l.target_parts.clone()],
             contact_radii: [p.source_contact_radius, p.target_contact_radius],
@@ -1376,7 +1550,9 @@ impl EditorState {
 /// Take what the solver sent: iterations go onto the loss curve; returns its result, if it
 /// finished, and the latest snapshot of the variables (iteration, x).
 fn drain_progress(
-    run: &mut Running,
+    job: &SolverJob,
+    iteration_offset: usize,
+    last: &mut Option<(usize, f64, f64)>,
     doc: &mut Doc,
 ) -> (
     Option<tangent_core::retarget::solver::SolveResult>,
@@ -1384,7 +1560,7 @@ fn drain_progress(
 ) {
     let mut done = None;
     let mut snapshot = None;
-    while let Some(p) = run.job.try_recv() {
+    while let Some(p) = job.try_recv() {
         match p {
             Progress::Iteration {
                 iteration,
@@ -1392,19 +1568,51 @@ fn drain_progress(
                 terms,
                 elapsed_s,
             } => {
-                let it = run.iteration_offset + iteration;
+                let it = iteration_offset + iteration;
                 doc.history.push(LossPoint {
                     iteration: it,
                     total,
                     terms,
                 });
-                run.last = Some((it, total, elapsed_s));
+                *last = Some((it, total, elapsed_s));
             }
             Progress::Snapshot { iteration, x } => snapshot = Some((iteration, x)),
             Progress::Done(result) => done = Some(result),
         }
     }
     (done, snapshot)
+}
+
+/// Show a long take's window as it lands: its own frames (`owns`, clip frames) of its
+/// variables `x` (frames from `start`) in the shown solution, the rest as they were (the copy,
+/// or windows landed before). The joined, checked solve replaces it at the end.
+fn show_window(doc: &mut Doc, start: usize, owns: std::ops::Range<usize>, x: &[f64]) {
+    let basis = &doc.loaded.perception.basis;
+    let copy = &doc.loaded.scene.copy;
+    let frames = copy.frame_count();
+    let n = basis.variable_count(frames);
+    let vpf = n / frames.max(1);
+    let mut all = match doc.solution.take() {
+        Some(s) if s.x.len() == n && s.result.is_none() => s.x,
+        _ => vec![0.0; n],
+    };
+    for f in owns.start.min(frames)..owns.end.min(frames) {
+        let i = f - start;
+        if (i + 1) * vpf <= x.len() {
+            all[f * vpf..(f + 1) * vpf].copy_from_slice(&x[i * vpf..(i + 1) * vpf]);
+        }
+    }
+    doc.solution = Some(Solution {
+        clip: Arc::new(basis.apply(copy, &all)),
+        x: all,
+        iterations: 0,
+        measures: None,
+        result: None,
+        harm: None,
+        check_with: None,
+        given_up: None,
+        windows: 0,
+    });
 }
 
 /// Which reference the Motion menu's choice stands for (the frame choice matches any frame).

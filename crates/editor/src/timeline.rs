@@ -106,10 +106,9 @@ fn strip(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) {
         })
         .unwrap_or_default();
     let given_up: Vec<(usize, usize, String)> = doc
-        .perception()
-        .prepared
-        .given_up
-        .frames
+        .given_up()
+        .map(|g| g.frames.as_slice())
+        .unwrap_or_default()
         .iter()
         .map(|&(a, b)| {
             (

@@ -345,19 +345,20 @@ fn draw_view(
     let scene = doc.loaded.scene.clone();
     let generation = doc.generation;
     let perception = &doc.loaded.perception;
-    let prepared = perception.prepared.clone();
+    let basis = perception.basis.clone();
+    let prepared = basis.seen();
     let view = match k {
         0 => ViewSpec {
             side: Side::Source,
             character: &scene.source,
-            sensors: &prepared.source_sensors,
+            sensors: prepared.source_sensors,
             frame: &state.frames()[0],
             offset: doc.offsets[0],
         },
         _ => ViewSpec {
             side: Side::Target,
             character: &scene.target,
-            sensors: &prepared.target_sensors,
+            sensors: prepared.target_sensors,
             frame: &state.frames()[1],
             offset: doc.offsets[1],
         },
@@ -406,12 +407,12 @@ fn draw_view(
     };
 
     let lines = if ready {
-        overlay_lines(state, &view, &prepared.pairs, highlight)
+        overlay_lines(state, &view, prepared.pairs, highlight)
     } else {
         Vec::new()
     };
     let labels = if overlays.pairs {
-        pair_labels(&view, &prepared.pairs, highlight, &camera, w, h)
+        pair_labels(&view, prepared.pairs, highlight, &camera, w, h)
     } else {
         Vec::new()
     };

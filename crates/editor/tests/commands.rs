@@ -548,3 +548,76 @@ fn bad_files_keep_the_scene_and_their_errors_stay_typed() {
         ReferenceKind::Frame(0)
     );
 }
+
+#[test]
+fn a_long_take_is_solved_in_windows_that_show_as_they_land() {
+    let mut s = opened();
+    let frames = s.doc().unwrap().loaded.scene.copy.frame_count();
+    assert!(frames > 60, "the built-in clip has {frames} frames");
+    // Windows of 40 frames for every clip longer than one: the built-in take is "long".
+    let c = with(&s, |x| {
+        x.windows.whole_up_to = 0;
+        x.windows.frames = 40;
+        x.windows.overlap = 10;
+        x.solve.iterations = 12;
+    });
+    apply(&mut s, c);
+    settle(&mut s, "perception for windows");
+    assert!(
+        s.doc().unwrap().perception().basis.whole().is_none(),
+        "no whole-clip problem is built for a take solved in windows"
+    );
+    apply(&mut s, Command::Run);
+    assert!(s.solver().is_some_and(|r| r.in_windows()));
+    // Poll until done, noting what the views were given while it ran.
+    let t0 = Instant::now();
+    let mut landed_seen = Vec::new();
+    let mut shown_mid_run = false;
+    while s.solver().is_some() {
+        s.poll();
+        s.end_frame(false);
+        if let Some(w) = s.solver().and_then(|r| r.windows) {
+            if landed_seen.last() != Some(&w.landed) {
+                landed_seen.push(w.landed);
+            }
+            let doc = s.doc().unwrap();
+            if w.landed > 0 && w.landed < w.windows {
+                // A window that landed is shown before the solve ends.
+                shown_mid_run |= doc
+                    .solution
+                    .as_ref()
+                    .is_some_and(|sol| sol.result.is_none() && sol.x.iter().any(|v| *v != 0.0));
+            }
+        }
+        assert!(t0.elapsed() < Duration::from_secs(300), "{:?}", texts(&s));
+        std::thread::sleep(Duration::from_millis(2));
+    }
+    settle(&mut s, "the measures");
+    println!("landed counts seen: {landed_seen:?}; shown mid-run: {shown_mid_run}");
+    assert!(
+        landed_seen.windows(2).all(|p| p[0] < p[1]),
+        "{landed_seen:?}"
+    );
+    let doc = s.doc().unwrap();
+    let sol = doc.solution.as_ref().unwrap();
+    let windows = sol.windows;
+    assert!(windows >= 2, "solved in {windows} windows");
+    assert!(sol.result.is_some(), "the run finished");
+    let harm = sol.harm.as_ref().expect("the joined clip was checked");
+    assert!(harm.checked);
+    assert_eq!(sol.clip.frame_count(), frames);
+    let copy = s.copy_measures().unwrap().clone();
+    let solved = s
+        .solved_measures()
+        .expect("the solution was measured")
+        .clone();
+    assert!(
+        solved.penetration_pct < copy.penetration_pct,
+        "penetration {} against the copy's {}",
+        solved.penetration_pct,
+        copy.penetration_pct
+    );
+    assert_eq!(*landed_seen.last().unwrap(), windows, "{landed_seen:?}");
+    // Windows land in batches (one per thread): the first batch is shown while the next runs.
+    assert!(shown_mid_run, "no window was shown before the solve ended");
+}

@@ -27,12 +27,12 @@ use super::problem::{apply_rig_solution, Prepared, Seen};
 use super::report::{contact_pairs, contact_sums_per_frame, SourceSide};
 use super::scene::Scene;
 use crate::perception::measures::contact::arm_radius;
-use crate::perception::sensors::{PosedSensors, SensorSet};
-use crate::retarget::kinematics::Rig;
 use crate::perception::measures::ground::{lowest_foot_cm, planted_foot_speeds, PlantRule};
 use crate::perception::measures::penetration::ArmParts;
 use crate::perception::measures::planted_feet;
 use crate::perception::measures::pose::{acceleration_per_frame, pose_change_per_frame_deg};
+use crate::perception::sensors::{PosedSensors, SensorSet};
+use crate::retarget::kinematics::Rig;
 use crate::rig::Clip;
 use serde::{Deserialize, Serialize};
 
@@ -717,11 +717,7 @@ pub fn check_input(
     let mut best: Option<(usize, f32)> = None;
     loop {
         let xs = smooth_over_frames(x, vpf, (sigma_s * fps) as f64);
-        let acc = acceleration_per_frame(
-            &target.skeleton,
-            map,
-            &m.apply(&xs),
-        );
+        let acc = acceleration_per_frame(&target.skeleton, map, &m.apply(&xs));
         let harmed = jitter_harmed(&acc);
         if best.is_none_or(|(h, _)| harmed < h) {
             best = Some((harmed, sigma_s));

@@ -83,19 +83,33 @@ pub fn measure_clip(
     target_parts: &ArmParts,
     clip: &Clip,
 ) -> Measures {
+    measure_clip_seen(
+        scene,
+        prepared.seen(),
+        Some(&prepared.source_posed),
+        target_parts,
+        clip,
+    )
+}
+
+/// [`measure_clip`] from what spans the clip ([`Seen`]), the source's sensors posed a chunk at
+/// a time unless `posed` holds them for the whole clip (a long take's).
+pub fn measure_clip_seen(
+    scene: &Scene,
+    seen: Seen,
+    posed: Option<&crate::perception::sensors::PosedSensors>,
+    target_parts: &ArmParts,
+    clip: &Clip,
+) -> Measures {
     measure_target(
-        &source_side(
-            scene,
-            &prepared.source_sensors,
-            Some(&prepared.source_posed),
-        ),
+        &source_side(scene, seen.source_sensors, posed),
         &scene.target,
         &scene.target_map,
         target_parts,
-        &prepared.target_sensors,
+        seen.target_sensors,
         clip,
         &scene.copy,
-        &contact_pairs(&prepared.source_sensors, &prepared.pairs),
+        &contact_pairs(seen.source_sensors, seen.pairs),
     )
     .with_fidelity(&scene.performance(), &scene.target_performance(clip))
 }

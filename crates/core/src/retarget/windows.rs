@@ -38,6 +38,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{mpsc, Arc};
 use std::time::Instant;
 
 /// When and how a clip is solved in windows.
@@ -189,6 +190,26 @@ pub fn solve_windows(
     scene: &Scene,
     settings: &RetargetSettings,
     cancel: &AtomicBool,
+    on_event: impl FnMut(WindowEvent),
+) -> Result<WindowedSolve, ProblemError> {
+    let frames = scene.copy.frame_count();
+    if scene.source_clip.frame_count() != frames {
+        return Err(ProblemError::Lengths {
+            source_frames: scene.source_clip.frame_count(),
+            copy_frames: frames,
+        });
+    }
+    let perceived = perceive_streamed(scene, settings, settings.windows.frames, cancel)?;
+    solve_windows_with(scene, settings, perceived, cancel, on_event)
+}
+
+/// [`solve_windows`] with the sensors and pairs already chosen ([`perceive_streamed`] with the
+/// same settings): the editor has them from showing the scene.
+pub fn solve_windows_with(
+    scene: &Scene,
+    settings: &RetargetSettings,
+    perceived: Perceived,
+    cancel: &AtomicBool,
     mut on_event: impl FnMut(WindowEvent),
 ) -> Result<WindowedSolve, ProblemError> {
     let start = Instant::now();
@@ -200,7 +221,6 @@ pub fn solve_windows(
         });
     }
     let windows = settings.windows.layout(frames);
-    let perceived = perceive_streamed(scene, settings, settings.windows.frames, cancel)?;
     let (src_rig, rig) = solver_rigs(scene)?;
     let plan = FootPlan::of(scene, &src_rig, &rig, settings);
     let parts = ArmParts::new(
@@ -318,7 +338,10 @@ pub fn solve_windows(
     let (x, harm) = if result.stop == Stop::Cancelled {
         let harm = HarmReport {
             // Landed frames keep the solve, unchecked; the rest are the copy.
-            weight: weight.iter().map(|&w| if w > 0.0 { 1.0 } else { 0.0 }).collect(),
+            weight: weight
+                .iter()
+                .map(|&w| if w > 0.0 { 1.0 } else { 0.0 })
+                .collect(),
             ..HarmReport::default()
         };
         (x, harm)
@@ -339,6 +362,69 @@ pub fn solve_windows(
         perceived,
         windows,
     })
+}
+
+/// What a [`WindowsJob`] reports: each window's event, then the joined, checked solve.
+pub enum WindowProgress {
+    Event(WindowEvent),
+    Done(Box<Result<WindowedSolve, ProblemError>>),
+}
+
+/// A long take's windowed solve on a thread of its own (the editor's): poll
+/// [`WindowsJob::try_recv`] between UI frames.
+pub struct WindowsJob {
+    events: mpsc::Receiver<WindowProgress>,
+    cancel: Arc<AtomicBool>,
+    thread: Option<std::thread::JoinHandle<()>>,
+}
+
+impl WindowsJob {
+    /// Start [`solve_windows_with`] on `scene` with `perceived`; returns at once.
+    pub fn start(
+        scene: Arc<Scene>,
+        settings: RetargetSettings,
+        perceived: Perceived,
+    ) -> std::io::Result<WindowsJob> {
+        let (tx, rx) = mpsc::channel();
+        let cancel = Arc::new(AtomicBool::new(false));
+        let flag = cancel.clone();
+        let thread = std::thread::Builder::new()
+            .name("tangent-windows".into())
+            .spawn(move || {
+                let events = tx.clone();
+                let r = solve_windows_with(&scene, &settings, perceived, &flag, |e| {
+                    let _ = events.send(WindowProgress::Event(e));
+                });
+                let _ = tx.send(WindowProgress::Done(Box::new(r)));
+            })?;
+        Ok(WindowsJob {
+            events: rx,
+            cancel,
+            thread: Some(thread),
+        })
+    }
+
+    /// Ask the solve to stop: running windows end within one objective evaluation, the rest
+    /// do not start, and the joined clip is not checked.
+    pub fn cancel(&self) {
+        self.cancel.store(true, Ordering::Relaxed);
+    }
+
+    /// The next event, if one is waiting (never blocks).
+    pub fn try_recv(&self) -> Option<WindowProgress> {
+        self.events.try_recv().ok()
+    }
+
+    /// The thread has ended (after its `Done`, or without one if it panicked).
+    pub fn is_finished(&self) -> bool {
+        self.thread.as_ref().is_none_or(|t| t.is_finished())
+    }
+}
+
+impl Drop for WindowsJob {
+    fn drop(&mut self) {
+        self.cancel();
+    }
 }
 
 /// Of two windows' stops, the one to report for the clip: cancelled, then stopped at the
