@@ -11,6 +11,7 @@
 //! It must not depend on clap, egui, eframe, wgpu or image: the CLI, the renderer, the editor,
 //! the tests and the benchmarks all drive it, and `cargo tree -p tangent-core` shows it.
 
+pub mod batch;
 pub mod io;
 pub mod limits;
 pub mod perception;

@@ -8,6 +8,7 @@ use super::error::EditorError;
 use super::files::{self, Dialogs};
 use super::jobs::Wake;
 use super::maps_panel::{self, MapsWindow};
+use super::review_panel::{self, ReviewWindow};
 use super::script::ScriptState;
 use super::state::{AppOptions, EditorState};
 use super::timing::{push_capped, thread_cpu_s, FrameTiming};
@@ -20,6 +21,7 @@ pub struct TangentApp {
     pub(crate) gpu: Option<Gpu>,
     dialogs: Dialogs,
     maps_window: MapsWindow,
+    review_window: ReviewWindow,
     viewport: ViewportUi,
     /// Commands pushed from outside (tests), applied at the start of the next frame.
     queued: Vec<Command>,
@@ -49,6 +51,7 @@ impl TangentApp {
             gpu,
             dialogs: Dialogs::new(wake),
             maps_window: MapsWindow::default(),
+            review_window: ReviewWindow::default(),
             viewport: ViewportUi::default(),
             queued: Vec::new(),
             timing: FrameTiming::default(),
@@ -249,6 +252,7 @@ impl eframe::App for TangentApp {
                 &mut out,
             );
         }
+        review_panel::window(state, &mut self.review_window, &ctx, &mut out);
         egui::CentralPanel::default().show(ui, |ui| {
             super::viewport::ui(state, &mut self.viewport, self.gpu.as_mut(), ui, &mut out)
         });

@@ -7,6 +7,7 @@ use super::document::Side;
 use super::error::EditorError;
 use super::overlays::Overlays;
 use super::session::TargetShow;
+use crate::review::Verdict;
 use std::path::PathBuf;
 use tangent_core::retarget::problem::RetargetSettings;
 use tangent_core::rig::{ProfileBone, RestChoice};
@@ -36,6 +37,14 @@ pub enum Command {
     Export(PathBuf),
     /// Write the bone map of one side (as edited) to a file.
     SaveMap(Side, PathBuf),
+    /// Open a batch's `summary.json` (or its folder) for review.
+    OpenBatch(PathBuf),
+    /// Open row `i` of the batch under review in the views, with the batch's settings.
+    OpenBatchJob(usize),
+    /// Mark row `i` of the batch (`None` clears the mark); saved to its `review.json`.
+    MarkBatchJob(usize, Option<Verdict>),
+    /// Close the review queue.
+    CloseBatch,
 
     // ---- solver ----
     /// Optimise from the current solution (or the copy); rebuilds perception first when a

@@ -333,6 +333,16 @@ fn file_menu(
         }
     });
     ui.separator();
+    if dialog_button(ui, dialogs, "Open batch…") {
+        dialogs.ask(|| {
+            open_dialog(
+                "A batch's summary (tangent batch)",
+                &[("Batch summary", &["json"])],
+            )
+            .pick_file()
+            .map(Command::OpenBatch)
+        });
+    }
     if dialog_button(ui, dialogs, "Open session…") {
         dialogs.ask(|| {
             open_dialog("Open session", &[SESSION])

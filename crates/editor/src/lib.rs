@@ -26,6 +26,8 @@ pub mod jobs;
 pub mod maps_panel;
 pub mod overlays;
 pub mod playback;
+pub mod review;
+pub mod review_panel;
 pub mod script;
 pub mod session;
 pub mod solver_panel;

@@ -19,6 +19,7 @@ use super::history::{History, Undoable};
 use super::jobs::{Jobs, Outcome, Wake};
 use super::overlays::Overlays;
 use super::playback::Playback;
+use super::review::Review;
 use super::script::Script;
 use super::session::{Session, TargetShow};
 use super::worker::{Built, LatestWorker};
@@ -233,6 +234,8 @@ pub enum Work {
     Perceive,
     Measure,
     Export,
+    /// Reading a batch's summary for review.
+    OpenBatch,
 }
 
 /// What background work delivers.
@@ -252,6 +255,8 @@ enum Finished {
         checked: Option<Box<Checked>>,
     },
     Exported(Result<PathBuf, FileError>),
+    /// A batch's summary, read for review.
+    BatchOpened(Result<Box<Review>, EditorError>),
 }
 
 /// A solution after the do-no-harm check (`tangent_core::retarget::do_no_harm`).
@@ -286,6 +291,8 @@ pub struct EditorState {
     recent: Recent,
     jobs: Jobs<Work, Finished>,
     solver: Option<Running>,
+    /// The batch under review, if one is open.
+    review: Option<Review>,
     /// Run as soon as the perception being built arrives.
     run_after_perceive: bool,
     /// Settings whose perception failed to build (not retried until they change).
@@ -318,6 +325,7 @@ impl EditorState {
             },
             maps: MapOverrides::default(),
             doc: None,
+            review: None,
             edits: Edits {
                 settings: RetargetSettings::default(),
                 map_drafts: [None, None],
@@ -442,6 +450,11 @@ impl EditorState {
 
     pub fn solver(&self) -> Option<&Running> {
         self.solver.as_ref()
+    }
+
+    /// The batch under review.
+    pub fn review(&self) -> Option<&Review> {
+        self.review.as_ref()
     }
 
     /// Whether Run is waiting for perception to be rebuilt.
@@ -598,6 +611,25 @@ impl EditorState {
                 self.edit(|e| e.map_drafts[side as usize] = Some(detected));
             }
             Command::ApplyMaps => self.apply_maps(),
+            Command::OpenBatch(path) => {
+                self.jobs.start(
+                    Work::OpenBatch,
+                    format!("reading {}", path.display()),
+                    move || Finished::BatchOpened(Review::open(&path).map(Box::new)),
+                );
+            }
+            Command::OpenBatchJob(i) => self.open_batch_job(i),
+            Command::MarkBatchJob(i, verdict) => {
+                let Some(review) = &mut self.review else {
+                    return;
+                };
+                review.mark(i, verdict);
+                // A few kilobytes, written in place of the last (temporary file, then rename).
+                if let Err(e) = review.save() {
+                    self.error(e);
+                }
+            }
+            Command::CloseBatch => self.review = None,
             Command::SetOverlays(o) => self.view.overlays = o,
             Command::Camera { view, change } => self.edit(|e| {
                 let k = if e.link_cameras { 0 } else { view.min(1) };
@@ -1018,6 +1050,43 @@ impl EditorState {
         });
     }
 
+    /// Open row `i` of the batch under review: its source, motion and target, with the batch's
+    /// settings preset (the defaults when it had none).
+    fn open_batch_job(&mut self, i: usize) {
+        let Some(review) = &mut self.review else {
+            return;
+        };
+        let Some(row) = review.summary.rows.get(i) else {
+            return;
+        };
+        let spec = SceneSpec {
+            source: review.resolve(&row.source_file),
+            motion: Some(review.resolve(&row.motion_file)),
+            target: review.resolve(&row.target_file),
+            ..Default::default()
+        };
+        let failed = row
+            .error
+            .as_ref()
+            .map(|e| format!("job {} failed in the batch: {e}", row.id));
+        let settings = match &review.summary.settings {
+            Some(p) => RetargetSettings::load(&review.resolve(p)),
+            None => Ok(RetargetSettings::default()),
+        };
+        let settings = match settings {
+            Ok(s) => s,
+            Err(e) => return self.error(e),
+        };
+        review.selected = Some(i);
+        if let Some(line) = failed {
+            self.info(line);
+        }
+        self.spec = spec;
+        self.maps = MapOverrides::default();
+        self.edit(|e| e.settings = settings);
+        self.start_load(Adopt::default());
+    }
+
     /// Reload the scene with the maps as edited; a side whose draft is unchanged keeps the
     /// map it was loaded with.
     fn apply_maps(&mut self) {
@@ -1115,6 +1184,16 @@ impl EditorState {
             }
             Finished::Exported(Ok(p)) => self.info(format!("exported {}", p.display())),
             Finished::Exported(Err(e)) => self.error(e),
+            Finished::BatchOpened(Ok(r)) => {
+                self.info(format!(
+                    "opened the batch in {}: {} jobs, {} reviewed",
+                    r.folder.display(),
+                    r.summary.rows.len(),
+                    r.reviewed()
+                ));
+                self.review = Some(*r);
+            }
+            Finished::BatchOpened(Err(e)) => self.error(e),
         }
     }
 
@@ -1123,7 +1202,7 @@ impl EditorState {
         match work {
             Work::Load => self.load_failed(),
             Work::Perceive => self.perceive_failed(),
-            Work::Measure | Work::Export => {}
+            Work::Measure | Work::Export | Work::OpenBatch => {}
         }
         self.error(EditorError::Lost { what: label });
     }

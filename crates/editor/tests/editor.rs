@@ -538,3 +538,147 @@ fn a_hostile_session_and_a_hostile_glb_are_refused_and_the_scene_stays() {
         assert!(h.query_by_label("Dismiss").is_none());
     }
 }
+
+/// A small batch's summary, as `tangent batch` writes it (the core's format): the built-in
+/// squat onto the child, failed clap onto the slim body, the hips onto the heavy body.
+fn small_batch(dir: &std::path::Path) {
+    use tangent_core::batch::summary::{Counts, Row, RowMeasures, Status, FORMAT, ORDER, VERSION};
+    let m = |pen: f64, contact: f64, pose: f64| RowMeasures {
+        penetration_pct: pen,
+        contact_error: Some(contact),
+        pose_change_deg: Some(pose),
+        jitter: 1.5,
+        foot_skating_cm_s: None,
+        floating_cm: Some(0.0),
+        sinking_cm: Some(0.0),
+        fidelity: None,
+    };
+    let row = |id: &str, motion: &str, target: &str, status: Status, pen: f64| Row {
+        id: id.into(),
+        hash: format!("{:016x}", id.len()),
+        source_file: "builtin:slim".into(),
+        motion_file: motion.into(),
+        target_file: target.into(),
+        status,
+        error: (status == Status::Failed).then(|| "builtin:clap: a test failure".into()),
+        frames: Some(90),
+        fps: Some(30.0),
+        source: None,
+        copy: (status != Status::Failed).then(|| m(4.0 * pen, 1.2, 0.0)),
+        solved: (status != Status::Failed).then(|| m(pen, 0.3, 4.0)),
+        iterations: Some(40),
+        blended_frames: Some(0),
+        fell_back_to_copy: None,
+        seconds: Some(3.0),
+        glb: None,
+        report: None,
+        thumbnail: None,
+        thumbnail_frame: None,
+    };
+    let rows = vec![
+        row(
+            "clap__slim",
+            "builtin:clap",
+            "builtin:slim",
+            Status::Failed,
+            0.0,
+        ),
+        row(
+            "squat__child",
+            "builtin:squat",
+            "builtin:child",
+            Status::Done,
+            2.0,
+        ),
+        row(
+            "hips__heavy",
+            "builtin:hips",
+            "builtin:heavy",
+            Status::Done,
+            1.5,
+        ),
+    ];
+    let summary = tangent_core::batch::summary::Summary {
+        format: FORMAT.into(),
+        version: VERSION,
+        tangent: "test".into(),
+        settings: None,
+        settings_hash: "0".repeat(16),
+        plan_hash: "0".repeat(16),
+        jobs_total: rows.len(),
+        shard: None,
+        order: ORDER.into(),
+        counts: Counts::of(&rows),
+        rows,
+    };
+    tangent_core::batch::summary::write(&summary, &dir.join("summary.json")).unwrap();
+}
+
+#[test]
+fn the_review_queue_opens_a_batch_and_a_selected_job_shows_in_the_views() {
+    let Some(mut h) = opened() else { return };
+    // A fixed folder name: the window shows it, and the snapshot below with it.
+    let dir = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join("review/small_batch");
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    small_batch(&dir);
+    // File ▸ Open batch… answers with this command once its dialog closes.
+    h.state_mut()
+        .push(Command::OpenBatch(dir.join("summary.json")));
+    step_until(&mut h, "the batch", 60, |a| a.state().review().is_some());
+    // The list shows every job, worst first as the summary has them.
+    for id in ["clap__slim", "squat__child", "hips__heavy"] {
+        h.get_by_label(id);
+    }
+    h.get_by_label("8.00 / 2.00");
+    // Select the squat onto the child: the views load it.
+    h.get_by_label("squat__child").click();
+    step_until(&mut h, "the selected job", 300, |a| {
+        a.state()
+            .doc()
+            .is_some_and(|d| d.loaded.spec.target.to_string_lossy() == "builtin:child")
+            && !a.state().busy()
+    });
+    settle(&mut h);
+    let spec = h.state().state().doc().unwrap().loaded.spec.clone();
+    assert_eq!(spec.source.to_string_lossy(), "builtin:slim");
+    assert_eq!(
+        spec.motion
+            .as_ref()
+            .map(|m| m.to_string_lossy().to_string()),
+        Some("builtin:squat".into())
+    );
+    // The views say what they show.
+    h.get_by_label("builtin:slim wearing builtin:squat");
+    h.get_by_label("builtin:child");
+    // Accept it: the mark is saved beside the summary and shown in the list.
+    h.get_by_label("Accept").click();
+    h.run_steps(3);
+    let saved = std::fs::read_to_string(dir.join("review.json")).unwrap();
+    assert!(
+        saved.contains("squat__child") && saved.contains("accepted"),
+        "{saved}"
+    );
+    h.get_by_label("accepted");
+    assert_eq!(h.state().state().review().unwrap().reviewed(), 1);
+    h.snapshot_options("editor_review", &snapshot_options());
+    // Opened again, the batch remembers.
+    h.state_mut().push(Command::CloseBatch);
+    h.run_steps(2);
+    assert!(h.state().state().review().is_none());
+    h.state_mut().push(Command::OpenBatch(dir.clone()));
+    step_until(&mut h, "the batch again", 60, |a| {
+        a.state().review().is_some()
+    });
+    let r = h.state().state().review().unwrap();
+    let squat = r
+        .summary
+        .rows
+        .iter()
+        .position(|row| row.id == "squat__child")
+        .unwrap();
+    assert_eq!(
+        r.verdict(squat),
+        Some(tangent_editor::review::Verdict::Accepted)
+    );
+}

@@ -1,0 +1,193 @@
+//! The review queue's window: a batch's jobs with their measures (copy / solved), sorted and
+//! filtered; selecting one opens it in the views, where it can be rerun with other settings;
+//! Accept and Mark for fix are saved beside the summary ([`super::review`]). The window owns
+//! only how the list is sorted and filtered.
+
+use super::command::Command;
+use super::review::{Order, Review, Show, Verdict};
+use super::state::{EditorState, Work};
+use tangent_core::batch::summary::{Row, Status};
+
+/// The window's own state.
+#[derive(Clone, Debug, Default)]
+pub struct ReviewWindow {
+    pub show: Show,
+    pub filter: String,
+    pub order: Order,
+}
+
+/// `copy / solved` of one measure, or a dash.
+fn pair(
+    row: &Row,
+    get: impl Fn(&tangent_core::batch::summary::RowMeasures) -> Option<f64>,
+) -> String {
+    let v = |m: Option<&tangent_core::batch::summary::RowMeasures>| {
+        m.and_then(&get)
+            .map_or("–".to_string(), |x| format!("{x:.2}"))
+    };
+    format!("{} / {}", v(row.copy.as_ref()), v(row.solved.as_ref()))
+}
+
+fn status(row: &Row) -> &'static str {
+    match row.status {
+        Status::Done => "done",
+        Status::Skipped => "done before",
+        Status::Failed => "failed",
+    }
+}
+
+pub fn window(
+    state: &EditorState,
+    win: &mut ReviewWindow,
+    ctx: &egui::Context,
+    out: &mut Vec<Command>,
+) {
+    let Some(review) = state.review() else { return };
+    let mut open = true;
+    egui::Window::new("Batch review")
+        .open(&mut open)
+        .default_width(720.0)
+        .default_height(420.0)
+        .show(ctx, |ui| contents(state, review, win, ui, out));
+    if !open {
+        out.push(Command::CloseBatch);
+    }
+}
+
+fn contents(
+    state: &EditorState,
+    review: &Review,
+    win: &mut ReviewWindow,
+    ui: &mut egui::Ui,
+    out: &mut Vec<Command>,
+) {
+    let s = &review.summary;
+    let folder = review.folder.file_name().map_or_else(
+        || review.folder.display().to_string(),
+        |n| n.to_string_lossy().into_owned(),
+    );
+    ui.label(format!(
+        "{folder} · {} jobs: {} done, {} done before, {} failed · {} reviewed",
+        s.rows.len(),
+        s.counts.done,
+        s.counts.skipped,
+        s.counts.failed,
+        review.reviewed()
+    ))
+    .on_hover_text(review.folder.display().to_string());
+    ui.horizontal(|ui| {
+        ui.label("Show");
+        egui::ComboBox::from_id_salt("review_show")
+            .selected_text(win.show.label())
+            .show_ui(ui, |ui| {
+                for v in Show::ALL {
+                    ui.selectable_value(&mut win.show, v, v.label());
+                }
+            });
+        ui.label("Sort");
+        egui::ComboBox::from_id_salt("review_order")
+            .selected_text(win.order.label())
+            .show_ui(ui, |ui| {
+                for v in Order::ALL {
+                    ui.selectable_value(&mut win.order, v, v.label());
+                }
+            })
+            .response
+            .on_hover_text(&s.order);
+        ui.label("Filter");
+        ui.add(egui::TextEdit::singleline(&mut win.filter).desired_width(140.0));
+    });
+    let visible = review.visible(win.show, &win.filter, win.order);
+    let loading = state.is_running(Work::Load);
+    ui.horizontal(|ui| {
+        let selected = review.selected;
+        let has = selected.is_some();
+        if ui
+            .add_enabled(has, egui::Button::new("Accept"))
+            .on_hover_text("the result is good (saved in the batch's review.json)")
+            .clicked()
+        {
+            out.extend(selected.map(|i| Command::MarkBatchJob(i, Some(Verdict::Accepted))));
+        }
+        if ui
+            .add_enabled(has, egui::Button::new("Mark for fix"))
+            .clicked()
+        {
+            out.extend(selected.map(|i| Command::MarkBatchJob(i, Some(Verdict::Fix))));
+        }
+        if ui
+            .add_enabled(has, egui::Button::new("Clear mark"))
+            .clicked()
+        {
+            out.extend(selected.map(|i| Command::MarkBatchJob(i, None)));
+        }
+        // The next job in the list not reviewed yet, after the one open.
+        let after = selected.and_then(|i| visible.iter().position(|&v| v == i));
+        let next = visible
+            .iter()
+            .enumerate()
+            .filter(|(k, _)| after.is_none_or(|a| *k > a))
+            .map(|(_, &i)| i)
+            .find(|&i| review.verdict(i).is_none());
+        if ui
+            .add_enabled(
+                next.is_some() && !loading,
+                egui::Button::new("Next not reviewed"),
+            )
+            .clicked()
+        {
+            out.extend(next.map(Command::OpenBatchJob));
+        }
+    });
+    ui.separator();
+    egui::ScrollArea::vertical().show(ui, |ui| {
+        egui::Grid::new("review_rows")
+            .striped(true)
+            .num_columns(7)
+            .show(ui, |ui| {
+                for h in [
+                    "mark",
+                    "job",
+                    "status",
+                    "penetration % copy / solved",
+                    "contact error copy / solved",
+                    "pose change °",
+                    "s",
+                ] {
+                    ui.strong(h);
+                }
+                ui.end_row();
+                for &i in &visible {
+                    let row = &s.rows[i];
+                    ui.label(review.verdict(i).map_or("", Verdict::label));
+                    let picked = review.selected == Some(i);
+                    let label = ui
+                        .add_enabled(!loading, egui::Button::selectable(picked, &row.id))
+                        .on_hover_text(format!(
+                            "{} wearing {} onto {}",
+                            row.source_file, row.motion_file, row.target_file
+                        ));
+                    if label.clicked() && !picked {
+                        out.push(Command::OpenBatchJob(i));
+                    }
+                    let st = ui.label(status(row));
+                    if let Some(e) = &row.error {
+                        st.on_hover_text(e);
+                    }
+                    ui.label(pair(row, |m| Some(m.penetration_pct)));
+                    ui.label(pair(row, |m| m.contact_error));
+                    ui.label(
+                        row.solved
+                            .as_ref()
+                            .and_then(|m| m.pose_change_deg)
+                            .map_or("–".into(), |x| format!("{x:.1}")),
+                    );
+                    ui.label(row.seconds.map_or("–".into(), |x| format!("{x:.1}")));
+                    ui.end_row();
+                }
+            });
+        if visible.is_empty() {
+            ui.weak("no job matches");
+        }
+    });
+}
