@@ -117,9 +117,10 @@ pub fn measure_source(src: &SourceSide, parts: &ArmParts) -> Measures {
 /// once (about 14 KB per frame at the paper's density).
 pub const POSE_CHUNK_FRAMES: usize = 256;
 
-/// Each frame's contact error of target `clip` against the source, and the clip's sums
-/// ([`contact_error_sums`](crate::perception::measures::contact::contact_error_sums)): the source's posed sensors where `src` holds them for the whole
-/// clip, else both sides posed [`POSE_CHUNK_FRAMES`] at a time.
+/// Each frame's contact error of target `clip` against the source, and the clip's sums (as
+/// [`contact_error_sums`](crate::perception::measures::contact::contact_error_sums)): the
+/// source's posed sensors where `src` holds them for the whole clip, else both sides posed
+/// [`POSE_CHUNK_FRAMES`] at a time.
 pub fn contact_per_frame(
     src: &SourceSide,
     target: &Character,
@@ -143,9 +144,9 @@ pub fn contact_per_frame(
     (per_frame, total)
 }
 
-/// Each frame's contact error sum and count (as
-/// [`contact_error_sums`](crate::perception::measures::contact::contact_error_sums)), and the clip's, posed as
-/// [`contact_per_frame`] poses them.
+/// Each frame's contact error sum and count, and the clip's (as
+/// [`contact_error_sums`](crate::perception::measures::contact::contact_error_sums)), posed
+/// as [`contact_per_frame`] poses them.
 pub fn contact_sums_per_frame(
     src: &SourceSide,
     target: &Character,
