@@ -130,6 +130,30 @@ pub struct Review {
     pub marks: Marks,
     /// The row opened in the views.
     pub selected: Option<usize>,
+    /// The thumbnail of a row (its copy's worst frame, copy beside solved), once read.
+    pub thumbnail: Option<(usize, std::sync::Arc<image::RgbaImage>)>,
+}
+
+/// The largest thumbnail read (pixels a side): `tangent batch` writes a few hundred.
+pub const MAX_THUMBNAIL_SIDE: u32 = 4096;
+
+/// Read and decode a thumbnail PNG, bounded in bytes and in size.
+pub fn read_thumbnail(path: &Path) -> Result<image::RgbaImage, EditorError> {
+    let bytes = tangent_core::io::read::read_bounded(path, 64 << 20)?;
+    let bad = |message: String| syntax(path, message);
+    let reader =
+        image::ImageReader::with_format(std::io::Cursor::new(&bytes), image::ImageFormat::Png);
+    let (w, h) = reader
+        .into_dimensions()
+        .map_err(|e| bad(format!("not a PNG: {e}")))?;
+    if w > MAX_THUMBNAIL_SIDE || h > MAX_THUMBNAIL_SIDE {
+        return Err(bad(format!(
+            "a thumbnail of {w}×{h} pixels, over {MAX_THUMBNAIL_SIDE} a side"
+        )));
+    }
+    let img = image::load_from_memory_with_format(&bytes, image::ImageFormat::Png)
+        .map_err(|e| bad(format!("not a PNG: {e}")))?;
+    Ok(img.to_rgba8())
 }
 
 fn syntax(path: &Path, message: String) -> EditorError {
@@ -178,6 +202,7 @@ impl Review {
             summary,
             marks,
             selected: None,
+            thumbnail: None,
         })
     }
 
@@ -404,6 +429,27 @@ mod tests {
             r.visible(Show::Accepted, "", Order::Worst),
             Vec::<usize>::new()
         );
+    }
+
+    #[test]
+    fn thumbnails_are_read_bounded_and_garbage_is_named() {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("t.png");
+        image::RgbaImage::from_pixel(6, 4, image::Rgba([10, 20, 30, 255]))
+            .save(&good)
+            .unwrap();
+        let img = read_thumbnail(&good).unwrap();
+        assert_eq!((img.width(), img.height()), (6, 4));
+        let big = dir.path().join("big.png");
+        image::GrayImage::new(MAX_THUMBNAIL_SIDE + 1, 1)
+            .save(&big)
+            .unwrap();
+        let e = read_thumbnail(&big).unwrap_err().to_string();
+        assert!(e.contains("big.png") && e.contains("a side"), "{e}");
+        let bad = dir.path().join("bad.png");
+        std::fs::write(&bad, b"not a png").unwrap();
+        let e = read_thumbnail(&bad).unwrap_err().to_string();
+        assert!(e.contains("bad.png"), "{e}");
     }
 
     #[test]

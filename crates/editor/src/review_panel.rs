@@ -9,11 +9,13 @@ use super::state::{EditorState, Work};
 use tangent_core::batch::summary::{Row, Status};
 
 /// The window's own state.
-#[derive(Clone, Debug, Default)]
+#[derive(Default)]
 pub struct ReviewWindow {
     pub show: Show,
     pub filter: String,
     pub order: Order,
+    /// The shown thumbnail's texture, for the row it is of.
+    texture: Option<(usize, egui::TextureHandle)>,
 }
 
 /// `copy / solved` of one measure, or a dash.
@@ -139,6 +141,7 @@ fn contents(
             out.extend(next.map(Command::OpenBatchJob));
         }
     });
+    thumbnail(review, win, ui);
     ui.separator();
     egui::ScrollArea::vertical().show(ui, |ui| {
         egui::Grid::new("review_rows")
@@ -190,4 +193,32 @@ fn contents(
             ui.weak("no job matches");
         }
     });
+}
+
+/// The selected job's thumbnail (the copy's worst frame, copy beside solved), once read.
+fn thumbnail(review: &Review, win: &mut ReviewWindow, ui: &mut egui::Ui) {
+    let Some((row, img)) = review
+        .thumbnail
+        .as_ref()
+        .filter(|(row, _)| review.selected == Some(*row))
+    else {
+        return;
+    };
+    if win.texture.as_ref().is_none_or(|(r, _)| r != row) {
+        let size = [img.width() as usize, img.height() as usize];
+        let color = egui::ColorImage::from_rgba_unmultiplied(size, img.as_raw());
+        let tex = ui
+            .ctx()
+            .load_texture("batch thumbnail", color, egui::TextureOptions::LINEAR);
+        win.texture = Some((*row, tex));
+    }
+    if let Some((_, tex)) = &win.texture {
+        let size = tex.size_vec2();
+        let scale = (ui.available_width().min(480.0) / size.x).min(1.0);
+        let frame = review.summary.rows[*row]
+            .thumbnail_frame
+            .map_or(String::new(), |f| format!(" (frame {f})"));
+        ui.image((tex.id(), size * scale))
+            .on_hover_text(format!("the copy's worst frame{frame}: copy beside solved"));
+    }
 }

@@ -236,6 +236,8 @@ pub enum Work {
     Export,
     /// Reading a batch's summary for review.
     OpenBatch,
+    /// Reading a batch job's thumbnail.
+    Thumbnail,
 }
 
 /// What background work delivers.
@@ -257,6 +259,12 @@ enum Finished {
     Exported(Result<PathBuf, FileError>),
     /// A batch's summary, read for review.
     BatchOpened(Result<Box<Review>, EditorError>),
+    /// Row `row`'s thumbnail, read from the batch in `folder`.
+    Thumbnail {
+        folder: PathBuf,
+        row: usize,
+        image: Result<Arc<image::RgbaImage>, EditorError>,
+    },
 }
 
 /// A solution after the do-no-harm check (`tangent_core::retarget::do_no_harm`).
@@ -1078,6 +1086,18 @@ impl EditorState {
             Err(e) => return self.error(e),
         };
         review.selected = Some(i);
+        review.thumbnail = None;
+        if let Some(name) = &row.thumbnail {
+            let (folder, path) = (review.folder.clone(), review.folder.join(name));
+            self.jobs
+                .start(Work::Thumbnail, "reading the thumbnail", move || {
+                    Finished::Thumbnail {
+                        folder,
+                        row: i,
+                        image: super::review::read_thumbnail(&path).map(Arc::new),
+                    }
+                });
+        }
         if let Some(line) = failed {
             self.info(line);
         }
@@ -1194,6 +1214,14 @@ impl EditorState {
                 self.review = Some(*r);
             }
             Finished::BatchOpened(Err(e)) => self.error(e),
+            Finished::Thumbnail { folder, row, image } => match image {
+                Ok(img) => {
+                    if let Some(r) = self.review.as_mut().filter(|r| r.folder == folder) {
+                        r.thumbnail = Some((row, img));
+                    }
+                }
+                Err(e) => self.error(e),
+            },
         }
     }
 
@@ -1202,7 +1230,7 @@ impl EditorState {
         match work {
             Work::Load => self.load_failed(),
             Work::Perceive => self.perceive_failed(),
-            Work::Measure | Work::Export | Work::OpenBatch => {}
+            Work::Measure | Work::Export | Work::OpenBatch | Work::Thumbnail => {}
         }
         self.error(EditorError::Lost { what: label });
     }

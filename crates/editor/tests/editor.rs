@@ -572,9 +572,20 @@ fn small_batch(dir: &std::path::Path) {
         seconds: Some(3.0),
         glb: None,
         report: None,
-        thumbnail: None,
-        thumbnail_frame: None,
+        thumbnail: Some(format!("{id}.png")),
+        thumbnail_frame: Some(12),
     };
+    // A thumbnail for each job: copy (orange) beside solved (green), as the batch draws them.
+    for id in ["clap__slim", "squat__child", "hips__heavy"] {
+        let img = image::RgbaImage::from_fn(160, 90, |x, _| {
+            if x < 80 {
+                image::Rgba([230, 150, 100, 255])
+            } else {
+                image::Rgba([120, 200, 120, 255])
+            }
+        });
+        img.save(dir.join(format!("{id}.png"))).unwrap();
+    }
     let rows = vec![
         row(
             "clap__slim",
@@ -638,6 +649,9 @@ fn the_review_queue_opens_a_batch_and_a_selected_job_shows_in_the_views() {
             .doc()
             .is_some_and(|d| d.loaded.spec.target.to_string_lossy() == "builtin:child")
             && !a.state().busy()
+    });
+    step_until(&mut h, "the thumbnail", 60, |a| {
+        a.state().review().is_some_and(|r| r.thumbnail.is_some())
     });
     settle(&mut h);
     let spec = h.state().state().doc().unwrap().loaded.spec.clone();
