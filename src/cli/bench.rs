@@ -79,6 +79,13 @@ pub enum Which {
         #[arg(long)]
         settings: Option<PathBuf>,
     },
+    /// `tangent batch` on all cores against the same jobs one after another: the built-in
+    /// motions onto the built-in bodies (18 jobs) and shared takes onto shared bodies.
+    Batch {
+        /// `../shared/data` (the default is the folder beside the checkout).
+        #[arg(long)]
+        shared: Option<PathBuf>,
+    },
     /// Copy fidelity over the corpus: every shared and built-in motion onto every shared and
     /// built-in body (`cli::corpus`), against the performer.
     Fidelity {
@@ -833,6 +840,7 @@ pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
             println!("{}", serde_json::to_string(&row)?);
             return Ok(());
         }
+        Which::Batch { shared } => ("Batch", super::batch_bench::run(shared.as_deref())?),
         Which::Fidelity { shared, results } => (
             if results.is_some() {
                 "Copy fidelity of other results"

@@ -2,6 +2,8 @@
 
 pub mod analyze;
 pub mod author;
+pub mod batch;
+pub mod batch_bench;
 pub mod bench;
 pub mod corpus;
 pub mod fidelity_bench;
@@ -67,6 +69,9 @@ pub enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// Retarget a motion from a source body onto a target body and export GLB.
     Retarget(retarget::RetargetArgs),
+    /// Retarget every motion onto every target body, on all cores, resumably; `batch merge`
+    /// joins the summaries of shards (docs/batch.md).
+    Batch(batch::BatchArgs),
     /// A character's sensors: valid share per bone, and a picture.
     Sensors(sensors::SensorsArgs),
     /// Render source and target side by side at some frames to a PNG.
@@ -157,13 +162,20 @@ pub fn spinner(msg: &str) -> indicatif::ProgressBar {
 /// A bar over `frames` frames with the rate and the time left (frames overlapping two windows
 /// count once).
 pub fn frames_bar(frames: u64) -> indicatif::ProgressBar {
-    let b = indicatif::ProgressBar::new(frames);
+    bar(
+        frames,
+        "{msg} [{bar:30}] {pos}/{len} frames, {per_sec}, {eta} left",
+    )
+}
+
+/// A bar over `len` steps drawn with indicatif's `template`, on stderr (hidden when stderr is
+/// not a terminal).
+pub fn bar(len: u64, template: &str) -> indicatif::ProgressBar {
+    let b = indicatif::ProgressBar::new(len);
     b.set_style(
-        indicatif::ProgressStyle::with_template(
-            "{msg} [{bar:30}] {pos}/{len} frames, {per_sec}, {eta} left",
-        )
-        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
-        .progress_chars("=> "),
+        indicatif::ProgressStyle::with_template(template)
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+            .progress_chars("=> "),
     );
     b.enable_steady_tick(std::time::Duration::from_millis(200));
     b
@@ -176,6 +188,7 @@ pub fn run(cli: Cli) -> anyhow::Result<()> {
         Some(Command::Analyze(a)) => analyze::run(&a),
         Some(Command::Bench(a)) => bench::run(&a),
         Some(Command::Retarget(a)) => retarget::run(&a),
+        Some(Command::Batch(a)) => batch::run(&a),
         Some(Command::Render(a)) => render::run(&a),
         Some(Command::Sensors(a)) => sensors::run(&a),
         Some(Command::Author(a)) => author::run(&a),

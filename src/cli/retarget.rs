@@ -3,14 +3,14 @@
 
 use super::SceneArgs;
 use serde::Serialize;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::atomic::AtomicBool;
 use std::time::Instant;
 use tangent_core::io::glb_export;
 use tangent_core::retarget::problem::ProblemError;
 use tangent_core::retarget::problem::{build_problem, RetargetSettings};
 use tangent_core::retarget::run::{measure, solve_prepared, Report};
-use tangent_core::retarget::scene::Scene;
+use tangent_core::retarget::scene::{Scene, SceneSpec};
 use tangent_core::retarget::solver::Progress;
 use tangent_core::retarget::windows::{
     measure_copy_windows, report_windows, solve_windows, WindowEvent,
@@ -62,6 +62,44 @@ pub struct RetargetReport {
     pub seconds: f64,
     #[serde(flatten)]
     pub measures: Report,
+}
+
+impl RetargetReport {
+    /// The report of a retarget of `spec`'s `scene` written to `out`: the files, the bone maps'
+    /// coverage, the iterations, the wall time (`seconds`, s) and the measures.
+    pub fn new(
+        spec: &SceneSpec,
+        scene: &Scene,
+        out: &Path,
+        mode: Mode,
+        iterations: usize,
+        seconds: f64,
+        measures: Report,
+    ) -> RetargetReport {
+        let joints_mapped = tangent_core::rig::ProfileBone::ALL
+            .iter()
+            .filter(|b| scene.source_map.get(**b).is_some() && scene.target_map.get(**b).is_some())
+            .count();
+        let names = |bones: Vec<tangent_core::rig::ProfileBone>| -> Vec<String> {
+            bones.iter().map(|b| b.name().into()).collect()
+        };
+        RetargetReport {
+            source_file: spec.source.display().to_string(),
+            motion_file: spec.motion.as_ref().map(|m| m.display().to_string()),
+            target_file: spec.target.display().to_string(),
+            out: out.display().to_string(),
+            mode: match mode {
+                Mode::Copy => "copy",
+                Mode::Solve => "solve",
+            },
+            joints_mapped,
+            source_unmapped: names(scene.source_map.unmapped()),
+            target_unmapped: names(scene.target_map.unmapped()),
+            iterations,
+            seconds,
+            measures,
+        }
+    }
 }
 
 /// A take longer than `windows.whole_up_to`: copied, or solved in windows, and measured in
@@ -191,36 +229,15 @@ pub fn run(args: &RetargetArgs) -> anyhow::Result<()> {
         &[], // checked with every other output above
     )?;
     pb.finish_and_clear();
-    let joints_mapped = tangent_core::rig::ProfileBone::ALL
-        .iter()
-        .filter(|b| scene.source_map.get(**b).is_some() && scene.target_map.get(**b).is_some())
-        .count();
-    let report = RetargetReport {
-        source_file: spec.source.display().to_string(),
-        motion_file: spec.motion.as_ref().map(|m| m.display().to_string()),
-        target_file: spec.target.display().to_string(),
-        out: args.out.display().to_string(),
-        mode: match args.mode {
-            Mode::Copy => "copy",
-            Mode::Solve => "solve",
-        },
-        joints_mapped,
-        source_unmapped: scene
-            .source_map
-            .unmapped()
-            .iter()
-            .map(|b| b.name().into())
-            .collect(),
-        target_unmapped: scene
-            .target_map
-            .unmapped()
-            .iter()
-            .map(|b| b.name().into())
-            .collect(),
+    let report = RetargetReport::new(
+        &spec,
+        &scene,
+        &args.out,
+        args.mode,
         iterations,
-        seconds: start.elapsed().as_secs_f64(),
+        start.elapsed().as_secs_f64(),
         measures,
-    };
+    );
     println!(
         "{}: {} frames at {} fps, {} profile bones mapped, {:.2} s",
         report.out,
