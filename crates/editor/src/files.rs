@@ -28,6 +28,17 @@ pub fn is_session(p: &Path) -> bool {
     p.extension().is_some_and(|e| e.eq_ignore_ascii_case("ron"))
 }
 
+/// A batch's summary (`summary.json`, or a shard's `summary.shard-I-of-N.json`), or a folder
+/// that holds one: opened, it is the review queue.
+pub fn is_batch_summary(p: &Path) -> bool {
+    if p.is_dir() {
+        return p.join("summary.json").is_file();
+    }
+    ext(p) == "json"
+        && p.file_name()
+            .is_some_and(|n| n.to_string_lossy().starts_with("summary"))
+}
+
 fn ext(p: &Path) -> String {
     p.extension()
         .map(|e| e.to_string_lossy().to_ascii_lowercase())

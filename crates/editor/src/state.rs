@@ -778,6 +778,9 @@ impl EditorState {
         if paths.is_empty() {
             return;
         }
+        if let Some(summary) = paths.iter().find(|p| files::is_batch_summary(p)) {
+            return self.open_batch(summary.clone());
+        }
         if let Some(ron) = paths.iter().find(|p| files::is_session(p)) {
             // A `.ron` is a session, or else a settings preset.
             match Session::load(ron) {
@@ -1056,6 +1059,15 @@ impl EditorState {
         self.start_load(Adopt {
             session: Some(Box::new(s)),
         });
+    }
+
+    /// Read a batch's summary (and its marks) for review, in the background.
+    fn open_batch(&mut self, path: PathBuf) {
+        self.jobs.start(
+            Work::OpenBatch,
+            format!("reading {}", path.display()),
+            move || Finished::BatchOpened(Review::open(&path).map(Box::new)),
+        );
     }
 
     /// Open row `i` of the batch under review: its source, motion and target, with the batch's
