@@ -432,7 +432,7 @@ pub fn run(args: &BatchArgs) -> anyhow::Result<()> {
         },
     )?;
 
-    let summary = summary::summary(
+    let mut summary = summary::summary(
         rows,
         manifest.settings.as_ref().map(|p| p.display().to_string()),
         settings_hash,
@@ -440,6 +440,11 @@ pub fn run(args: &BatchArgs) -> anyhow::Result<()> {
         all.len(),
         args.shard,
     );
+    // The rows' relative paths are relative to here: readers elsewhere (the editor's review
+    // queue) resolve them against it.
+    summary.ran_in = std::env::current_dir()
+        .ok()
+        .map(|d| d.display().to_string());
     summary::write(&summary, &summary_path)?;
     if let Some(i) = &index_path {
         tangent_core::io::write_atomic(i, html::page(&summary).as_bytes())?;

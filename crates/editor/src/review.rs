@@ -44,7 +44,7 @@ impl Verdict {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct Mark {
     pub verdict: Verdict,
-    /// The job hash the mark was given for ([`Row::hash`]).
+    /// What the mark was given for: the job and its inputs' contents ([`Row::review_key`]).
     pub hash: String,
 }
 
@@ -212,7 +212,7 @@ impl Review {
         self.marks
             .marks
             .get(&row.id)
-            .filter(|m| m.hash == row.hash)
+            .filter(|m| m.hash == row.review_key())
             .map(|m| m.verdict)
     }
 
@@ -227,7 +227,7 @@ impl Review {
                     row.id.clone(),
                     Mark {
                         verdict,
-                        hash: row.hash.clone(),
+                        hash: row.review_key(),
                     },
                 );
             }
@@ -307,18 +307,19 @@ impl Review {
 
     /// A path the summary names (source, motion, target or settings), as this machine reads
     /// it: `builtin:` names and absolute paths as they are; a relative path from the folder
-    /// the batch ran in when it is there, else from the summary's folder.
+    /// the batch ran in ([`Summary::ran_in`]) when the file is there, else from the editor's
+    /// own folder, else from the summary's folder (a batch folder moved with its inputs).
     pub fn resolve(&self, named: &str) -> PathBuf {
         let p = PathBuf::from(named);
-        if named.starts_with("builtin:") || p.is_absolute() || p.exists() {
+        if named.starts_with("builtin:") || p.is_absolute() {
             return p;
         }
-        let beside = self.folder.join(&p);
-        if beside.exists() {
-            beside
-        } else {
-            p
-        }
+        let ran_in = self.summary.ran_in.as_ref().map(|d| Path::new(d).join(&p));
+        [ran_in, Some(p.clone()), Some(self.folder.join(&p))]
+            .into_iter()
+            .flatten()
+            .find(|c| c.exists())
+            .unwrap_or(p)
     }
 }
 
@@ -348,6 +349,7 @@ mod tests {
             motion_file: format!("{id}.glb"),
             target_file: "builtin:heavy".into(),
             status,
+            input_hashes: Some("a/b/c".into()),
             error: (status == Status::Failed).then(|| "bad".into()),
             frames: Some(10),
             fps: Some(30.0),
@@ -381,6 +383,7 @@ mod tests {
             jobs_total: 3,
             shard: None,
             order: ORDER.into(),
+            ran_in: None,
             counts: Counts::of(&rows),
             rows,
         };
@@ -407,6 +410,11 @@ mod tests {
         // The batch ran again with other inputs for "clap": its old mark does not apply.
         again.summary.rows[1].hash = "ff".into();
         assert_eq!(again.verdict(1), None);
+        // A motion re-exported at the same path: the job hash is the same, its contents not.
+        again.summary.rows[2].input_hashes = Some("a/changed/c".into());
+        assert_eq!(again.verdict(2), None);
+        again.summary.rows[2].input_hashes = Some("a/b/c".into());
+        assert_eq!(again.verdict(2), Some(Verdict::Fix));
         assert_eq!(again.visible(Show::NotReviewed, "", Order::Worst), [0, 1]);
         again.mark(2, None);
         assert_eq!(again.verdict(2), None);
@@ -450,6 +458,29 @@ mod tests {
         std::fs::write(&bad, b"not a png").unwrap();
         let e = read_thumbnail(&bad).unwrap_err().to_string();
         assert!(e.contains("bad.png"), "{e}");
+    }
+
+    #[test]
+    fn relative_paths_resolve_against_the_folder_the_batch_ran_in() {
+        let ran = tempfile::tempdir().unwrap();
+        std::fs::create_dir_all(ran.path().join("clips")).unwrap();
+        std::fs::write(ran.path().join("clips/walk.bvh"), b"x").unwrap();
+        let out = tempfile::tempdir().unwrap();
+        let mut r = review(out.path());
+        assert_eq!(r.resolve("builtin:heavy"), PathBuf::from("builtin:heavy"));
+        // Unknown where it ran: found nowhere, it stays as named.
+        assert_eq!(r.resolve("clips/walk.bvh"), PathBuf::from("clips/walk.bvh"));
+        r.summary.ran_in = Some(ran.path().display().to_string());
+        assert_eq!(
+            r.resolve("clips/walk.bvh"),
+            ran.path().join("clips/walk.bvh")
+        );
+        // A summary that names one job twice is refused.
+        let mut twice = r.summary.clone();
+        twice.rows.push(twice.rows[0].clone());
+        let text = serde_json::to_string(&twice).unwrap();
+        let e = Summary::parse(&text).unwrap_err();
+        assert!(e.contains("twice"), "{e}");
     }
 
     #[test]

@@ -14,8 +14,8 @@ pub struct ReviewWindow {
     pub show: Show,
     pub filter: String,
     pub order: Order,
-    /// The shown thumbnail's texture, for the row it is of.
-    texture: Option<(usize, egui::TextureHandle)>,
+    /// The shown thumbnail's texture, for the image it was made from.
+    texture: Option<(std::sync::Arc<image::RgbaImage>, egui::TextureHandle)>,
 }
 
 /// `copy / solved` of one measure, or a dash.
@@ -103,7 +103,8 @@ fn contents(
     let loading = state.is_running(Work::Load);
     ui.horizontal(|ui| {
         let selected = review.selected;
-        let has = selected.is_some();
+        // Marked only once it is open in the views.
+        let has = selected.is_some() && !loading;
         if ui
             .add_enabled(has, egui::Button::new("Accept"))
             .on_hover_text("the result is good (saved in the batch's review.json)")
@@ -204,13 +205,17 @@ fn thumbnail(review: &Review, win: &mut ReviewWindow, ui: &mut egui::Ui) {
     else {
         return;
     };
-    if win.texture.as_ref().is_none_or(|(r, _)| r != row) {
+    if win
+        .texture
+        .as_ref()
+        .is_none_or(|(shown, _)| !std::sync::Arc::ptr_eq(shown, img))
+    {
         let size = [img.width() as usize, img.height() as usize];
         let color = egui::ColorImage::from_rgba_unmultiplied(size, img.as_raw());
         let tex = ui
             .ctx()
             .load_texture("batch thumbnail", color, egui::TextureOptions::LINEAR);
-        win.texture = Some((*row, tex));
+        win.texture = Some((img.clone(), tex));
     }
     if let Some((_, tex)) = &win.texture {
         let size = tex.size_vec2();

@@ -986,6 +986,16 @@ impl EditorState {
             self.info("an export is still being written: try again when it is done");
             return;
         }
+        let unchecked = doc
+            .solution
+            .as_ref()
+            .is_some_and(|s| s.check_with.is_some())
+            || self.solver.is_some();
+        if unchecked && self.view.target_show == TargetShow::Solved {
+            // Exported now, the file would hold what the check may still take back.
+            self.info("the solution is still being solved or checked: export when it is done");
+            return;
+        }
         let scene = doc.loaded.scene.clone();
         let clip = match (&doc.solution, self.view.target_show) {
             (Some(s), TargetShow::Solved) => s.clip.clone(),
@@ -1431,10 +1441,20 @@ impl EditorState {
                     }
                 }
                 if landed {
+                    // Applied once for all the windows that landed since the last frame.
+                    if let Some(sol) = &mut doc.solution {
+                        let basis = &doc.loaded.perception.basis;
+                        sol.clip = Arc::new(basis.apply(&doc.loaded.scene.copy, &sol.x));
+                    }
                     doc.clip_version += 1;
                 }
                 match done {
-                    None if ended => return self.solver_lost(),
+                    None if ended => {
+                        // What landed was never joined nor checked: not a solution.
+                        doc.solution = None;
+                        doc.clip_version += 1;
+                        return self.solver_lost();
+                    }
                     None => None,
                     Some(Ok(w)) => {
                         let cancelled = w.solved.result.stop == Stop::Cancelled;
@@ -1455,6 +1475,8 @@ impl EditorState {
                         Some(cancelled)
                     }
                     Some(Err(e)) => {
+                        doc.solution = None;
+                        doc.clip_version += 1;
                         self.solver = None;
                         self.error(EditorError::Problem(e));
                         return;
@@ -1702,27 +1724,29 @@ fn drain_progress(
     (done, snapshot)
 }
 
-/// Show a long take's window as it lands: its own frames (`owns`, clip frames) of its
-/// variables `x` (frames from `start`) in the shown solution, the rest as they were (the copy,
-/// or windows landed before). The joined, checked solve replaces it at the end.
+/// Put a long take's window, as it lands, into the shown solution's variables: its own frames
+/// (`owns`, clip frames) of its variables `x` (frames from `start`), the rest as they were
+/// (the copy, or windows landed before); the caller applies them to the clip. The joined,
+/// checked solve replaces it at the end.
 fn show_window(doc: &mut Doc, start: usize, owns: std::ops::Range<usize>, x: &[f64]) {
     let basis = &doc.loaded.perception.basis;
     let copy = &doc.loaded.scene.copy;
     let frames = copy.frame_count();
     let n = basis.variable_count(frames);
     let vpf = n / frames.max(1);
-    let mut all = match doc.solution.take() {
-        Some(s) if s.x.len() == n && s.result.is_none() => s.x,
-        _ => vec![0.0; n],
+    // The windows landed so far this run, else (a finished solution before) the copy.
+    let (mut all, clip) = match doc.solution.take() {
+        Some(s) if s.x.len() == n && s.result.is_none() => (s.x, s.clip),
+        _ => (vec![0.0; n], Arc::new(copy.clone())),
     };
-    for f in owns.start.min(frames)..owns.end.min(frames) {
+    for f in owns.start.max(start).min(frames)..owns.end.min(frames) {
         let i = f - start;
         if (i + 1) * vpf <= x.len() {
             all[f * vpf..(f + 1) * vpf].copy_from_slice(&x[i * vpf..(i + 1) * vpf]);
         }
     }
     doc.solution = Some(Solution {
-        clip: Arc::new(basis.apply(copy, &all)),
+        clip,
         x: all,
         iterations: 0,
         measures: None,

@@ -618,6 +618,10 @@ fn a_long_take_is_solved_in_windows_that_show_as_they_land() {
         copy.penetration_pct
     );
     assert_eq!(*landed_seen.last().unwrap(), windows, "{landed_seen:?}");
-    // Windows land in batches (one per thread): the first batch is shown while the next runs.
-    assert!(shown_mid_run, "no window was shown before the solve ended");
+    // Windows land in batches (one per thread): with more windows than threads, the first
+    // batch is shown while the next runs (CI's 2 cores; a machine with more threads than
+    // windows solves them all in one batch).
+    if windows > rayon::current_num_threads() {
+        assert!(shown_mid_run, "no window was shown before the solve ended");
+    }
 }

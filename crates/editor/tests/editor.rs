@@ -560,6 +560,7 @@ fn small_batch(dir: &std::path::Path) {
         motion_file: motion.into(),
         target_file: target.into(),
         status,
+        input_hashes: None,
         error: (status == Status::Failed).then(|| "builtin:clap: a test failure".into()),
         frames: Some(90),
         fps: Some(30.0),
@@ -619,6 +620,7 @@ fn small_batch(dir: &std::path::Path) {
         jobs_total: rows.len(),
         shard: None,
         order: ORDER.into(),
+        ran_in: None,
         counts: Counts::of(&rows),
         rows,
     };

@@ -181,14 +181,16 @@ pub fn merge(files: &[PathBuf], out: &Path) -> anyhow::Result<Summary> {
     }
     let plan_hash = u64::from_str_radix(&s0.plan_hash, 16).unwrap_or(0);
     let settings_hash = u64::from_str_radix(&s0.settings_hash, 16).unwrap_or(0);
-    Ok(summary::summary(
+    let mut merged = summary::summary(
         rows,
         s0.settings.clone(),
         settings_hash,
         plan_hash,
         s0.jobs_total,
         None,
-    ))
+    );
+    merged.ran_in = s0.ran_in.clone();
+    Ok(merged)
 }
 
 pub fn run(args: &MergeArgs) -> anyhow::Result<()> {

@@ -51,6 +51,10 @@ pub struct Summary {
     pub shard: Option<Shard>,
     /// [`ORDER`].
     pub order: String,
+    /// The folder the batch ran in (absolute), which the rows' relative paths are relative
+    /// to; `null` when unknown (an older summary).
+    #[serde(default)]
+    pub ran_in: Option<String>,
     pub counts: Counts,
     pub rows: Vec<Row>,
 }
@@ -101,6 +105,12 @@ pub struct Row {
     pub motion_file: String,
     pub target_file: String,
     pub status: Status,
+    /// The contents of its inputs: the FNV-1a 64 of the source, motion and target files as
+    /// the job's report stamps them, `source/motion/target` (`null` for a failed job). A mark
+    /// in the review queue is for these contents: an input re-exported at the same path
+    /// reads as not reviewed.
+    #[serde(default)]
+    pub input_hashes: Option<String>,
     /// Why it failed: the error, naming the file at fault.
     pub error: Option<String>,
     pub frames: Option<usize>,
@@ -211,6 +221,7 @@ impl Row {
             motion_file: job.motion.into(),
             target_file: job.target.into(),
             status: Status::Failed,
+            input_hashes: None,
             error: Some(error),
             frames: None,
             fps: None,
@@ -238,8 +249,19 @@ impl Row {
     ) -> Option<Row> {
         let u = |v: Option<&Value>| v.and_then(Value::as_u64).map(|x| x as usize);
         let harm = report.get("do_no_harm");
+        let inputs = report.get("batch").and_then(|b| b.get("inputs"));
+        let input_hashes = inputs.and_then(|i| {
+            let h = |k: &str| i.get(k).and_then(Value::as_str);
+            Some(format!(
+                "{}/{}/{}",
+                h("source")?,
+                h("motion")?,
+                h("target")?
+            ))
+        });
         Some(Row {
             status,
+            input_hashes,
             error: None,
             frames: u(report.get("frames")),
             fps: f(report, "fps"),
@@ -259,6 +281,15 @@ impl Row {
             thumbnail_frame: u(report.get("batch").and_then(|b| b.get("thumbnail_frame"))),
             ..Row::failed(job, String::new(), None)
         })
+    }
+
+    /// What a review mark of this job is for: the job (paths and settings) and its inputs'
+    /// contents.
+    pub fn review_key(&self) -> String {
+        match &self.input_hashes {
+            Some(i) => format!("{}/{i}", self.hash),
+            None => self.hash.clone(),
+        }
     }
 
     /// The solved clip's measures, else the copy's.
@@ -311,6 +342,7 @@ pub fn summary(
         jobs_total,
         shard,
         order: ORDER.into(),
+        ran_in: None,
         counts: Counts::of(&rows),
         rows,
     }
@@ -349,7 +381,14 @@ impl Summary {
                 "a batch summary of version {version:?}: this Tangent reads version {VERSION}"
             ));
         }
-        serde_json::from_value(v).map_err(|e| e.to_string())
+        let summary: Summary = serde_json::from_value(v).map_err(|e| e.to_string())?;
+        let mut ids = std::collections::BTreeSet::new();
+        for r in &summary.rows {
+            if !ids.insert(r.id.as_str()) {
+                return Err(format!("job {:?} is listed twice", r.id));
+            }
+        }
+        Ok(summary)
     }
 }
 

@@ -172,8 +172,8 @@ struct WindowResult {
 }
 
 /// A long take's solve: the clip, the optimiser's result over the windows (iterations summed;
-/// objective values weighted by the frames each window owns), the check's report joined over
-/// the windows, and the contacts given up.
+/// objective values weighted by the frames each window owns), the report of the one check of
+/// the joined clip, and the contacts given up.
 pub struct WindowedSolve {
     pub solved: Solved,
     pub given_up: GivenUp,
@@ -405,7 +405,8 @@ impl WindowsJob {
     }
 
     /// Ask the solve to stop: running windows end within one objective evaluation, the rest
-    /// do not start, and the joined clip is not checked.
+    /// do not start, and the joined clip is not checked. Once every window has landed, the
+    /// check of the joined clip is under way and runs to its end (it does not read cancel).
     pub fn cancel(&self) {
         self.cancel.store(true, Ordering::Relaxed);
     }
