@@ -366,6 +366,45 @@ fn a_bad_motion_fails_its_own_jobs_and_the_batch_goes_on() {
     assert!(!out.join("garbage__child.glb").exists());
     let page = std::fs::read_to_string(out.join("index.html")).unwrap();
     assert!(page.contains("garbage.bvh"));
+
+    // Skipped only while the inputs and settings are what made the outputs: the same paths
+    // with other contents run again.
+    let rerun = |what: &str| {
+        let o = run({
+            let mut c = tangent();
+            c.args([
+                "batch",
+                "--source",
+                "builtin:slim",
+                "--targets",
+                "builtin:child",
+            ])
+            .arg("--motions")
+            .arg(&motions)
+            .arg("--settings")
+            .arg(&settings)
+            .arg("--out")
+            .arg(&out)
+            .args(["--progress", "json"]);
+            c
+        });
+        assert_eq!(o.status.code(), Some(1), "{what}");
+        outcome(&events(&o))
+    };
+    assert_eq!(rerun("unchanged")["walk__child"], "skipped");
+    // The motion re-exported at the same path (here: another motion's bytes).
+    std::fs::copy(
+        common::workspace().join("assets/motions/clap.glb"),
+        motions.join("walk.glb"),
+    )
+    .unwrap();
+    assert_eq!(rerun("a changed motion")["walk__child"], "done");
+    assert_eq!(rerun("unchanged again")["walk__child"], "skipped");
+    // The settings file edited in place.
+    std::fs::write(&settings, FAST.replace("iterations: 3", "iterations: 4")).unwrap();
+    let got = rerun("changed settings");
+    assert_eq!(got["walk__child"], "done");
+    assert_eq!(got["garbage__child"], "failed");
 }
 
 #[test]
