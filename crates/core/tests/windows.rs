@@ -246,13 +246,29 @@ fn cancel_stops_a_windowed_solve_and_keeps_what_landed() {
     settings.solve.iterations = 5000;
     settings.solve.tolerance = 0.0;
     let cancel = AtomicBool::new(false);
+    // Asked once the windows are being solved (perception before them takes its own time,
+    // more on a slow machine), half a second into them.
+    let started = AtomicBool::new(false);
     let (w, asked, end) = std::thread::scope(|s| {
         let asker = s.spawn(|| {
-            std::thread::sleep(std::time::Duration::from_millis(1500));
+            while !started.load(Ordering::Relaxed) {
+                std::thread::sleep(std::time::Duration::from_millis(5));
+            }
+            std::thread::sleep(std::time::Duration::from_millis(500));
             cancel.store(true, Ordering::Relaxed);
             std::time::Instant::now()
         });
-        let w = solve_windows(&scene, &settings, &cancel, |_| {});
+        // In a pool of its own: the tests beside it keep the global pool's threads busy, and a
+        // window queued behind their work would not see the cancel until it starts.
+        let w = pool.install(|| {
+            solve_windows(&scene, &settings, &cancel, |e| {
+                if matches!(e, WindowEvent::Started { .. }) {
+                    started.store(true, Ordering::Relaxed);
+                }
+            })
+        });
+        // Ended before it started (an error): let the asker go.
+        started.store(true, Ordering::Relaxed);
         let end = std::time::Instant::now();
         (w, asker.join().unwrap(), end)
     });
@@ -343,6 +359,7 @@ fn the_check_of_a_long_take_posed_a_chunk_at_a_time_is_the_whole_clip_check() {
         rig: &prepared.problem.rig,
         seen: prepared.seen(),
         source_posed: None,
+        cancel: None,
     };
     let (x_chunked, chunked) = check_input(&scene, input, &parts, &r.x, &rule);
     println!(
@@ -358,4 +375,14 @@ fn the_check_of_a_long_take_posed_a_chunk_at_a_time_is_the_whole_clip_check() {
     assert_eq!(whole.blended_frames, chunked.blended_frames);
     assert_eq!(whole.whole_clip, chunked.whole_clip);
     assert_eq!(x_whole, x_chunked);
+    // Cancelled, the check stops at its next round and answers the solve unchecked.
+    let stop = AtomicBool::new(true);
+    let input = CheckInput {
+        cancel: Some(&stop),
+        ..input
+    };
+    let (x_cancelled, cancelled) = check_input(&scene, input, &parts, &r.x, &rule);
+    assert!(!cancelled.checked);
+    assert_eq!(x_cancelled, r.x);
+    assert!(cancelled.weight.iter().all(|w| *w == 1.0));
 }

@@ -86,6 +86,7 @@ impl Basis {
                 rig,
                 seen: perceived.seen(),
                 source_posed: None,
+                cancel: None,
             },
         }
     }

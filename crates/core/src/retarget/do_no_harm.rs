@@ -254,6 +254,9 @@ pub struct CheckInput<'a> {
     pub rig: &'a Rig,
     pub seen: Seen<'a>,
     pub source_posed: Option<&'a PosedSensors>,
+    /// Read between the check's rounds: once set, the check stops and answers the solve
+    /// unchecked (`checked: false`, every weight 1).
+    pub cancel: Option<&'a std::sync::atomic::AtomicBool>,
 }
 
 impl<'a> CheckInput<'a> {
@@ -263,6 +266,7 @@ impl<'a> CheckInput<'a> {
             rig: &prepared.problem.rig,
             seen: prepared.seen(),
             source_posed: Some(&prepared.source_posed),
+            cancel: None,
         }
     }
 }
@@ -713,9 +717,28 @@ pub fn check_input(
             })
             .count()
     };
+    let cancelled = || {
+        input
+            .cancel
+            .is_some_and(|c| c.load(std::sync::atomic::Ordering::Relaxed))
+    };
+    let unchecked = || {
+        (
+            x.to_vec(),
+            HarmReport {
+                checked: false,
+                weight: vec![1.0; frames],
+                seconds: start.elapsed().as_secs_f64(),
+                ..HarmReport::default()
+            },
+        )
+    };
     let mut sigma_s = rule.smooth_s;
     let mut best: Option<(usize, f32)> = None;
     loop {
+        if cancelled() {
+            return unchecked();
+        }
         let xs = smooth_over_frames(x, vpf, (sigma_s * fps) as f64);
         let acc = acceleration_per_frame(&target.skeleton, map, &m.apply(&xs));
         let harmed = jitter_harmed(&acc);
@@ -743,6 +766,9 @@ pub fn check_input(
     'tolerance: for scale in LOOSER {
         let tol = rule.loosened(scale);
         for round in 0..ROUNDS {
+            if cancelled() {
+                return unchecked();
+            }
             rounds += 1;
             let harmed: Vec<(usize, FrameHarm)> = (0..frames)
                 .map(|f| (f, frame_harm(&now, &copy, f, &tol, half, jitter_floor)))

@@ -350,9 +350,14 @@ pub fn solve_windows_with(
             rig: &rig,
             seen: perceived.seen(),
             source_posed: None,
+            cancel: Some(cancel),
         };
         check_input(scene, input, &parts, &x, &settings.do_no_harm)
     };
+    // Cancelled during the check: the joined solve, unchecked.
+    if cancel.load(Ordering::Relaxed) {
+        result.stop = Stop::Cancelled;
+    }
     result.seconds = start.elapsed().as_secs_f64();
     let clip = super::problem::apply_rig_solution(&rig, &scene.copy, &x);
     result.x = x;
@@ -405,8 +410,8 @@ impl WindowsJob {
     }
 
     /// Ask the solve to stop: running windows end within one objective evaluation, the rest
-    /// do not start, and the joined clip is not checked. Once every window has landed, the
-    /// check of the joined clip is under way and runs to its end (it does not read cancel).
+    /// do not start, and the joined clip is not checked (a check under way stops at its next
+    /// round).
     pub fn cancel(&self) {
         self.cancel.store(true, Ordering::Relaxed);
     }
