@@ -326,7 +326,8 @@ fn a_bad_motion_fails_its_own_jobs_and_the_batch_goes_on() {
     let settings = dir.path().join("fast.ron");
     std::fs::write(&settings, FAST).unwrap();
     let out = dir.path().join("out");
-    let o = run({
+    // The folder's motions onto the child.
+    let folder_batch = |progress: &str| {
         let mut c = tangent();
         c.args([
             "batch",
@@ -341,9 +342,10 @@ fn a_bad_motion_fails_its_own_jobs_and_the_batch_goes_on() {
         .arg(&settings)
         .arg("--out")
         .arg(&out)
-        .args(["--progress", "none"]);
+        .args(["--progress", progress]);
         c
-    });
+    };
+    let o = run(folder_batch("none"));
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(1), "{err}");
     assert!(!err.contains("panicked"), "{err}");
@@ -370,24 +372,7 @@ fn a_bad_motion_fails_its_own_jobs_and_the_batch_goes_on() {
     // Skipped only while the inputs and settings are what made the outputs: the same paths
     // with other contents run again.
     let rerun = |what: &str| {
-        let o = run({
-            let mut c = tangent();
-            c.args([
-                "batch",
-                "--source",
-                "builtin:slim",
-                "--targets",
-                "builtin:child",
-            ])
-            .arg("--motions")
-            .arg(&motions)
-            .arg("--settings")
-            .arg(&settings)
-            .arg("--out")
-            .arg(&out)
-            .args(["--progress", "json"]);
-            c
-        });
+        let o = run(folder_batch("json"));
         assert_eq!(o.status.code(), Some(1), "{what}");
         outcome(&events(&o))
     };
