@@ -144,54 +144,70 @@ fn contents(
     });
     thumbnail(review, win, ui);
     ui.separator();
-    egui::ScrollArea::vertical().show(ui, |ui| {
-        egui::Grid::new("review_rows")
-            .striped(true)
-            .num_columns(7)
-            .show(ui, |ui| {
-                for h in [
-                    "mark",
-                    "job",
-                    "status",
-                    "penetration % copy / solved",
-                    "contact error copy / solved",
-                    "pose change °",
-                    "s",
-                ] {
-                    ui.strong(h);
+    // Fixed columns, and only the rows in view are laid out: a library's batch has thousands.
+    const COLUMNS: [(&str, f32); 7] = [
+        ("mark", 64.0),
+        ("job", 150.0),
+        ("status", 80.0),
+        ("penetration % copy / solved", 170.0),
+        ("contact error copy / solved", 170.0),
+        ("pose change °", 90.0),
+        ("s", 50.0),
+    ];
+    let cell = |ui: &mut egui::Ui, k: usize, text: egui::WidgetText| {
+        ui.add_sized(
+            [COLUMNS[k].1, ui.spacing().interact_size.y],
+            egui::Label::new(text).truncate(),
+        )
+    };
+    ui.horizontal(|ui| {
+        for (k, (h, _)) in COLUMNS.iter().enumerate() {
+            cell(ui, k, egui::RichText::new(*h).strong().into());
+        }
+    });
+    if visible.is_empty() {
+        ui.weak("no job matches");
+    }
+    let row_height = ui.spacing().interact_size.y + ui.spacing().item_spacing.y;
+    egui::ScrollArea::vertical().show_rows(ui, row_height, visible.len(), |ui, range| {
+        for &i in &visible[range] {
+            let row = &s.rows[i];
+            ui.horizontal(|ui| {
+                cell(ui, 0, review.verdict(i).map_or("", Verdict::label).into());
+                let picked = review.selected == Some(i);
+                let label = ui
+                    .add_enabled_ui(!loading, |ui| {
+                        ui.add_sized(
+                            [COLUMNS[1].1, ui.spacing().interact_size.y],
+                            egui::Button::selectable(picked, &row.id),
+                        )
+                    })
+                    .inner
+                    .on_hover_text(format!(
+                        "{} wearing {} onto {}",
+                        row.source_file, row.motion_file, row.target_file
+                    ));
+                if label.clicked() && !picked {
+                    out.push(Command::OpenBatchJob(i));
                 }
-                ui.end_row();
-                for &i in &visible {
-                    let row = &s.rows[i];
-                    ui.label(review.verdict(i).map_or("", Verdict::label));
-                    let picked = review.selected == Some(i);
-                    let label = ui
-                        .add_enabled(!loading, egui::Button::selectable(picked, &row.id))
-                        .on_hover_text(format!(
-                            "{} wearing {} onto {}",
-                            row.source_file, row.motion_file, row.target_file
-                        ));
-                    if label.clicked() && !picked {
-                        out.push(Command::OpenBatchJob(i));
-                    }
-                    let st = ui.label(status(row));
-                    if let Some(e) = &row.error {
-                        st.on_hover_text(e);
-                    }
-                    ui.label(pair(row, |m| Some(m.penetration_pct)));
-                    ui.label(pair(row, |m| m.contact_error));
-                    ui.label(
-                        row.solved
-                            .as_ref()
-                            .and_then(|m| m.pose_change_deg)
-                            .map_or("–".into(), |x| format!("{x:.1}")),
-                    );
-                    ui.label(row.seconds.map_or("–".into(), |x| format!("{x:.1}")));
-                    ui.end_row();
+                let st = cell(ui, 2, status(row).into());
+                if let Some(e) = &row.error {
+                    st.on_hover_text(e);
                 }
+                cell(ui, 3, pair(row, |m| Some(m.penetration_pct)).into());
+                cell(ui, 4, pair(row, |m| m.contact_error).into());
+                let pose = row
+                    .solved
+                    .as_ref()
+                    .and_then(|m| m.pose_change_deg)
+                    .map_or("–".into(), |x| format!("{x:.1}"));
+                cell(ui, 5, pose.into());
+                cell(
+                    ui,
+                    6,
+                    row.seconds.map_or("–".into(), |x| format!("{x:.1}")).into(),
+                );
             });
-        if visible.is_empty() {
-            ui.weak("no job matches");
         }
     });
 }
