@@ -132,9 +132,10 @@ pub struct Loaded {
     pub perception: Perception,
 }
 
-/// Whether going from settings `a` to `b` changes the problem (sensors, pairs, contact radius,
-/// penetration range, foot plants, trust region), not just its weights or the solver's knobs.
-pub fn needs_rebuild(a: &RetargetSettings, b: &RetargetSettings) -> bool {
+/// Whether going from settings `a` to `b` on a clip of `frames` frames changes the problem
+/// (sensors, pairs, contact radius, penetration range, foot plants, trust region, whole or in
+/// windows), not just its weights or the solver's knobs.
+pub fn needs_rebuild(a: &RetargetSettings, b: &RetargetSettings, frames: usize) -> bool {
     a.perception != b.perception
         || a.penetration_near_arm_radii != b.penetration_near_arm_radii
         || a.foot_plant_speed != b.foot_plant_speed
@@ -143,8 +144,9 @@ pub fn needs_rebuild(a: &RetargetSettings, b: &RetargetSettings) -> bool {
         || a.trust_deg != b.trust_deg
         || a.trust_root_share != b.trust_root_share
         || (a.weights.trust > 0.0) != (b.weights.trust > 0.0)
-        // Whether a take is solved whole or in windows.
-        || a.windows != b.windows
+        // Whether a take of `frames` frames is solved whole or in windows (the windows' size
+        // and overlap are the run's, read when it starts).
+        || a.windows.applies(frames) != b.windows.applies(frames)
 }
 
 /// Load the scene's files and build its perception (seconds on big bodies: run it off the UI

@@ -859,7 +859,11 @@ impl EditorState {
         if !self.jobs.is_running(Work::Perceive)
             && !self.jobs.is_running(Work::Load)
             && !failed_before
-            && needs_rebuild(&doc.perception().settings, &self.edits.settings)
+            && needs_rebuild(
+                &doc.perception().settings,
+                &self.edits.settings,
+                doc.loaded.scene.copy.frame_count(),
+            )
         {
             self.start_perceive();
         }
@@ -872,7 +876,11 @@ impl EditorState {
         if self.solver.is_some() || self.jobs.is_running(Work::Load) {
             return;
         }
-        if needs_rebuild(&doc.perception().settings, &self.edits.settings) {
+        if needs_rebuild(
+            &doc.perception().settings,
+            &self.edits.settings,
+            doc.loaded.scene.copy.frame_count(),
+        ) {
             self.run_after_perceive = true;
             if !self.jobs.is_running(Work::Perceive) {
                 self.start_perceive();
