@@ -56,6 +56,7 @@ fn a_run_with_new_weights_allocates_nothing_the_size_of_the_problem() {
     weights.dmi = 1.0;
     let (started, job) =
         allocated(|| SolverJob::start(prepared.problem.clone(), weights, x0, settings.solve));
+    let job = job.expect("the solver's thread starts");
     job.cancel();
     let _ = job.wait(|_| {});
     // What copying the problem would have cost, as a run did before it was shared.

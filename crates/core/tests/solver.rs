@@ -139,7 +139,8 @@ fn a_job_reports_progress_without_blocking_and_cancels_within_50_ms() {
         settings.weights,
         x0,
         settings.solve,
-    );
+    )
+    .expect("the solver's thread starts");
     assert!(start.elapsed() < Duration::from_millis(50), "start blocked");
     // Wait for a few iterations and a snapshot.
     let (mut iterations, mut snapshot) = (0, false);

@@ -911,31 +911,31 @@ impl EditorState {
                         ),
                     }
                 };
-                RunJob::Whole {
-                    job: SolverJob::start_from(
-                        prepared.problem.clone(),
-                        settings.weights,
-                        start,
-                        settings.solve,
-                    ),
+                SolverJob::start_from(
+                    prepared.problem.clone(),
+                    settings.weights,
+                    start,
+                    settings.solve,
+                )
+                .map(|job| RunJob::Whole {
+                    job,
                     prepared: prepared.clone(),
-                }
+                })
             }
             // A long take's windows are solved from the copy (or their coarse start) every run.
-            Basis::Windows { perceived, .. } => {
-                match WindowsJob::start(
-                    doc.loaded.scene.clone(),
-                    settings.clone(),
-                    (**perceived).clone(),
-                ) {
-                    Ok(job) => RunJob::Windows(job),
-                    Err(e) => {
-                        self.error(EditorError::Lost {
-                            what: format!("the solver (no thread: {e})"),
-                        });
-                        return;
-                    }
-                }
+            Basis::Windows { perceived, .. } => WindowsJob::start(
+                doc.loaded.scene.clone(),
+                settings.clone(),
+                (**perceived).clone(),
+            )
+            .map(RunJob::Windows),
+        };
+        let job = match job {
+            Ok(job) => job,
+            Err(e) => {
+                return self.error(EditorError::Lost {
+                    what: format!("the solver (no thread: {e})"),
+                });
             }
         };
         let windowed = matches!(job, RunJob::Windows(_));

@@ -5,6 +5,7 @@ pub mod coarse;
 pub mod copy;
 pub mod do_no_harm;
 pub mod dump;
+pub mod job;
 pub mod kinematics;
 pub mod lbfgs;
 pub mod objective;

@@ -1,11 +1,11 @@
 //! Solving a [`Problem`]: L-BFGS over every frame's variables, with progress events, snapshots
 //! and cancel; and a job that runs it on a thread so the caller never blocks.
 
+use super::job::Job;
 use super::lbfgs::{Lbfgs, LbfgsSettings, Stop};
 use super::objective::{Problem, TermValues, Weights, Workspace};
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::mpsc;
 use std::sync::Arc;
 use std::time::Instant;
 
@@ -147,14 +147,11 @@ pub fn solve(
     }
 }
 
-/// A solve running on its own thread. Poll [`SolverJob::try_recv`] between UI frames.
-pub struct SolverJob {
-    events: mpsc::Receiver<Progress>,
-    cancel: Arc<AtomicBool>,
-    thread: Option<std::thread::JoinHandle<()>>,
-}
+/// A solve running on its own thread: [`Progress`] events, the last one `Done`. Poll
+/// [`Job::try_recv`] between UI frames; a cancel ends the solve within one objective evaluation.
+pub type SolverJob = Job<Progress>;
 
-impl SolverJob {
+impl Job<Progress> {
     /// Start solving `problem` with `weights` on a thread of its own; returns at once. The
     /// problem is shared, not copied: a new set of weights costs nothing but the solver's
     /// own working memory.
@@ -163,7 +160,7 @@ impl SolverJob {
         weights: Weights,
         x0: Vec<f64>,
         settings: SolveSettings,
-    ) -> SolverJob {
+    ) -> std::io::Result<SolverJob> {
         SolverJob::start_from(problem, weights, move |_| (x0, 0), settings)
     }
 
@@ -176,67 +173,32 @@ impl SolverJob {
         weights: Weights,
         start: impl FnOnce(&AtomicBool) -> (Vec<f64>, usize) + Send + 'static,
         settings: SolveSettings,
-    ) -> SolverJob {
-        let (tx, rx) = mpsc::channel();
-        let cancel = Arc::new(AtomicBool::new(false));
-        let flag = cancel.clone();
-        let thread = std::thread::Builder::new()
-            .name("tangent-solver".into())
-            .spawn(move || {
-                let t = Instant::now();
-                let (mut x0, coarse) = start(&flag);
-                if x0.len() != problem.variable_count() {
-                    x0 = vec![0.0; problem.variable_count()];
-                }
-                let start_s = t.elapsed().as_secs_f64();
-                let mut result = solve(&problem, &weights, &x0, &settings, &flag, |p| {
-                    let _ = tx.send(p);
-                });
-                result.coarse_iterations = coarse;
-                result.seconds += start_s;
-                let _ = tx.send(Progress::Done(result));
-            })
-            .expect("spawn solver thread");
-        SolverJob {
-            events: rx,
-            cancel,
-            thread: Some(thread),
-        }
-    }
-
-    /// Ask the solve to stop; it ends within one objective evaluation.
-    pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
-    }
-
-    /// The next event, if one is waiting (never blocks).
-    pub fn try_recv(&self) -> Option<Progress> {
-        self.events.try_recv().ok()
-    }
-
-    /// The solver's thread has ended (after its `Done`, or without one if it panicked).
-    pub fn is_finished(&self) -> bool {
-        self.thread.as_ref().is_none_or(|t| t.is_finished())
+    ) -> std::io::Result<SolverJob> {
+        Job::spawn("tangent-solver", move |flag, tx| {
+            let t = Instant::now();
+            let (mut x0, coarse) = start(flag);
+            if x0.len() != problem.variable_count() {
+                x0 = vec![0.0; problem.variable_count()];
+            }
+            let start_s = t.elapsed().as_secs_f64();
+            let mut result = solve(&problem, &weights, &x0, &settings, flag, |p| {
+                let _ = tx.send(p);
+            });
+            result.coarse_iterations = coarse;
+            result.seconds += start_s;
+            let _ = tx.send(Progress::Done(result));
+        })
     }
 
     /// Block until the solve ends and return its result (for the CLI and tests).
-    pub fn wait(mut self, mut on_progress: impl FnMut(&Progress)) -> Option<SolveResult> {
+    pub fn wait(self, mut on_progress: impl FnMut(&Progress)) -> Option<SolveResult> {
         let mut result = None;
-        for p in self.events.iter() {
+        self.drain(|p| {
             on_progress(&p);
             if let Progress::Done(r) = p {
                 result = Some(r);
             }
-        }
-        if let Some(t) = self.thread.take() {
-            let _ = t.join();
-        }
+        });
         result
-    }
-}
-
-impl Drop for SolverJob {
-    fn drop(&mut self) {
-        self.cancel();
     }
 }

@@ -22,6 +22,7 @@
 //! clips, the solution's variables and per-frame measures.
 
 use super::do_no_harm::{check_input, CheckInput, HarmReport};
+use super::job::Job;
 use super::lbfgs::Stop;
 use super::objective::TermValues;
 use super::problem::{
@@ -38,7 +39,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, Ordering};
-use std::sync::{mpsc, Arc};
+use std::sync::Arc;
 use std::time::Instant;
 
 /// When and how a clip is solved in windows.
@@ -375,61 +376,25 @@ pub enum WindowProgress {
     Done(Box<Result<WindowedSolve, ProblemError>>),
 }
 
-/// A long take's windowed solve on a thread of its own (the editor's): poll
-/// [`WindowsJob::try_recv`] between UI frames.
-pub struct WindowsJob {
-    events: mpsc::Receiver<WindowProgress>,
-    cancel: Arc<AtomicBool>,
-    thread: Option<std::thread::JoinHandle<()>>,
-}
+/// A long take's windowed solve on a thread of its own (the editor's): [`WindowProgress`]
+/// events, the last one `Done`. A cancel ends the running windows within one objective
+/// evaluation, starts no other, and leaves the joined clip unchecked (a check under way stops
+/// at its next round).
+pub type WindowsJob = Job<WindowProgress>;
 
-impl WindowsJob {
+impl Job<WindowProgress> {
     /// Start [`solve_windows_with`] on `scene` with `perceived`; returns at once.
     pub fn start(
         scene: Arc<Scene>,
         settings: RetargetSettings,
         perceived: Perceived,
     ) -> std::io::Result<WindowsJob> {
-        let (tx, rx) = mpsc::channel();
-        let cancel = Arc::new(AtomicBool::new(false));
-        let flag = cancel.clone();
-        let thread = std::thread::Builder::new()
-            .name("tangent-windows".into())
-            .spawn(move || {
-                let events = tx.clone();
-                let r = solve_windows_with(&scene, &settings, perceived, &flag, |e| {
-                    let _ = events.send(WindowProgress::Event(e));
-                });
-                let _ = tx.send(WindowProgress::Done(Box::new(r)));
-            })?;
-        Ok(WindowsJob {
-            events: rx,
-            cancel,
-            thread: Some(thread),
+        Job::spawn("tangent-windows", move |flag, tx| {
+            let r = solve_windows_with(&scene, &settings, perceived, flag, |e| {
+                let _ = tx.send(WindowProgress::Event(e));
+            });
+            let _ = tx.send(WindowProgress::Done(Box::new(r)));
         })
-    }
-
-    /// Ask the solve to stop: running windows end within one objective evaluation, the rest
-    /// do not start, and the joined clip is not checked (a check under way stops at its next
-    /// round).
-    pub fn cancel(&self) {
-        self.cancel.store(true, Ordering::Relaxed);
-    }
-
-    /// The next event, if one is waiting (never blocks).
-    pub fn try_recv(&self) -> Option<WindowProgress> {
-        self.events.try_recv().ok()
-    }
-
-    /// The thread has ended (after its `Done`, or without one if it panicked).
-    pub fn is_finished(&self) -> bool {
-        self.thread.as_ref().is_none_or(|t| t.is_finished())
-    }
-}
-
-impl Drop for WindowsJob {
-    fn drop(&mut self) {
-        self.cancel();
     }
 }
 
