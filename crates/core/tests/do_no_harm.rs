@@ -3,7 +3,6 @@
 //! back until its pose change is bounded, and one that does no harm is left alone.
 
 use glam::{DAffine3, DMat3, DVec3};
-use std::path::PathBuf;
 use tangent_core::perception::measures::pose::pose_change_per_frame_deg;
 use tangent_core::perception::measures::pose_change_deg;
 use tangent_core::perception::BodyPart;
@@ -15,7 +14,7 @@ use tangent_core::retarget::problem::{
 };
 use tangent_core::retarget::reach::{give_up_unreachable, LEEWAY, SLACK_ARM_RADII};
 use tangent_core::retarget::run::{arm_parts, measure};
-use tangent_core::retarget::scene::{Scene, SceneSpec};
+use tangent_core::retarget::scene::Scene;
 use tangent_core::retarget::solver::solve;
 use tangent_core::rig::ProfileBone;
 
@@ -108,13 +107,7 @@ fn a_contact_beyond_the_reach_of_the_trust_region_is_given_up_and_one_within_it_
 }
 
 fn builtin(motion: &str, target: &str, frames: usize) -> Scene {
-    let mut s = Scene::load(&SceneSpec {
-        source: PathBuf::from("builtin:slim"),
-        motion: Some(PathBuf::from(motion)),
-        target: PathBuf::from(target),
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
+    let mut s = tangent_testkit::builtin_scene(motion, target);
     let cut = |c: &tangent_core::rig::Clip| {
         let mut c = c.clone();
         let j = c.joint_count;

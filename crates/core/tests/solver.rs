@@ -1,11 +1,10 @@
 //! The solver on the built-in scene (no ../shared needed): it lowers the objective and the
 //! measures it is for, is deterministic, never blocks its caller and stops when asked.
 
-use std::path::PathBuf;
 use std::time::{Duration, Instant};
 use tangent_core::retarget::problem::{apply_solution, build_problem, RetargetSettings};
 use tangent_core::retarget::run::measure;
-use tangent_core::retarget::scene::{Scene, SceneSpec};
+use tangent_core::retarget::scene::Scene;
 use tangent_core::retarget::solver::{solve, Progress, SolverJob};
 
 /// The solves here take both cores; one at a time keeps the cancel-latency test fair.
@@ -16,13 +15,7 @@ fn serial() -> std::sync::MutexGuard<'static, ()> {
 }
 
 fn scene(motion: &str, target: &str) -> Scene {
-    Scene::load(&SceneSpec {
-        source: PathBuf::from("builtin:slim"),
-        motion: Some(PathBuf::from(motion)),
-        target: PathBuf::from(target),
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| panic!("{e}"))
+    tangent_testkit::builtin_scene(motion, target)
 }
 
 fn short(mut s: Scene, frames: usize) -> Scene {

@@ -3,7 +3,6 @@
 //! a windowed solve ends no worse than the copy and close to the whole-clip solve; cancel
 //! leaves the copy.
 
-use std::path::PathBuf;
 use std::sync::atomic::{AtomicBool, Ordering};
 use tangent_core::perception::pairs::{select_pairs, PairStats};
 use tangent_core::perception::SensorSet;
@@ -13,7 +12,7 @@ use tangent_core::retarget::problem::{
     RetargetSettings,
 };
 use tangent_core::retarget::run::{measure, solve_prepared};
-use tangent_core::retarget::scene::{Scene, SceneSpec};
+use tangent_core::retarget::scene::Scene;
 use tangent_core::retarget::windows::{
     retarget_windows, solve_windows, WindowEvent, WindowSettings,
 };
@@ -44,13 +43,7 @@ fn ping_pong(clip: &Clip, frames: usize) -> Clip {
 }
 
 fn builtin(motion: &str, target: &str, frames: usize) -> Scene {
-    let mut s = Scene::load(&SceneSpec {
-        source: PathBuf::from("builtin:slim"),
-        motion: Some(PathBuf::from(motion)),
-        target: PathBuf::from(target),
-        ..Default::default()
-    })
-    .unwrap_or_else(|e| panic!("{e}"));
+    let mut s = tangent_testkit::builtin_scene(motion, target);
     s.copy = ping_pong(&s.copy, frames);
     s.source_clip = ping_pong(&s.source_clip, frames);
     s

@@ -7,6 +7,19 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use tangent_core::rig::{fk, Character, Clip};
 
+/// The built-in slim body wearing the built-in `motion` (`builtin:clap`, …), onto the built-in
+/// `target`; a load failure panics with its message.
+pub fn builtin_scene(motion: &str, target: &str) -> tangent_core::retarget::scene::Scene {
+    use tangent_core::retarget::scene::{Scene, SceneSpec};
+    Scene::load(&SceneSpec {
+        source: PathBuf::from("builtin:slim"),
+        motion: Some(PathBuf::from(motion)),
+        target: PathBuf::from(target),
+        ..Default::default()
+    })
+    .unwrap_or_else(|e| panic!("{e}"))
+}
+
 /// The workspace's root folder (where `Cargo.toml`, `assets/` and `tools/` are).
 pub fn workspace() -> PathBuf {
     PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../.."))
