@@ -68,7 +68,13 @@ pub struct Lbfgs {
     g_new: Vec<f64>,
     d: Vec<f64>,
     x_new: Vec<f64>,
+    /// Scratch for the preconditioned scaling `M⁻¹ y`.
+    hy: Vec<f64>,
 }
+
+/// `q ← M⁻¹ q`: the inverse of an approximate Hessian, applied in place (see
+/// [`Lbfgs::minimize`]).
+pub type Precondition<'a> = &'a mut dyn FnMut(&mut [f64]);
 
 impl Lbfgs {
     pub fn new(n: usize, settings: LbfgsSettings) -> Self {
@@ -86,6 +92,7 @@ impl Lbfgs {
             g_new: vec![0.0; n],
             d: vec![0.0; n],
             x_new: vec![0.0; n],
+            hy: vec![0.0; n],
         }
     }
 
@@ -93,12 +100,17 @@ impl Lbfgs {
     /// gradient. `each(iteration, value, x)` runs after every iteration and returns `false`
     /// to cancel; `cancelled()` is asked before every evaluation, so a cancel is honoured
     /// within one evaluation. Returns the final value, the iterations done, and why it stopped.
+    ///
+    /// With `precondition`, every step starts from `γ M⁻¹` instead of `γ I` (Nocedal & Wright,
+    /// eq. 7.20, in the metric of `M`): `γ = sᵀy / yᵀM⁻¹y` of the newest correction pair, and
+    /// the first step (or a restart) is the plain `−M⁻¹ g`, tried at length 1.
     pub fn minimize(
         &mut self,
         x: &mut [f64],
         mut f: impl FnMut(&[f64], &mut [f64]) -> f64,
         mut each: impl FnMut(usize, f64, &[f64]) -> bool,
         cancelled: impl Fn() -> bool,
+        mut precondition: Option<Precondition>,
     ) -> (f64, usize, Stop) {
         assert_eq!(x.len(), self.n);
         self.len = 0;
@@ -117,12 +129,24 @@ impl Lbfgs {
                 self.alpha[i] = a;
                 axpy(-a, &self.y[i], &mut self.d);
             }
-            let gamma = if self.len > 0 {
-                let i = (self.head + m - 1) % m;
-                dot(&self.s[i], &self.y[i]) / dot(&self.y[i], &self.y[i])
-            } else {
+            let gamma = match precondition.as_mut() {
+                Some(h) => {
+                    h(&mut self.d);
+                    if self.len > 0 {
+                        let i = (self.head + m - 1) % m;
+                        self.hy.copy_from_slice(&self.y[i]);
+                        h(&mut self.hy);
+                        dot(&self.s[i], &self.y[i]) / dot(&self.y[i], &self.hy)
+                    } else {
+                        1.0
+                    }
+                }
+                None if self.len > 0 => {
+                    let i = (self.head + m - 1) % m;
+                    dot(&self.s[i], &self.y[i]) / dot(&self.y[i], &self.y[i])
+                }
                 // First step: length about FIRST_STEP in the largest coordinate.
-                FIRST_STEP / inf_norm(&self.g).max(1e-12)
+                None => FIRST_STEP / inf_norm(&self.g).max(1e-12),
             };
             self.d.iter_mut().for_each(|v| *v *= gamma);
             for k in (0..self.len).rev() {
@@ -133,11 +157,20 @@ impl Lbfgs {
             self.d.iter_mut().for_each(|v| *v = -*v);
             let mut slope = dot(&self.g, &self.d);
             if slope >= 0.0 {
-                // Not a descent direction: restart from steepest descent.
+                // Not a descent direction: restart from (preconditioned) steepest descent.
                 self.len = 0;
-                let scale = FIRST_STEP / inf_norm(&self.g).max(1e-12);
-                for (d, g) in self.d.iter_mut().zip(&self.g) {
-                    *d = -g * scale;
+                match precondition.as_mut() {
+                    Some(h) => {
+                        self.d.copy_from_slice(&self.g);
+                        h(&mut self.d);
+                        self.d.iter_mut().for_each(|v| *v = -*v);
+                    }
+                    None => {
+                        let scale = FIRST_STEP / inf_norm(&self.g).max(1e-12);
+                        for (d, g) in self.d.iter_mut().zip(&self.g) {
+                            *d = -g * scale;
+                        }
+                    }
                 }
                 slope = dot(&self.g, &self.d);
             }
@@ -235,6 +268,7 @@ mod tests {
             },
             |_, _, _| true,
             || false,
+            None,
         );
         assert!(fx < 1e-10, "f = {fx}, stop {stop:?}, x = {x:?}");
         for v in x {
@@ -253,7 +287,58 @@ mod tests {
             },
             |_, _, _| false,
             || false,
+            None,
         );
         assert_eq!((it, stop), (1, Stop::Cancelled));
+    }
+
+    /// On an ill-conditioned quadratic, `Σ cᵢ (xᵢ − 1)²` with `cᵢ` from 1 to 10⁶, the exact
+    /// Hessian as preconditioner makes the first step the Newton step: it lands on the
+    /// minimum at once, where plain L-BFGS needs many iterations.
+    #[test]
+    fn a_preconditioner_equal_to_the_hessian_solves_a_quadratic_in_one_step() {
+        let n = 40;
+        let c: Vec<f64> = (0..n)
+            .map(|i| 10f64.powf(6.0 * i as f64 / (n - 1) as f64))
+            .collect();
+        let settings = LbfgsSettings {
+            max_iterations: 400,
+            tolerance: 1e-15,
+            gradient_tolerance: 1e-8,
+            ..Default::default()
+        };
+        let f = |x: &[f64], g: &mut [f64]| {
+            let mut v = 0.0;
+            for i in 0..x.len() {
+                v += c[i] * (x[i] - 1.0).powi(2);
+                g[i] = 2.0 * c[i] * (x[i] - 1.0);
+            }
+            v
+        };
+        let run = |precondition: bool| {
+            let mut x = vec![0.0; n];
+            let mut inverse = |q: &mut [f64]| {
+                for (q, c) in q.iter_mut().zip(&c) {
+                    *q /= 2.0 * c;
+                }
+            };
+            let h: Option<Precondition> = if precondition {
+                Some(&mut inverse)
+            } else {
+                None
+            };
+            let (fx, it, stop) =
+                Lbfgs::new(n, settings).minimize(&mut x, f, |_, _, _| true, || false, h);
+            (fx, it, stop, x)
+        };
+        let (fx, it, stop, x) = run(true);
+        assert!(fx < 1e-20, "preconditioned: f = {fx} after {it} ({stop:?})");
+        assert!(it <= 2, "preconditioned: {it} iterations");
+        assert!(x.iter().all(|v| (v - 1.0).abs() < 1e-9));
+        let (_, plain, _, _) = run(false);
+        assert!(
+            plain > 10 * it,
+            "plain L-BFGS took {plain} iterations, preconditioned {it}"
+        );
     }
 }
