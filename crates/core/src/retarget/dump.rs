@@ -70,6 +70,9 @@ struct Optimiser {
     coarse_step: usize,
     /// The fewest frames a coarse level keeps.
     coarse_min_frames: usize,
+    /// 0: plain L-BFGS; n > 0: preconditioned by the Gauss-Newton blocks and the smoothness
+    /// band, refactorised every n iterations (`retarget/precondition.rs`; not the default).
+    precondition_every: usize,
     memory: usize,
     max_iterations: usize,
     /// Stop when `(f_prev − f) / max(|f|, 1)` falls below this.
@@ -176,6 +179,7 @@ pub fn problem_json(
             method: "lbfgs-armijo",
             coarse_step: settings.solve.coarse_step,
             coarse_min_frames: super::coarse::MIN_COARSE_FRAMES,
+            precondition_every: settings.solve.precondition_every,
             memory: settings.solve.memory.clamp(1, crate::limits::LBFGS_MEMORY),
             max_iterations: settings.solve.iterations.min(crate::limits::ITERATIONS),
             tolerance: settings.solve.tolerance,

@@ -269,27 +269,29 @@ pub struct Problem {
 /// One frame's scratch: a chunk of frames reuses one, allocated once per problem.
 #[derive(Clone, Debug)]
 pub struct FrameWork {
-    global: Vec<DAffine3>,
-    skin: Vec<DAffine3>,
-    positions: Vec<DVec3>,
-    frames: Vec<DMat3>,
+    pub(super) global: Vec<DAffine3>,
+    pub(super) skin: Vec<DAffine3>,
+    pub(super) positions: Vec<DVec3>,
+    pub(super) frames: Vec<DMat3>,
     /// ∂L/∂p and ∂L/∂t per sensor.
     grad_p: Vec<DVec3>,
     grad_t: Vec<DMat3>,
     wrenches: Wrenches,
     terms: TermValues,
+    /// Gauss-Newton moments per joint ([`super::gauss_newton`]).
+    pub(super) moments: Vec<super::gauss_newton::Moments>,
 }
 
 /// Workspace for evaluations of one problem.
 #[derive(Clone, Debug)]
 pub struct Workspace {
     /// One frame's scratch per chunk of frames (a chunk's frames run one after another).
-    work: Vec<FrameWork>,
+    pub(super) work: Vec<FrameWork>,
     /// Each frame's term values (summed in frame order, so the total does not depend on the
     /// chunking).
     terms: Vec<TermValues>,
     /// Frames per chunk.
-    chunk: usize,
+    pub(super) chunk: usize,
 }
 
 /// Chunks of frames per thread: enough to balance the load, few enough that the scratch does
@@ -309,6 +311,7 @@ impl Workspace {
             grad_t: vec![DMat3::ZERO; s],
             wrenches: Wrenches::new(n),
             terms: TermValues::default(),
+            moments: vec![super::gauss_newton::Moments::default(); n],
         };
         let chunks = CHUNKS_PER_THREAD * rayon::current_num_threads().max(1);
         let chunk = problem.frames.div_ceil(chunks).max(1);
@@ -414,7 +417,7 @@ impl Problem {
     }
 
     /// Posed sensor positions and frames of frame `f` into the workspace.
-    fn pose_sensors(&self, w: &mut FrameWork) {
+    pub(super) fn pose_sensors(&self, w: &mut FrameWork) {
         for k in 0..self.rig.joint_count() {
             w.skin[k] = w.global[k] * self.rig.inverse_bind[k];
         }
@@ -672,7 +675,7 @@ impl Problem {
     /// Penetration of one view `d` (observer frame, `|d| = dl < near_distance`, `d.z < 0`):
     /// `gate² (d.z / R)²` with `gate = 1 − |d| / near`, and its gradient in `d`.
     #[inline]
-    fn penetration(&self, d: DVec3, dl: f64) -> (f64, DVec3) {
+    pub(super) fn penetration(&self, d: DVec3, dl: f64) -> (f64, DVec3) {
         let r = self.target_radius;
         let gate = 1.0 - dl / self.near_distance;
         let depth = -d.z / r;
@@ -714,13 +717,13 @@ impl Problem {
 }
 
 #[cfg(test)]
-mod tests {
+pub(super) mod tests {
     use super::*;
     use crate::retarget::kinematics::exp_rotation;
     use crate::retarget::test_rng::Lcg;
 
     /// A random 6-joint, 4-frame problem with 10 sensors and 15 pairs.
-    fn problem(rng: &mut Lcg) -> (Problem, Vec<f64>) {
+    pub(crate) fn problem(rng: &mut Lcg) -> (Problem, Vec<f64>) {
         let parents = vec![None, Some(0), Some(1), Some(1), Some(0), Some(4)];
         let n = parents.len();
         let rig = Rig::new(

@@ -20,6 +20,7 @@
 //! | `solve.memory` | `1..=limits::LBFGS_MEMORY` |
 //! | `solve.snapshot_every` | `0..=limits::ITERATIONS` |
 //! | `solve.coarse_step` | `0..=16` |
+//! | `solve.precondition_every` | `0..=limits::ITERATIONS` |
 //! | `penetration_near_arm_radii` | `(0, 100]` |
 //! | `foot_plant_speed` (m/s) | `[0, 100]` |
 //! | `foot_plant_height` (m) | `[0, 10]` |
@@ -380,7 +381,14 @@ impl SolveSettings {
             iterations,
             false,
         )?;
-        count("coarse_step", self.coarse_step as u64, 0, 16, false)
+        count("coarse_step", self.coarse_step as u64, 0, 16, false)?;
+        count(
+            "precondition_every",
+            self.precondition_every as u64,
+            0,
+            iterations,
+            false,
+        )
     }
 }
 

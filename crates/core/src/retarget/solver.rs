@@ -4,6 +4,7 @@
 use super::job::Job;
 use super::lbfgs::{Lbfgs, LbfgsSettings, Stop};
 use super::objective::{Problem, TermValues, Weights, Workspace};
+use super::precondition::Preconditioner;
 use serde::{Deserialize, Serialize};
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
@@ -28,6 +29,9 @@ pub struct SolveSettings {
     /// more) the same measures, and the full solve converges in about 10 iterations instead of
     /// stopping at 80.
     pub coarse_step: usize,
+    /// Precondition L-BFGS with the Gauss-Newton blocks and the smoothness band
+    /// ([`super::precondition`]), refactorised every this many iterations (0: plain L-BFGS).
+    pub precondition_every: usize,
 }
 
 impl Default for SolveSettings {
@@ -38,6 +42,7 @@ impl Default for SolveSettings {
             memory: 8,
             snapshot_every: 5,
             coarse_step: 4,
+            precondition_every: 0,
         }
     }
 }
@@ -101,6 +106,14 @@ pub fn solve(
             gradient_tolerance: GRADIENT_TOLERANCE,
         },
     );
+    let every = settings.precondition_every;
+    let precond = (every > 0)
+        .then(|| std::cell::RefCell::new(Preconditioner::new(problem, weights, &x, &mut ws)));
+    let mut apply = |q: &mut [f64]| {
+        if let Some(p) = &precond {
+            p.borrow_mut().apply(q)
+        }
+    };
     let ws_cell = std::cell::RefCell::new(ws);
     let terms_cell = std::cell::Cell::new(TermValues::default());
     let (total, iterations, stop) = lbfgs.minimize(
@@ -118,6 +131,12 @@ pub fn solve(
                 terms: last_terms,
                 elapsed_s: start.elapsed().as_secs_f64(),
             });
+            if let Some(p) = &precond {
+                if it % every == 0 {
+                    p.borrow_mut()
+                        .update(problem, weights, x, &mut ws_cell.borrow_mut());
+                }
+            }
             if settings.snapshot_every > 0 && it % settings.snapshot_every == 0 {
                 on_progress(Progress::Snapshot {
                     iteration: it,
@@ -127,6 +146,9 @@ pub fn solve(
             !cancel.load(Ordering::Relaxed)
         },
         || cancel.load(Ordering::Relaxed),
+        precond
+            .is_some()
+            .then_some(&mut apply as &mut dyn FnMut(&mut [f64])),
     );
     // The terms at the final point (the last accepted evaluation).
     let terms = if iterations == 0 {
