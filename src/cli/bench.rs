@@ -41,6 +41,12 @@ pub enum Which {
         scene: OptionalScene,
         #[arg(long, default_value_t = 300)]
         frames: usize,
+        /// Settings preset (RON or JSON) every case starts from.
+        #[arg(long)]
+        settings: Option<PathBuf>,
+        /// Only the solve cases whose name contains this (the growth tables are left out).
+        #[arg(long)]
+        only: Option<String>,
     },
     /// Source, Copy and Tangent on a fixed list of cases: every built-in contact motion from
     /// the slim body onto the other built-in bodies, and the shared BVH cases when present.
@@ -248,8 +254,8 @@ struct SpeedCase {
     pairs: usize,
     problem_bytes: usize,
     evaluation_ms: f64,
-    /// Seconds, iterations, coarse iterations, how it stopped.
-    solve: Option<(f64, usize, usize, String)>,
+    /// Seconds, iterations, coarse iterations, how it stopped, the objective at the end.
+    solve: Option<(f64, usize, usize, String, f64)>,
 }
 
 /// [`SpeedCase`] for `scene` cut to `frames` frames with `settings`.
@@ -279,7 +285,13 @@ fn speed_case(
                 tangent_core::retarget::solver::solve(p, w, &x0, &settings.solve, &cancel, |_| {});
             (r, coarse)
         });
-        Some((t / 1e3, r.iterations, coarse, format!("{:?}", r.stop)))
+        Some((
+            t / 1e3,
+            r.iterations,
+            coarse,
+            format!("{:?}", r.stop),
+            r.total,
+        ))
     } else {
         None
     };
@@ -292,11 +304,19 @@ fn speed_case(
     })
 }
 
-fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
+fn speed(
+    scene_args: &OptionalScene,
+    frames: usize,
+    settings: Option<&PathBuf>,
+    only: Option<&str>,
+) -> anyhow::Result<String> {
     let scene = Scene::load(&scene_args.args().spec())?;
     let joints = scene.target.skeleton.len();
-    let paper = RetargetSettings::default();
-    let mut dense = RetargetSettings::default();
+    let paper = match settings {
+        Some(p) => RetargetSettings::load(p)?,
+        None => RetargetSettings::default(),
+    };
+    let mut dense = paper.clone();
     dense.perception.sensors.l_count = 8;
     dense.perception.sensors.phi_count = 8;
     let with_step = |s: &RetargetSettings, step: usize| {
@@ -307,16 +327,21 @@ fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
     let mut out = format!(
         "Scene: `{}` wearing `{}`, onto `{}` ({joints} joints); clip cycled to the frame counts below; \
          {} threads. Evaluation = objective + analytic gradient over all frames (median of 10); \
-         solve = L-BFGS with the default settings ({} iterations at most per level), from the copy or from \
+         solve = L-BFGS with {} ({} iterations at most per level), from the copy or from \
          a solve of every 4th frame (`solve.coarse_step`, `retarget/coarse.rs`): iterations are the full \
-         solve's + the coarse one's, and the stop is the full solve's; problem = the \
+         solve's + the coarse one's, and the stop is the full solve's; objective = the total at the \
+         solve's end (the function `--dump-problem` writes); problem = the \
          arrays the solver reads (`Problem::heap_bytes`), shared by every run: a run with new weights \
          copies none of it.\n\n\
-         | case | sensors valid | pairs | frames | problem MB | evaluation ms | solve s | iterations |\n|---|---:|---:|---:|---:|---:|---:|---:|\n",
+         | case | sensors valid | pairs | frames | problem MB | evaluation ms | solve s | iterations | objective |\n|---|---:|---:|---:|---:|---:|---:|---:|---:|\n",
         scene_args.source.display(),
         scene_args.motion.display(),
         scene_args.target.display(),
         rayon::current_num_threads(),
+        match settings {
+            Some(p) => format!("the settings of `{}`", p.display()),
+            None => "the default settings".to_string(),
+        },
         paper.solve.iterations,
     );
     for (name, settings) in [
@@ -331,15 +356,21 @@ fn speed(scene_args: &OptionalScene, frames: usize) -> anyhow::Result<String> {
         ),
         ("4× density, coarse to fine", with_step(&dense, 4)),
     ] {
+        if only.is_some_and(|o| !name.contains(o)) {
+            continue;
+        }
         let c = speed_case(&scene, frames, &settings, true)?;
-        let (ts, it, coarse, stop) = c.solve.unwrap_or((0.0, 0, 0, String::new()));
+        let (ts, it, coarse, stop, total) = c.solve.unwrap_or((0.0, 0, 0, String::new(), 0.0));
         out += &format!(
-            "| {name} | {} | {} | {frames} | {:.1} | {:.1} | {ts:.2} | {it} + {coarse} coarse, {stop} |\n",
+            "| {name} | {} | {} | {frames} | {:.1} | {:.1} | {ts:.2} | {it} + {coarse} coarse, {stop} | {total:.5} |\n",
             c.sensors,
             c.pairs,
             c.problem_bytes as f64 / 1e6,
             c.evaluation_ms
         );
+    }
+    if only.is_some() {
+        return Ok(out);
     }
     out += "\nGrowth with frames (paper density) and with pairs (L per target part, 300 frames):\n\n\
             | frames | evaluation ms |   | L | pairs | evaluation ms |\n|---:|---:|---|---:|---:|---:|\n";
@@ -809,13 +840,26 @@ pub fn write_section(file: &Path, title: &str, command: &str, body: &str) -> any
 }
 
 pub fn run(args: &BenchArgs) -> anyhow::Result<()> {
+    if let (Which::Speed { only: Some(_), .. }, Some(_)) = (&args.which, &args.write) {
+        anyhow::bail!(
+            "`bench speed --only` leaves out rows and the growth tables: it does not --write"
+        );
+    }
     let command = format!(
         "tangent {}",
         std::env::args().skip(1).collect::<Vec<_>>().join(" ")
     );
     let (title, body) = match &args.which {
         Which::Perception { scene, frames } => ("Perception speed", perception(scene, *frames)?),
-        Which::Speed { scene, frames } => ("Solver speed", speed(scene, *frames)?),
+        Which::Speed {
+            scene,
+            frames,
+            settings,
+            only,
+        } => (
+            "Solver speed",
+            speed(scene, *frames, settings.as_ref(), only.as_deref())?,
+        ),
         Which::Quality { settings, only } => ("Quality", quality(settings, only)?),
         Which::Long {
             scene,
