@@ -238,6 +238,11 @@ fn the_dumped_problem_holds_what_it_documents() {
     assert_eq!(o["armijo_c1"], tangent_core::retarget::lbfgs::ARMIJO_C1);
     assert_eq!(o["halvings"], tangent_core::retarget::lbfgs::HALVINGS);
     assert_eq!(
+        o["stall_iterations"],
+        tangent_core::retarget::lbfgs::STALL_ITERATIONS
+    );
+    assert_eq!(o["precondition_every"], settings.solve.precondition_every);
+    assert_eq!(
         o["gradient_tolerance"],
         tangent_core::retarget::solver::GRADIENT_TOLERANCE
     );

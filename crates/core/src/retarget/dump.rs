@@ -75,8 +75,10 @@ struct Optimiser {
     precondition_every: usize,
     memory: usize,
     max_iterations: usize,
-    /// Stop when `(f_prev − f) / max(|f|, 1)` falls below this.
+    /// Stop when `(f_prev − f) / max(|f|, 1)` stays below this for `stall_iterations`
+    /// iterations in a row.
     tolerance: f64,
+    stall_iterations: usize,
     /// Stop when `‖g‖∞` falls below this.
     gradient_tolerance: f64,
     /// First step (and restarts): `−g · first_step / ‖g‖∞`.
@@ -183,6 +185,7 @@ pub fn problem_json(
             memory: settings.solve.memory.clamp(1, crate::limits::LBFGS_MEMORY),
             max_iterations: settings.solve.iterations.min(crate::limits::ITERATIONS),
             tolerance: settings.solve.tolerance,
+            stall_iterations: super::lbfgs::STALL_ITERATIONS,
             gradient_tolerance: super::solver::GRADIENT_TOLERANCE,
             first_step: super::lbfgs::FIRST_STEP,
             halvings: super::lbfgs::HALVINGS,

@@ -14,12 +14,17 @@ pub const FIRST_STEP: f64 = 1e-2;
 pub const HALVINGS: usize = 30;
 /// A correction pair is kept only when its curvature `sᵀy` exceeds this.
 pub const CURVATURE_MIN: f64 = 1e-12;
+/// Converged: the relative decrease stayed below the tolerance on this many iterations in a
+/// row. One small decrease is not enough: the first step (about [`FIRST_STEP`] long, before
+/// L-BFGS has any curvature) can decrease little on a problem far from its minimum.
+pub const STALL_ITERATIONS: usize = 3;
 
 /// Why a minimisation stopped.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Stop {
-    /// The relative decrease of the objective fell below the tolerance.
+    /// The relative decrease of the objective stayed below the tolerance for
+    /// [`STALL_ITERATIONS`] iterations in a row.
     Converged,
     /// The gradient norm fell below the tolerance.
     SmallGradient,
@@ -36,7 +41,8 @@ pub struct LbfgsSettings {
     /// Pairs of correction vectors kept.
     pub memory: usize,
     pub max_iterations: usize,
-    /// Stop when `(f_prev − f) / max(|f|, 1) < tolerance`.
+    /// Stop when `(f_prev − f) / max(|f|, 1) < tolerance` on [`STALL_ITERATIONS`] iterations
+    /// in a row.
     pub tolerance: f64,
     /// Stop when `‖g‖∞ < gradient_tolerance`.
     pub gradient_tolerance: f64,
@@ -115,6 +121,7 @@ impl Lbfgs {
         assert_eq!(x.len(), self.n);
         self.len = 0;
         self.head = 0;
+        let mut stalled = 0;
         let m = self.s.len();
         let mut fx = f(x, &mut self.g);
         for it in 0..self.settings.max_iterations {
@@ -219,7 +226,12 @@ impl Lbfgs {
                 return (fx, it + 1, Stop::Cancelled);
             }
             if decrease / fx.abs().max(1.0) < self.settings.tolerance {
-                return (fx, it + 1, Stop::Converged);
+                stalled += 1;
+                if stalled >= STALL_ITERATIONS {
+                    return (fx, it + 1, Stop::Converged);
+                }
+            } else {
+                stalled = 0;
             }
         }
         (fx, self.settings.max_iterations, Stop::MaxIterations)
@@ -339,6 +351,32 @@ mod tests {
         assert!(
             plain > 10 * it,
             "plain L-BFGS took {plain} iterations, preconditioned {it}"
+        );
+    }
+
+    /// Far from the minimum of `(x − 100)²`, the first step (0.01 long) decreases `f` by
+    /// 2 · 10⁻⁴ of it, under a tolerance of 10⁻³: one small decrease does not stop the
+    /// minimiser, which goes on to the minimum.
+    #[test]
+    fn one_small_first_decrease_is_not_convergence() {
+        let settings = LbfgsSettings {
+            tolerance: 1e-3,
+            ..Default::default()
+        };
+        let mut x = vec![0.0];
+        let (fx, it, stop) = Lbfgs::new(1, settings).minimize(
+            &mut x,
+            |x, g| {
+                g[0] = 2.0 * (x[0] - 100.0);
+                (x[0] - 100.0).powi(2)
+            },
+            |_, _, _| true,
+            || false,
+            None,
+        );
+        assert!(
+            fx < 1e-6 && (x[0] - 100.0).abs() < 1e-3,
+            "x = {x:?} after {it} ({stop:?})"
         );
     }
 }
