@@ -18,7 +18,10 @@ pub const GRADIENT_TOLERANCE: f64 = 1e-10;
 #[serde(default, deny_unknown_fields)]
 pub struct SolveSettings {
     pub iterations: usize,
-    /// Stop when the relative decrease of the objective per iteration falls below this.
+    /// Stop when the decrease of the objective per iteration, over `max(|f|, 1)`, stays below
+    /// this for [`super::lbfgs::STALL_ITERATIONS`] iterations in a row. 10⁻⁵ by default: on
+    /// the quality benchmark it keeps every case's targets and the means of 10⁻⁶ (see
+    /// `docs/benchmarks.md`) at about half the iterations.
     pub tolerance: f64,
     /// L-BFGS memory (correction pairs).
     pub memory: usize,
@@ -38,7 +41,7 @@ impl Default for SolveSettings {
     fn default() -> Self {
         SolveSettings {
             iterations: 80,
-            tolerance: 1e-6,
+            tolerance: 1e-5,
             memory: 8,
             snapshot_every: 5,
             coarse_step: 4,
