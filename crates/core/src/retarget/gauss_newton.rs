@@ -58,6 +58,22 @@ impl Moments {
     }
 }
 
+/// `s · a aᵀ`.
+#[inline]
+fn outer(a: DVec3, s: f64) -> DMat3 {
+    DMat3::from_cols(a * (a.x * s), a * (a.y * s), a * (a.z * s))
+}
+
+/// A pair's moments `m`, carried by joints `a` and `b`: added at both and taken twice from
+/// their lowest common ancestor `lca`, so the subtree sums keep them only on the path between
+/// `a` and `b` (a rigid motion of both changes nothing).
+#[inline]
+fn add_pair(moments: &mut [Moments], a: usize, b: usize, lca: usize, m: &Moments) {
+    moments[a].add(m, 1.0);
+    moments[b].add(m, 1.0);
+    moments[lca].add(m, -2.0);
+}
+
 /// Lowest common ancestor of every two joints, `a * joints + b`.
 pub fn common_ancestors(parents: &[Option<usize>]) -> Vec<u16> {
     let n = parents.len();
@@ -96,6 +112,15 @@ pub fn common_ancestors(parents: &[Option<usize>]) -> Vec<u16> {
 const DMI_MIN_LENGTH: f64 = 0.1;
 
 impl Problem {
+    /// `∇ρ` (per unit of `d`) of the penetration residual `ρ = gate · depth` of one view `d`
+    /// (observer frame, `|d| = dl`, `d.z < 0`): [`Problem::penetration`]'s value is `ρ²`.
+    #[inline]
+    fn depth_gradient(&self, d: DVec3, dl: f64) -> DVec3 {
+        let r_t = self.target_radius;
+        let gate = 1.0 - dl / self.near_distance;
+        DVec3::new(0.0, 0.0, -gate / r_t) + d / dl * (d.z / (r_t * self.near_distance))
+    }
+
     /// The Gauss-Newton block of every variable and frame at `x`, `frame * (variable joints +
     /// 1) + v` (the root shift last), in the variables' own units; smoothness left out.
     /// `ancestors` is [`common_ancestors`] of the rig.
@@ -166,9 +191,6 @@ impl Problem {
                 let mut gamma = DMat3::ZERO;
                 if dl > 1e-9 {
                     let v = d / dl;
-                    let outer = |a: DVec3, s: f64| {
-                        DMat3::from_cols(a * (a.x * s), a * (a.y * s), a * (a.z * s))
-                    };
                     if wt.dmi != 0.0 && src.unit() != DVec3::ZERO {
                         // 1 − cos = ½ |v − u|²: its Gauss-Newton Hessian is (I − v vᵀ) / |d|².
                         let l = dl.max(min_len);
@@ -183,35 +205,22 @@ impl Problem {
                     }
                     if wt.penetration != 0.0 && dl < self.near_distance {
                         let c = 2.0 * wt.penetration * per_pair;
-                        let gate = 1.0 - dl / self.near_distance;
                         if d.z < 0.0 && flags & pair_flags::J_BEHIND_I == 0 {
-                            // ρ = gate · depth.
-                            let g = DVec3::new(0.0, 0.0, -gate / r_t)
-                                + v * (d.z / (r_t * self.near_distance));
-                            gamma += outer(g, c);
+                            gamma += outer(self.depth_gradient(d, dl), c);
                         }
                         let tj = w.frames[j];
                         let e = tj.transpose() * (-r);
                         if e.z < 0.0 && flags & pair_flags::I_BEHIND_J == 0 {
                             // Seen from j: the wrench sits at i's point.
-                            let g = DVec3::new(0.0, 0.0, -gate / r_t)
-                                + e / dl * (e.z / (r_t * self.near_distance));
-                            let gw = tj * g;
-                            let m = Moments::at(
-                                DMat3::from_cols(gw * (gw.x * c), gw * (gw.y * c), gw * (gw.z * c)),
-                                w.positions[i],
-                            );
-                            w.moments[a].add(&m, 1.0);
-                            w.moments[b].add(&m, 1.0);
-                            w.moments[lca].add(&m, -2.0);
+                            let gw = tj * self.depth_gradient(e, dl);
+                            let m = Moments::at(outer(gw, c), w.positions[i]);
+                            add_pair(&mut w.moments, a, b, lca, &m);
                         }
                     }
                 }
                 if gamma != DMat3::ZERO {
                     let m = Moments::at(t * gamma * t.transpose(), w.positions[j]);
-                    w.moments[a].add(&m, 1.0);
-                    w.moments[b].add(&m, 1.0);
-                    w.moments[lca].add(&m, -2.0);
+                    add_pair(&mut w.moments, a, b, lca, &m);
                 }
             }
         }

@@ -675,7 +675,7 @@ impl Problem {
     /// Penetration of one view `d` (observer frame, `|d| = dl < near_distance`, `d.z < 0`):
     /// `gate² (d.z / R)²` with `gate = 1 − |d| / near`, and its gradient in `d`.
     #[inline]
-    pub(super) fn penetration(&self, d: DVec3, dl: f64) -> (f64, DVec3) {
+    fn penetration(&self, d: DVec3, dl: f64) -> (f64, DVec3) {
         let r = self.target_radius;
         let gate = 1.0 - dl / self.near_distance;
         let depth = -d.z / r;
