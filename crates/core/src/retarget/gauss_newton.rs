@@ -113,7 +113,7 @@ const DMI_MIN_LENGTH: f64 = 0.1;
 
 impl Problem {
     /// `∇ρ` (per unit of `d`) of the penetration residual `ρ = gate · depth` of one view `d`
-    /// (observer frame, `|d| = dl`, `d.z < 0`): [`Problem::penetration`]'s value is `ρ²`.
+    /// (observer frame, `|d| = dl`, `d.z < 0`): the penetration term's value is `ρ²` (`pair_terms::penetration_view`).
     #[inline]
     fn depth_gradient(&self, d: DVec3, dl: f64) -> DVec3 {
         let r_t = self.target_radius;

@@ -10,6 +10,7 @@ pub mod job;
 pub mod kinematics;
 pub mod lbfgs;
 pub mod objective;
+mod pair_terms;
 pub mod precondition;
 pub mod problem;
 pub mod reach;

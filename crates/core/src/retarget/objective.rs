@@ -7,6 +7,7 @@
 //! into per-frame workspaces that are allocated once, so an evaluation allocates nothing.
 
 use super::kinematics::{backward, forward, Rig, Wrenches};
+use super::pair_terms::{pair_terms, penetration_view, PairScales};
 use glam::{DAffine3, DMat3, DQuat, DVec3};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -274,8 +275,8 @@ pub struct FrameWork {
     pub(super) positions: Vec<DVec3>,
     pub(super) frames: Vec<DMat3>,
     /// ∂L/∂p and ∂L/∂t per sensor.
-    grad_p: Vec<DVec3>,
-    grad_t: Vec<DMat3>,
+    pub(super) grad_p: Vec<DVec3>,
+    pub(super) grad_t: Vec<DMat3>,
     wrenches: Wrenches,
     terms: TermValues,
     /// Gauss-Newton moments per joint ([`super::gauss_newton`]).
@@ -451,90 +452,24 @@ impl Problem {
         );
         w.wrenches.clear();
         let frames = self.frames as f64;
-        let pair_terms = wt.dmi != 0.0 || wt.contact != 0.0 || wt.penetration != 0.0;
-        if pair_terms && !self.pairs.is_empty() {
+        let any_pair_term = wt.dmi != 0.0 || wt.contact != 0.0 || wt.penetration != 0.0;
+        if any_pair_term && !self.pairs.is_empty() {
             self.pose_sensors(w);
             w.grad_p.fill(DVec3::ZERO);
             w.grad_t.fill(DMat3::ZERO);
-            let np = self.pairs.len();
-            let per_pair = 1.0 / (np as f64 * frames);
-            // Pairs come grouped by observer: keep the observer's frame and its gradient
-            // sums in registers and write them once per observer.
-            let mut cur = usize::MAX;
-            let (mut t, mut tt, mut p_i) = (DMat3::IDENTITY, DMat3::IDENTITY, DVec3::ZERO);
-            let (mut acc_t, mut acc_p) = (DMat3::ZERO, DVec3::ZERO);
-            for (k, pair) in self.pairs.iter().enumerate() {
-                let (i, j) = (pair.i as usize, pair.j as usize);
-                if i != cur {
-                    if cur != usize::MAX {
-                        w.grad_t[cur] += acc_t;
-                        w.grad_p[cur] += acc_p;
-                    }
-                    cur = i;
-                    t = w.frames[i];
-                    tt = t.transpose();
-                    p_i = w.positions[i];
-                    acc_t = DMat3::ZERO;
-                    acc_p = DVec3::ZERO;
-                }
-                let r = w.positions[j] - p_i;
-                let d = tt * r;
-                let mut g_d = DVec3::ZERO;
-                let dl = d.length();
-                // DMI consistency: 1 − cos(d_src, d_tgt).
-                // The source's direction (unit, or zero) and its length over arm radius.
-                let src = self.source[f * np + k];
-                let flags = self.flags[f * np + k];
-                let u = src.unit();
-                if wt.dmi != 0.0 && dl > 1e-9 && u != DVec3::ZERO {
-                    let v = d / dl;
-                    let cos = u.dot(v);
-                    w.terms[Term::Dmi] += wt.dmi * per_pair * (1.0 - cos);
-                    g_d -= (u - v * cos) / dl * (wt.dmi * per_pair);
-                }
-                // Contact: |d_tgt|/R_tgt against |d_src|/R_src for source contacts.
-                // One-sided, as the contact error measures it: a touching pair may not drift
-                // apart; coming closer is the penetration term's business.
-                if wt.contact != 0.0 && flags & pair_flags::CONTACT != 0 && dl > 1e-9 {
-                    let e = (dl / self.target_radius - src.length as f64).max(0.0);
-                    w.terms[Term::Contact] += wt.contact * per_pair * e * e;
-                    g_d += d / dl * (2.0 * wt.contact * per_pair * e / self.target_radius);
-                }
-                // Penetration: near pairs with j behind i's skin (negative normal component),
-                // in arm radii, gated smoothly by distance. The reverse view (i behind j's
-                // skin) is tested too, so a hand inside the belly is seen from the belly.
-                if wt.penetration != 0.0 && dl < self.near_distance {
-                    let scale = wt.penetration * per_pair;
-                    if d.z < 0.0 && flags & pair_flags::J_BEHIND_I == 0 {
-                        let (v, gd) = self.penetration(d, dl);
-                        w.terms[Term::Penetration] += scale * v;
-                        g_d += gd * scale;
-                    }
-                    let tj = w.frames[j];
-                    let e = tj.transpose() * (-r);
-                    if e.z < 0.0 && flags & pair_flags::I_BEHIND_J == 0 {
-                        let (v, ge) = self.penetration(e, dl);
-                        w.terms[Term::Penetration] += scale * v;
-                        let ge = ge * scale;
-                        // e = t_jᵀ (p_i − p_j).
-                        let g_r = tj * ge;
-                        acc_p += g_r;
-                        w.grad_p[j] -= g_r;
-                        w.grad_t[j] += DMat3::from_cols(-r * ge.x, -r * ge.y, -r * ge.z);
-                    }
-                }
-                if g_d != DVec3::ZERO {
-                    // d = tᵀ r: ∂/∂r = t g_d; ∂/∂t = r g_dᵀ.
-                    let g_r = t * g_d;
-                    w.grad_p[j] += g_r;
-                    acc_p -= g_r;
-                    acc_t += DMat3::from_cols(r * g_d.x, r * g_d.y, r * g_d.z);
-                }
-            }
-            if cur != usize::MAX {
-                w.grad_t[cur] += acc_t;
-                w.grad_p[cur] += acc_p;
-            }
+            let per_pair = 1.0 / (self.pairs.len() as f64 * frames);
+            let scales = PairScales {
+                dmi: wt.dmi * per_pair,
+                contact: wt.contact * per_pair,
+                penetration: wt.penetration * per_pair,
+                inv_radius: 1.0 / self.target_radius,
+                near: self.near_distance,
+                inv_near: 1.0 / self.near_distance,
+            };
+            let sums = pair_terms(self, f, &scales, w);
+            w.terms[Term::Dmi] += scales.dmi * sums.dmi;
+            w.terms[Term::Contact] += scales.contact * sums.contact;
+            w.terms[Term::Penetration] += scales.penetration * sums.penetration;
             if wt.penetration != 0.0 && !self.probes.is_empty() && !self.probe_observers.is_empty()
             {
                 let scale = wt.penetration * PROBE_WEIGHT / (self.probes.len() as f64 * frames);
@@ -561,7 +496,8 @@ impl Problem {
                     let behind_second = second.1 == usize::MAX
                         || w.frames[second.1].z_axis.dot(pq - w.positions[second.1]) < 0.0;
                     if d.z < 0.0 && dl < self.near_distance && behind_second {
-                        let (v, gd) = self.penetration(d, dl);
+                        let inv_dl = if dl > 1e-12 { 1.0 / dl } else { 0.0 };
+                        let (v, gd) = penetration_view(&scales, d, dl, inv_dl);
                         w.terms[Term::Penetration] += scale * v;
                         let gd = gd * scale;
                         let g_r = t * gd;
@@ -670,21 +606,6 @@ impl Problem {
                 grad[k] += 2.0 * root_scale * x[k];
             }
         }
-    }
-
-    /// Penetration of one view `d` (observer frame, `|d| = dl < near_distance`, `d.z < 0`):
-    /// `gate² (d.z / R)²` with `gate = 1 − |d| / near`, and its gradient in `d`.
-    #[inline]
-    fn penetration(&self, d: DVec3, dl: f64) -> (f64, DVec3) {
-        let r = self.target_radius;
-        let gate = 1.0 - dl / self.near_distance;
-        let depth = -d.z / r;
-        let value = gate * gate * depth * depth;
-        let mut g = DVec3::new(0.0, 0.0, -2.0 * gate * gate * depth / r);
-        if dl > 1e-12 {
-            g += d / dl * (depth * depth * 2.0 * gate * (-1.0 / self.near_distance));
-        }
-        (value, g)
     }
 
     /// Smoothness across frames with weight `wt`: `Σ |x_{f+1} − 2 x_f + x_{f−1}|²`, rotation
@@ -818,10 +739,34 @@ pub(super) mod tests {
         (p, x)
     }
 
+    /// [`problem`] with its pairs in three runs of five with one observer each: the pair terms
+    /// take four pairs of a run at a time, so both a full group of four and a last, partial
+    /// one are computed (in [`problem`], no observer has more than two pairs). Its source
+    /// lengths are shorter, so contact pairs drift apart.
+    pub(crate) fn grouped_problem(rng: &mut Lcg) -> (Problem, Vec<f64>) {
+        let (mut p, x) = problem(rng);
+        for (k, pair) in p.pairs.iter_mut().enumerate() {
+            let i = 3 * (k / 5);
+            *pair = PairIndex {
+                i: i as u32,
+                j: ((i + 1 + k % 5) % 10) as u32,
+            };
+        }
+        for s in &mut p.source {
+            s.length *= 0.2;
+        }
+        (p, x)
+    }
+
     fn check_gradient(weights: Weights, name: &str) {
+        check_gradient_on(weights, name, problem);
+        check_gradient_on(weights, name, grouped_problem);
+    }
+
+    fn check_gradient_on(weights: Weights, name: &str, make: fn(&mut Lcg) -> (Problem, Vec<f64>)) {
         let mut rng = Lcg(11);
         for trial in 0..3 {
-            let (p, x) = problem(&mut rng);
+            let (p, x) = make(&mut rng);
             let mut ws = Workspace::new(&p);
             let mut grad = vec![0.0; x.len()];
             let (value, _) = p.evaluate(&weights, &x, &mut grad, &mut ws);
