@@ -2,11 +2,13 @@
 //! pairs at a time.
 //!
 //! Pairs come grouped by observer `i`: the observer's frame `t_i` and position `p_i` are
-//! shared by its run of pairs, so four of its pairs are computed side by side, one per lane,
-//! from the lanes' own `p_j` and source values. The lanes are plain `[f64; 4]` arrays with no
-//! branch inside a lane loop, which the compiler turns into SIMD: two lanes an instruction on
-//! any x86-64, four where the CPU has AVX2 ([`pair_terms`] picks at run time). No fused
-//! multiply-add is used, so both give the same bits.
+//! shared by its run of pairs (consecutive pairs with the same `i`; pairs out of that order
+//! are still right, in shorter runs), so four of its pairs are computed side by side, one per
+//! lane, from the lanes' own `p_j` and source values. The lanes are plain `[f64; 4]` arrays
+//! with no branch inside a lane loop (terms are switched by 0/1 masks), which the compiler
+//! turns into SIMD: four lanes an instruction where the CPU has AVX2 ([`pair_terms`] picks
+//! that build at run time), else what the target has (SSE2's two on any x86-64). No fused
+//! multiply-add is used, so both builds give the same bits.
 //!
 //! The second penetration view (`i` behind `j`'s skin) needs `t_j`, which differs per lane:
 //! it is computed lane by lane, only for the near pairs it can apply to.
