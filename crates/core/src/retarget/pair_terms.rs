@@ -309,42 +309,43 @@ mod tests {
     use crate::retarget::objective::{Weights, Workspace};
     use crate::retarget::test_rng::Lcg;
 
-    /// The AVX2 build and the plain one give the same bits (neither fuses a multiply-add).
+    /// The AVX2 build and the plain one give the same bits (neither fuses a multiply-add):
+    /// what an evaluation calls ([`pair_terms`], the AVX2 build where the CPU has it) against
+    /// the plain build, on a frame of the grouped test problem.
     #[test]
     fn both_builds_agree_to_the_bit() {
         #[cfg(target_arch = "x86_64")]
-        if std::is_x86_feature_detected!("avx2") {
-            let mut rng = Lcg(5);
-            let (p, x) = grouped_problem(&mut rng);
-            let mut ws = Workspace::new(&p);
-            let mut g = vec![0.0; x.len()];
-            // Pose the sensors of frame 1 through a whole evaluation.
-            p.evaluate(&Weights::default(), &x, &mut g, &mut ws);
-            let s = PairScales {
-                dmi: 0.3,
-                contact: 0.7,
-                penetration: 1.1,
-                inv_radius: 1.0 / p.target_radius,
-                near: p.near_distance,
-                inv_near: 1.0 / p.near_distance,
-            };
-            let mut a = ws.work[0].clone();
-            let mut b = a.clone();
-            a.grad_p.fill(DVec3::ZERO);
-            a.grad_t.fill(DMat3::ZERO);
-            b.grad_p.fill(DVec3::ZERO);
-            b.grad_t.fill(DMat3::ZERO);
-            let sa = pair_terms_lanes(&p, 1, &s, &mut a);
-            // SAFETY: the CPU has AVX2 (checked above).
-            let sb = unsafe { pair_terms_avx2(&p, 1, &s, &mut b) };
-            assert!(
-                sa.dmi > 0.0 && sa.contact > 0.0 && sa.penetration > 0.0,
-                "{sa:?}"
-            );
-            assert_eq!(sa, sb);
-            assert!(a.grad_p.iter().any(|g| *g != DVec3::ZERO));
-            assert_eq!(a.grad_p, b.grad_p);
-            assert_eq!(a.grad_t, b.grad_t);
+        if !std::is_x86_feature_detected!("avx2") {
+            eprintln!("no AVX2 on this CPU: both sides below are the plain build");
         }
+        let mut rng = Lcg(5);
+        let (p, x) = grouped_problem(&mut rng);
+        let mut ws = Workspace::new(&p);
+        let mut g = vec![0.0; x.len()];
+        // Pose the sensors of frame 1 through a whole evaluation.
+        p.evaluate(&Weights::default(), &x, &mut g, &mut ws);
+        let s = PairScales {
+            dmi: 0.3,
+            contact: 0.7,
+            penetration: 1.1,
+            inv_radius: 1.0 / p.target_radius,
+            near: p.near_distance,
+            inv_near: 1.0 / p.near_distance,
+        };
+        let mut a = ws.work[0].clone();
+        a.grad_p.fill(DVec3::ZERO);
+        a.grad_t.fill(DMat3::ZERO);
+        let mut b = a.clone();
+        let sa = pair_terms_lanes(&p, 1, &s, &mut a);
+        let sb = pair_terms(&p, 1, &s, &mut b);
+        assert!(
+            sa.dmi > 0.0 && sa.contact > 0.0 && sa.penetration > 0.0,
+            "{sa:?}"
+        );
+        assert!(a.grad_p.iter().any(|g| *g != DVec3::ZERO));
+        assert!(a.grad_t.iter().any(|g| *g != DMat3::ZERO));
+        assert_eq!(sa, sb);
+        assert_eq!(a.grad_p, b.grad_p);
+        assert_eq!(a.grad_t, b.grad_t);
     }
 }
