@@ -267,6 +267,15 @@ pub struct Problem {
     pub trust_root: f64,
 }
 
+/// `v`, or 0 where it is not finite.
+fn finite_or_zero(v: f64) -> f64 {
+    if v.is_finite() {
+        v
+    } else {
+        0.0
+    }
+}
+
 /// One frame's scratch: a chunk of frames reuses one, allocated once per problem.
 #[derive(Clone, Debug)]
 pub struct FrameWork {
@@ -462,9 +471,11 @@ impl Problem {
                 dmi: wt.dmi * per_pair,
                 contact: wt.contact * per_pair,
                 penetration: wt.penetration * per_pair,
-                inv_radius: 1.0 / self.target_radius,
+                // A zero radius or near distance (degenerate) gives 0, not ∞: the lanes
+                // compute every term and mask it, and ∞ · 0 would be NaN.
+                inv_radius: finite_or_zero(1.0 / self.target_radius),
                 near: self.near_distance,
-                inv_near: 1.0 / self.near_distance,
+                inv_near: finite_or_zero(1.0 / self.near_distance),
             };
             let sums = pair_terms(self, f, &scales, w);
             w.terms[Term::Dmi] += scales.dmi * sums.dmi;
@@ -802,6 +813,28 @@ pub(super) mod tests {
         let mut w = Weights::NONE;
         f(&mut w);
         w
+    }
+
+    /// A zero near distance or arm radius (degenerate) leaves the other terms finite: the
+    /// pair terms compute every term in lanes and mask it, and must not mask ∞ with 0.
+    #[test]
+    fn a_zero_near_distance_or_radius_gives_no_nan() {
+        for (near, radius) in [(0.0, 0.7), (5.0, 0.0)] {
+            let (mut p, x) = grouped_problem(&mut Lcg(2));
+            p.near_distance = near;
+            p.target_radius = radius;
+            let mut ws = Workspace::new(&p);
+            let mut g = vec![0.0; x.len()];
+            let (v, _) = p.evaluate(&only(|w| w.dmi = 5.0), &x, &mut g, &mut ws);
+            assert!(
+                v.is_finite() && v > 0.0,
+                "near {near}, radius {radius}: {v}"
+            );
+            assert!(
+                g.iter().all(|g| g.is_finite()),
+                "near {near}, radius {radius}"
+            );
+        }
     }
 
     #[test]

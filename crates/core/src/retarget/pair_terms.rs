@@ -305,9 +305,125 @@ fn lanes(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::retarget::kinematics::forward;
     use crate::retarget::objective::tests::grouped_problem;
     use crate::retarget::objective::{Weights, Workspace};
     use crate::retarget::test_rng::Lcg;
+
+    /// The pair terms one pair at a time, as they were before the lanes: the reference.
+    fn one_at_a_time(p: &Problem, f: usize, s: &PairScales, w: &mut FrameWork) -> PairSums {
+        let np = p.pairs.len();
+        let mut sums = PairSums::default();
+        for (k, pair) in p.pairs.iter().enumerate() {
+            let (i, j) = (pair.i as usize, pair.j as usize);
+            let (t, tj) = (w.frames[i], w.frames[j]);
+            let r = w.positions[j] - w.positions[i];
+            let d = t.transpose() * r;
+            let dl = d.length();
+            let inv = if dl > 1e-12 { 1.0 / dl } else { 0.0 };
+            let (src, fl) = (p.source[f * np + k], p.flags[f * np + k]);
+            let u = src.unit();
+            let mut g = DVec3::ZERO;
+            if dl > 1e-9 && u != DVec3::ZERO {
+                let v = d * inv;
+                let cos = u.dot(v);
+                sums.dmi += 1.0 - cos;
+                g -= (u - v * cos) * inv * s.dmi;
+            }
+            if fl & pair_flags::CONTACT != 0 && dl > 1e-9 {
+                let e = (dl * s.inv_radius - src.length as f64).max(0.0);
+                sums.contact += e * e;
+                g += d * inv * (2.0 * s.contact * e * s.inv_radius);
+            }
+            if dl < s.near {
+                if d.z < 0.0 && fl & pair_flags::J_BEHIND_I == 0 {
+                    let (v, gv) = penetration_view(s, d, dl, inv);
+                    sums.penetration += v;
+                    g += gv * s.penetration;
+                }
+                let e = tj.transpose() * (-r);
+                if e.z < 0.0 && fl & pair_flags::I_BEHIND_J == 0 {
+                    let (v, ge) = penetration_view(s, e, dl, inv);
+                    sums.penetration += v;
+                    let ge = ge * s.penetration;
+                    let g_r = tj * ge;
+                    w.grad_p[i] += g_r;
+                    w.grad_p[j] -= g_r;
+                    w.grad_t[j] += DMat3::from_cols(-r * ge.x, -r * ge.y, -r * ge.z);
+                }
+            }
+            let g_r = t * g;
+            w.grad_p[j] += g_r;
+            w.grad_p[i] -= g_r;
+            w.grad_t[i] += DMat3::from_cols(r * g.x, r * g.y, r * g.z);
+        }
+        sums
+    }
+
+    /// The lanes give what one pair at a time gives, to rounding, on every frame of the
+    /// grouped problem: runs of five, so every run ends in a group of one pair and three
+    /// padding lanes, which must add nothing to any term.
+    #[test]
+    fn the_lanes_match_one_pair_at_a_time() {
+        let mut rng = Lcg(7);
+        let mut checked = PairSums::default();
+        for _ in 0..3 {
+            let (p, x) = grouped_problem(&mut rng);
+            let mut w = Workspace::new(&p).work[0].clone();
+            let (n, vpf) = (p.rig.joint_count(), p.rig.vars_per_frame());
+            let s = PairScales {
+                dmi: 0.3,
+                contact: 0.7,
+                penetration: 1.1,
+                inv_radius: 1.0 / p.target_radius,
+                near: p.near_distance,
+                inv_near: 1.0 / p.near_distance,
+            };
+            for f in 0..p.frames {
+                forward(
+                    &p.rig,
+                    &p.copy_rot[f * n..(f + 1) * n],
+                    &p.copy_trans[f * n..(f + 1) * n],
+                    &x[f * vpf..(f + 1) * vpf],
+                    &mut w.global,
+                );
+                p.pose_sensors(&mut w);
+                let mut a = w.clone();
+                a.grad_p.fill(DVec3::ZERO);
+                a.grad_t.fill(DMat3::ZERO);
+                let mut b = a.clone();
+                let sa = pair_terms(&p, f, &s, &mut a);
+                let sb = one_at_a_time(&p, f, &s, &mut b);
+                let close = |x: f64, y: f64| (x - y).abs() <= 1e-12 * x.abs().max(y.abs()).max(1.0);
+                assert!(
+                    close(sa.dmi, sb.dmi),
+                    "frame {f}: dmi {sa:?} against {sb:?}"
+                );
+                assert!(
+                    close(sa.contact, sb.contact),
+                    "frame {f}: {sa:?} against {sb:?}"
+                );
+                assert!(
+                    close(sa.penetration, sb.penetration),
+                    "frame {f}: {sa:?} against {sb:?}"
+                );
+                for (ga, gb) in a.grad_p.iter().zip(&b.grad_p) {
+                    assert!((*ga - *gb).abs().max_element() <= 1e-12, "frame {f}: ∂/∂p");
+                }
+                for (ga, gb) in a.grad_t.iter().zip(&b.grad_t) {
+                    assert!((*ga - *gb)
+                        .abs()
+                        .to_cols_array()
+                        .iter()
+                        .all(|e| *e <= 1e-12));
+                }
+                checked.dmi += sb.dmi;
+                checked.contact += sb.contact;
+                checked.penetration += sb.penetration;
+            }
+        }
+        assert!(checked.dmi > 0.0 && checked.contact > 0.0 && checked.penetration > 0.0);
+    }
 
     /// The AVX2 build and the plain one give the same bits (neither fuses a multiply-add):
     /// what an evaluation calls ([`pair_terms`], the AVX2 build where the CPU has it) against
@@ -322,7 +438,7 @@ mod tests {
         let (p, x) = grouped_problem(&mut rng);
         let mut ws = Workspace::new(&p);
         let mut g = vec![0.0; x.len()];
-        // Pose the sensors of frame 1 through a whole evaluation.
+        // Pose the sensors through a whole evaluation: the first workspace holds frame 0.
         p.evaluate(&Weights::default(), &x, &mut g, &mut ws);
         let s = PairScales {
             dmi: 0.3,
@@ -336,8 +452,8 @@ mod tests {
         a.grad_p.fill(DVec3::ZERO);
         a.grad_t.fill(DMat3::ZERO);
         let mut b = a.clone();
-        let sa = pair_terms_lanes(&p, 1, &s, &mut a);
-        let sb = pair_terms(&p, 1, &s, &mut b);
+        let sa = pair_terms_lanes(&p, 0, &s, &mut a);
+        let sb = pair_terms(&p, 0, &s, &mut b);
         assert!(
             sa.dmi > 0.0 && sa.contact > 0.0 && sa.penetration > 0.0,
             "{sa:?}"
