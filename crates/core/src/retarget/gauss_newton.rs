@@ -12,7 +12,7 @@
 //! motion of both changes nothing). The blocks between different joints are left out
 //! (block Jacobi); the frames' coupling through smoothness is the preconditioner's.
 
-use super::kinematics::{forward, right_jacobian, skew};
+use super::kinematics::{right_jacobian, skew};
 use super::objective::{pair_flags, FrameWork, Problem, Weights, Workspace};
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
@@ -157,13 +157,7 @@ impl Problem {
         out: &mut [DMat3],
     ) {
         let n = self.rig.joint_count();
-        forward(
-            &self.rig,
-            &self.copy_rot[f * n..(f + 1) * n],
-            &self.copy_trans[f * n..(f + 1) * n],
-            x,
-            &mut w.global,
-        );
+        self.pose_joints(f, x, w);
         w.moments.fill(Moments::default());
         let frames = self.frames as f64;
         let pair_terms = wt.dmi != 0.0 || wt.contact != 0.0 || wt.penetration != 0.0;
@@ -312,16 +306,10 @@ mod tests {
         }
         let mut ws = Workspace::new(&p);
         let w = &mut ws.work[0];
-        let (n, np, vpf) = (p.rig.joint_count(), p.pairs.len(), p.rig.vars_per_frame());
+        let (np, vpf) = (p.pairs.len(), p.rig.vars_per_frame());
         let (ne, nf) = (p.effectors.len(), p.feet.len());
         for f in 0..p.frames {
-            forward(
-                &p.rig,
-                &p.copy_rot[f * n..(f + 1) * n],
-                &p.copy_trans[f * n..(f + 1) * n],
-                &x[f * vpf..(f + 1) * vpf],
-                &mut w.global,
-            );
+            p.pose_joints(f, &x[f * vpf..(f + 1) * vpf], w);
             p.pose_sensors(w);
             for (k, pair) in p.pairs.iter().enumerate() {
                 let (i, j) = (pair.i as usize, pair.j as usize);

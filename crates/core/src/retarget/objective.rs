@@ -267,15 +267,6 @@ pub struct Problem {
     pub trust_root: f64,
 }
 
-/// `v`, or 0 where it is not finite.
-fn finite_or_zero(v: f64) -> f64 {
-    if v.is_finite() {
-        v
-    } else {
-        0.0
-    }
-}
-
 /// One frame's scratch: a chunk of frames reuses one, allocated once per problem.
 #[derive(Clone, Debug)]
 pub struct FrameWork {
@@ -427,6 +418,18 @@ impl Problem {
     }
 
     /// Posed sensor positions and frames of frame `f` into the workspace.
+    /// Global joint transforms of frame `f` at that frame's variables `x` into the workspace.
+    pub(super) fn pose_joints(&self, f: usize, x: &[f64], w: &mut FrameWork) {
+        let n = self.rig.joint_count();
+        forward(
+            &self.rig,
+            &self.copy_rot[f * n..(f + 1) * n],
+            &self.copy_trans[f * n..(f + 1) * n],
+            x,
+            &mut w.global,
+        );
+    }
+
     pub(super) fn pose_sensors(&self, w: &mut FrameWork) {
         for k in 0..self.rig.joint_count() {
             w.skin[k] = w.global[k] * self.rig.inverse_bind[k];
@@ -450,15 +453,8 @@ impl Problem {
     }
 
     fn frame(&self, wt: &Weights, f: usize, x: &[f64], grad: &mut [f64], w: &mut FrameWork) {
-        let n = self.rig.joint_count();
         w.terms = TermValues::default();
-        forward(
-            &self.rig,
-            &self.copy_rot[f * n..(f + 1) * n],
-            &self.copy_trans[f * n..(f + 1) * n],
-            x,
-            &mut w.global,
-        );
+        self.pose_joints(f, x, w);
         w.wrenches.clear();
         let frames = self.frames as f64;
         let any_pair_term = wt.dmi != 0.0 || wt.contact != 0.0 || wt.penetration != 0.0;
@@ -466,17 +462,7 @@ impl Problem {
             self.pose_sensors(w);
             w.grad_p.fill(DVec3::ZERO);
             w.grad_t.fill(DMat3::ZERO);
-            let per_pair = 1.0 / (self.pairs.len() as f64 * frames);
-            let scales = PairScales {
-                dmi: wt.dmi * per_pair,
-                contact: wt.contact * per_pair,
-                penetration: wt.penetration * per_pair,
-                // A zero radius or near distance (degenerate) gives 0, not ∞: the lanes
-                // compute every term and mask it, and ∞ · 0 would be NaN.
-                inv_radius: finite_or_zero(1.0 / self.target_radius),
-                near: self.near_distance,
-                inv_near: finite_or_zero(1.0 / self.near_distance),
-            };
+            let scales = PairScales::new(self, wt);
             let sums = pair_terms(self, f, &scales, w);
             w.terms[Term::Dmi] += scales.dmi * sums.dmi;
             w.terms[Term::Contact] += scales.contact * sums.contact;

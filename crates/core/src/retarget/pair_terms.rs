@@ -13,7 +13,7 @@
 //! The second penetration view (`i` behind `j`'s skin) needs `t_j`, which differs per lane:
 //! it is computed lane by lane, only for the near pairs it can apply to.
 
-use super::objective::{pair_flags, FrameWork, Problem, SourcePair};
+use super::objective::{pair_flags, FrameWork, Problem, SourcePair, Weights};
 use glam::{DMat3, DVec3};
 
 /// Pairs computed side by side.
@@ -32,6 +32,24 @@ pub(super) struct PairScales {
     /// Penetration applies to pairs nearer than this (m), and 1 / it.
     pub near: f64,
     pub inv_near: f64,
+}
+
+impl PairScales {
+    /// From the problem and the weights. A zero arm radius or near distance (degenerate)
+    /// gives a reciprocal of 0, not ∞: the lanes compute every term and mask it, and ∞ · 0
+    /// would be NaN.
+    pub fn new(p: &Problem, wt: &Weights) -> Self {
+        let per_pair = 1.0 / (p.pairs.len() as f64 * p.frames as f64);
+        let finite_or_zero = |v: f64| if v.is_finite() { v } else { 0.0 };
+        PairScales {
+            dmi: wt.dmi * per_pair,
+            contact: wt.contact * per_pair,
+            penetration: wt.penetration * per_pair,
+            inv_radius: finite_or_zero(1.0 / p.target_radius),
+            near: p.near_distance,
+            inv_near: finite_or_zero(1.0 / p.near_distance),
+        }
+    }
 }
 
 /// The pair terms' sums over one frame's pairs, unweighted.
@@ -305,9 +323,8 @@ fn lanes(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::retarget::kinematics::forward;
     use crate::retarget::objective::tests::grouped_problem;
-    use crate::retarget::objective::{Weights, Workspace};
+    use crate::retarget::objective::Workspace;
     use crate::retarget::test_rng::Lcg;
 
     /// The pair terms one pair at a time, as they were before the lanes: the reference.
@@ -370,23 +387,10 @@ mod tests {
         for _ in 0..3 {
             let (p, x) = grouped_problem(&mut rng);
             let mut w = Workspace::new(&p).work[0].clone();
-            let (n, vpf) = (p.rig.joint_count(), p.rig.vars_per_frame());
-            let s = PairScales {
-                dmi: 0.3,
-                contact: 0.7,
-                penetration: 1.1,
-                inv_radius: 1.0 / p.target_radius,
-                near: p.near_distance,
-                inv_near: 1.0 / p.near_distance,
-            };
+            let vpf = p.rig.vars_per_frame();
+            let s = PairScales::new(&p, &Weights::default());
             for f in 0..p.frames {
-                forward(
-                    &p.rig,
-                    &p.copy_rot[f * n..(f + 1) * n],
-                    &p.copy_trans[f * n..(f + 1) * n],
-                    &x[f * vpf..(f + 1) * vpf],
-                    &mut w.global,
-                );
+                p.pose_joints(f, &x[f * vpf..(f + 1) * vpf], &mut w);
                 p.pose_sensors(&mut w);
                 let mut a = w.clone();
                 a.grad_p.fill(DVec3::ZERO);
@@ -440,14 +444,7 @@ mod tests {
         let mut g = vec![0.0; x.len()];
         // Pose the sensors through a whole evaluation: the first workspace holds frame 0.
         p.evaluate(&Weights::default(), &x, &mut g, &mut ws);
-        let s = PairScales {
-            dmi: 0.3,
-            contact: 0.7,
-            penetration: 1.1,
-            inv_radius: 1.0 / p.target_radius,
-            near: p.near_distance,
-            inv_near: 1.0 / p.near_distance,
-        };
+        let s = PairScales::new(&p, &Weights::default());
         let mut a = ws.work[0].clone();
         a.grad_p.fill(DVec3::ZERO);
         a.grad_t.fill(DMat3::ZERO);
