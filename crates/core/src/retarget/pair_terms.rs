@@ -250,8 +250,10 @@ fn lanes(
         gy[l] = -(uy[l] - vy * cos) * c;
         gz[l] = -(uz[l] - vz * cos) * c;
     }
-    // Contact: a pair touching in the source may not drift apart (|d|/R, one-sided).
-    for l in 0..LANES {
+    // Contact: a pair touching in the source may not drift apart (|d|/R, one-sided). Most
+    // groups hold no such pair, and skip it (the masked terms would add zeros).
+    let any_contact = contact_m.iter().any(|&m| m != 0.0);
+    for l in (0..LANES).filter(|_| any_contact) {
         let on = if dl[l] > 1e-9 { contact_m[l] } else { 0.0 };
         let e = (dl[l] * s.inv_radius - len[l]).max(0.0) * on;
         let c = inv_dl[l] * 2.0 * s.contact * e * s.inv_radius;
@@ -261,12 +263,14 @@ fn lanes(
         gz[l] += dz[l] * c;
     }
     // Penetration, first view: near pairs with j behind i's skin (d.z < 0), unless the
-    // source itself has it there.
+    // source itself has it there. Most groups hold no near pair, and skip both views (the
+    // masked terms would add zeros).
     let mut near = [false; LANES];
     for l in 0..LANES {
         near[l] = live[l] & (s.penetration != 0.0) & (dl[l] < s.near);
     }
-    for l in 0..LANES {
+    let any_near = (0..LANES).any(|l| live[l] & (dl[l] < s.near));
+    for l in (0..LANES).filter(|_| any_near) {
         let on = if (dl[l] < s.near) & (dz[l] < 0.0) {
             live_m[l] * first_view_m[l]
         } else {
