@@ -95,8 +95,6 @@ pub fn solve(
     let start = Instant::now();
     let mut ws = Workspace::new(problem);
     let mut x = x0.to_vec();
-    let mut grad = vec![0.0; x.len()];
-    let (initial, _) = problem.evaluate(weights, &x, &mut grad, &mut ws);
     let mut last_terms = TermValues::default();
     let mut lbfgs = Lbfgs::new(
         x.len(),
@@ -119,11 +117,16 @@ pub fn solve(
     };
     let ws_cell = std::cell::RefCell::new(ws);
     let terms_cell = std::cell::Cell::new(TermValues::default());
+    // The value at the start: the minimiser's first evaluation, which is at `x0`.
+    let initial = std::cell::Cell::new(None);
     let (total, iterations, stop) = lbfgs.minimize(
         &mut x,
         |x, g| {
             let (v, t) = problem.evaluate_until(weights, x, g, &mut ws_cell.borrow_mut(), cancel);
             terms_cell.set(t);
+            if initial.get().is_none() {
+                initial.set(Some(v));
+            }
             v
         },
         |it, value, x| {
@@ -154,11 +157,21 @@ pub fn solve(
             .then_some(&mut apply as &mut dyn FnMut(&mut [f64])),
     );
     // The terms at the final point (the last accepted evaluation).
+    let mut ws = ws_cell.into_inner();
+    let mut grad = Vec::new();
+    let mut evaluate_at = |x: &[f64]| {
+        grad.resize(x.len(), 0.0);
+        problem.evaluate(weights, x, &mut grad, &mut ws)
+    };
     let terms = if iterations == 0 {
-        let mut ws = ws_cell.into_inner();
-        problem.evaluate(weights, &x, &mut grad, &mut ws).1
+        evaluate_at(&x).1
     } else {
         last_terms
+    };
+    // A cancel may have cut the first evaluation short: then the start is evaluated whole.
+    let initial = match initial.get() {
+        Some(v) if !cancel.load(Ordering::Relaxed) => v,
+        _ => evaluate_at(x0).0,
     };
     SolveResult {
         x,
