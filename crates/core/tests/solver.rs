@@ -65,7 +65,10 @@ fn solving_hands_on_hips_for_the_heavy_body_removes_penetration_and_keeps_contac
     // its own).
     let mut ws = tangent_core::retarget::objective::Workspace::new(&prepared.problem);
     let mut g = vec![0.0; x0.len()];
-    let at_start = prepared.problem.evaluate(&settings.weights, &x0, &mut g, &mut ws).0;
+    let at_start = prepared
+        .problem
+        .evaluate(&settings.weights, &x0, &mut g, &mut ws)
+        .0;
     assert_eq!(result.initial, at_start);
     assert!(
         totals.windows(2).all(|w| w[1] <= w[0] + 1e-12),
