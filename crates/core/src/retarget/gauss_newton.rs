@@ -16,6 +16,7 @@ use super::kinematics::{right_jacobian, skew};
 use super::objective::{pair_flags, FrameWork, Problem, Weights, Workspace};
 use glam::{DMat3, DVec3};
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// `Σ w wᵀ` of the wrenches `w = (f, τ)` at one joint, in blocks: `Σ f fᵀ`, `Σ τ fᵀ`, `Σ τ τᵀ`
 /// (world; `f` in the objective's units per metre, `τ` per radian).
@@ -121,9 +122,10 @@ impl Problem {
         DVec3::new(0.0, 0.0, -gate / r_t) + d / dl * (d.z / (r_t * self.near_distance))
     }
 
-    /// The Gauss-Newton block of every variable and frame at `x`, `frame * (variable joints +
-    /// 1) + v` (the root shift last), in the variables' own units; smoothness left out.
-    /// `ancestors` is [`common_ancestors`] of the rig.
+    /// The Gauss-Newton block of every variable and frame at `x`, at
+    /// `frame * (variable joints + 1) + v` (the root shift last), in the variables' own units;
+    /// smoothness left out. `ancestors` is [`common_ancestors`] of the rig. Once `cancel` is
+    /// set, the frames not yet done are left as they were (the caller is stopping).
     pub fn gauss_newton_blocks(
         &self,
         weights: &Weights,
@@ -131,6 +133,7 @@ impl Problem {
         ancestors: &[u16],
         ws: &mut Workspace,
         out: &mut [DMat3],
+        cancel: &AtomicBool,
     ) {
         let vpf = self.rig.vars_per_frame();
         let nb = self.rig.var_joints.len() + 1;
@@ -141,6 +144,9 @@ impl Problem {
             .enumerate()
             .for_each(|(c, (w, o))| {
                 for (i, o) in o.chunks_mut(nb).enumerate() {
+                    if cancel.load(Ordering::Relaxed) {
+                        return;
+                    }
                     let f = c * chunk + i;
                     self.frame_blocks(weights, f, &x[f * vpf..(f + 1) * vpf], ancestors, w, o);
                 }
@@ -334,6 +340,36 @@ mod tests {
         (p, x)
     }
 
+    /// With the cancel flag set the blocks are left as they were; without it every frame's
+    /// are written.
+    #[test]
+    fn a_cancel_leaves_the_blocks_alone() {
+        let mut rng = Lcg(9);
+        let (p, x) = zero_residual_problem(&mut rng);
+        let mut ws = Workspace::new(&p);
+        let nb = p.rig.var_joints.len() + 1;
+        let ancestors = common_ancestors(&p.rig.parents);
+        let mark = DMat3::IDENTITY * 7.0;
+        let w = Weights::default();
+        let mut gn = vec![mark; p.frames * nb];
+        p.gauss_newton_blocks(&w, &x, &ancestors, &mut ws, &mut gn, &AtomicBool::new(true));
+        assert!(gn.iter().all(|b| *b == mark));
+        p.gauss_newton_blocks(
+            &w,
+            &x,
+            &ancestors,
+            &mut ws,
+            &mut gn,
+            &AtomicBool::new(false),
+        );
+        for f in 0..p.frames {
+            assert!(
+                gn[f * nb..(f + 1) * nb].iter().any(|b| *b != mark),
+                "frame {f}"
+            );
+        }
+    }
+
     /// The worst relative difference between the Gauss-Newton diagonal and the
     /// finite-difference Hessian diagonal (each variable of each frame moved alone; no
     /// smoothness, so frames do not couple), over entries above a thousandth of the largest.
@@ -347,7 +383,14 @@ mod tests {
             let nb = vpf / 3;
             let ancestors = common_ancestors(&p.rig.parents);
             let mut gn = vec![DMat3::ZERO; p.frames * nb];
-            p.gauss_newton_blocks(&weights, &x, &ancestors, &mut ws, &mut gn);
+            p.gauss_newton_blocks(
+                &weights,
+                &x,
+                &ancestors,
+                &mut ws,
+                &mut gn,
+                &AtomicBool::new(false),
+            );
             let h = 1e-5;
             let (mut gp, mut gm) = (vec![0.0; x.len()], vec![0.0; x.len()]);
             let mut entries = Vec::new();

@@ -11,6 +11,7 @@ use super::gauss_newton::common_ancestors;
 use super::objective::{Problem, Weights, Workspace};
 use glam::DMat3;
 use rayon::prelude::*;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Half bandwidth of a joint's system: 3 components × 2 frames, plus the 2 components of the
 /// same frame's block.
@@ -35,7 +36,13 @@ pub struct Preconditioner {
 
 impl Preconditioner {
     /// The preconditioner of `problem` with `weights`, factorised at `x`.
-    pub fn new(problem: &Problem, weights: &Weights, x: &[f64], ws: &mut Workspace) -> Self {
+    pub fn new(
+        problem: &Problem,
+        weights: &Weights,
+        x: &[f64],
+        ws: &mut Workspace,
+        cancel: &AtomicBool,
+    ) -> Self {
         let frames = problem.frames;
         let nv = problem.rig.var_joints.len();
         let blocks = nv + 1;
@@ -59,13 +66,24 @@ impl Preconditioner {
             factors: vec![vec![0.0; n * (BAND + 1)]; blocks],
             rhs: vec![vec![0.0; n]; blocks],
         };
-        p.update(problem, weights, x, ws);
+        p.update(problem, weights, x, ws, cancel);
         p
     }
 
-    /// Recompute the Gauss-Newton blocks at `x` and refactorise.
-    pub fn update(&mut self, problem: &Problem, weights: &Weights, x: &[f64], ws: &mut Workspace) {
-        problem.gauss_newton_blocks(weights, x, &self.ancestors, ws, &mut self.gn);
+    /// Recompute the Gauss-Newton blocks at `x` and refactorise. A cancel stops it within one
+    /// frame's blocks, and leaves the factors as they were.
+    pub fn update(
+        &mut self,
+        problem: &Problem,
+        weights: &Weights,
+        x: &[f64],
+        ws: &mut Workspace,
+        cancel: &AtomicBool,
+    ) {
+        problem.gauss_newton_blocks(weights, x, &self.ancestors, ws, &mut self.gn, cancel);
+        if cancel.load(Ordering::Relaxed) {
+            return;
+        }
         let (frames, blocks) = (self.frames, self.blocks);
         let gn = &self.gn;
         let smooth = &self.smooth;

@@ -108,8 +108,9 @@ pub fn solve(
         },
     );
     let every = settings.precondition_every;
-    let precond = (every > 0)
-        .then(|| std::cell::RefCell::new(Preconditioner::new(problem, weights, &x, &mut ws)));
+    let precond = (every > 0).then(|| {
+        std::cell::RefCell::new(Preconditioner::new(problem, weights, &x, &mut ws, cancel))
+    });
     let mut apply = |q: &mut [f64]| {
         if let Some(p) = &precond {
             p.borrow_mut().apply(q)
@@ -140,7 +141,7 @@ pub fn solve(
             if let Some(p) = &precond {
                 if it % every == 0 {
                     p.borrow_mut()
-                        .update(problem, weights, x, &mut ws_cell.borrow_mut());
+                        .update(problem, weights, x, &mut ws_cell.borrow_mut(), cancel);
                 }
             }
             if settings.snapshot_every > 0 && it % settings.snapshot_every == 0 {
