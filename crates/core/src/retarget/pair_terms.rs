@@ -253,14 +253,16 @@ fn lanes(
     // Contact: a pair touching in the source may not drift apart (|d|/R, one-sided). Most
     // groups hold no such pair, and skip it (the masked terms would add zeros).
     let any_contact = contact_m.iter().any(|&m| m != 0.0);
-    for l in (0..LANES).filter(|_| any_contact) {
-        let on = if dl[l] > 1e-9 { contact_m[l] } else { 0.0 };
-        let e = (dl[l] * s.inv_radius - len[l]).max(0.0) * on;
-        let c = inv_dl[l] * 2.0 * s.contact * e * s.inv_radius;
-        sums.contact[l] += e * e;
-        gx[l] += dx[l] * c;
-        gy[l] += dy[l] * c;
-        gz[l] += dz[l] * c;
+    if any_contact {
+        for l in 0..LANES {
+            let on = if dl[l] > 1e-9 { contact_m[l] } else { 0.0 };
+            let e = (dl[l] * s.inv_radius - len[l]).max(0.0) * on;
+            let c = inv_dl[l] * 2.0 * s.contact * e * s.inv_radius;
+            sums.contact[l] += e * e;
+            gx[l] += dx[l] * c;
+            gy[l] += dy[l] * c;
+            gz[l] += dz[l] * c;
+        }
     }
     // Penetration, first view: near pairs with j behind i's skin (d.z < 0), unless the
     // source itself has it there. Most groups hold no near pair, and skip both views (the
@@ -270,18 +272,20 @@ fn lanes(
         near[l] = live[l] & (s.penetration != 0.0) & (dl[l] < s.near);
     }
     let any_near = (0..LANES).any(|l| live[l] & (dl[l] < s.near));
-    for l in (0..LANES).filter(|_| any_near) {
-        let on = if (dl[l] < s.near) & (dz[l] < 0.0) {
-            live_m[l] * first_view_m[l]
-        } else {
-            0.0
-        };
-        let (v, vx, vy, vz) = view(s, dx[l], dy[l], dz[l], dl[l], inv_dl[l]);
-        let c = s.penetration * on;
-        sums.penetration[l] += v * on;
-        gx[l] += vx * c;
-        gy[l] += vy * c;
-        gz[l] += vz * c;
+    if any_near {
+        for l in 0..LANES {
+            let on = if (dl[l] < s.near) & (dz[l] < 0.0) {
+                live_m[l] * first_view_m[l]
+            } else {
+                0.0
+            };
+            let (v, vx, vy, vz) = view(s, dx[l], dy[l], dz[l], dl[l], inv_dl[l]);
+            let c = s.penetration * on;
+            sums.penetration[l] += v * on;
+            gx[l] += vx * c;
+            gy[l] += vy * c;
+            gz[l] += vz * c;
+        }
     }
     // d = tᵀ r: ∂/∂r = t g_d (to p_j, and minus it to p_i); ∂/∂t = r g_dᵀ.
     let (mut g_rx, mut g_ry, mut g_rz) = ([0.0; LANES], [0.0; LANES], [0.0; LANES]);
