@@ -162,6 +162,15 @@ fn a_job_reports_progress_without_blocking_and_cancels_within_50_ms() {
     assert_eq!(result.stop, tangent_core::retarget::lbfgs::Stop::Cancelled);
     // One objective evaluation of this 151-frame problem bounds the delay.
     assert!(waited < Duration::from_millis(50), "cancel took {waited:?}");
+    // A cancel after the first evaluation keeps its value as the start's.
+    let p = &prepared.problem;
+    let mut ws = tangent_core::retarget::objective::Workspace::new(p);
+    let x0 = vec![0.0; p.variable_count()];
+    let mut g = vec![0.0; x0.len()];
+    assert_eq!(
+        result.initial,
+        p.evaluate(&settings.weights, &x0, &mut g, &mut ws).0
+    );
 }
 
 #[test]

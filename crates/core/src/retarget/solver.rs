@@ -118,14 +118,16 @@ pub fn solve(
     };
     let ws_cell = std::cell::RefCell::new(ws);
     let terms_cell = std::cell::Cell::new(TermValues::default());
-    // The value at the start: the minimiser's first evaluation, which is at `x0`.
+    // The value at the start: the minimiser's first evaluation, which is at `x0` (`None` when
+    // a cancel may have cut it short).
     let initial = std::cell::Cell::new(None);
+    let first = std::cell::Cell::new(true);
     let (total, iterations, stop) = lbfgs.minimize(
         &mut x,
         |x, g| {
             let (v, t) = problem.evaluate_until(weights, x, g, &mut ws_cell.borrow_mut(), cancel);
             terms_cell.set(t);
-            if initial.get().is_none() {
+            if first.replace(false) && !cancel.load(Ordering::Relaxed) {
                 initial.set(Some(v));
             }
             v
@@ -169,10 +171,11 @@ pub fn solve(
     } else {
         last_terms
     };
-    // A cancel may have cut the first evaluation short: then the start is evaluated whole.
+    // Where a cancel came during the first evaluation, the start is evaluated whole (the
+    // only case that costs an evaluation after a cancel; a later cancel costs none).
     let initial = match initial.get() {
-        Some(v) if !cancel.load(Ordering::Relaxed) => v,
-        _ => evaluate_at(x0).0,
+        Some(v) => v,
+        None => evaluate_at(x0).0,
     };
     SolveResult {
         x,
