@@ -8,7 +8,8 @@
 //! with no branch inside a lane loop (terms are switched by 0/1 masks), which the compiler
 //! turns into SIMD: four lanes an instruction where the CPU has AVX2 ([`pair_terms`] picks
 //! that build at run time), else what the target has (SSE2's two on any x86-64). No fused
-//! multiply-add is used, so both builds give the same bits.
+//! multiply-add is used, so both builds give the same bits. A group of four with no contact
+//! pair, or no near pair, skips those terms' lane loops (the masks would add zeros).
 //!
 //! The second penetration view (`i` behind `j`'s skin) needs `t_j`, which differs per lane:
 //! it is computed lane by lane, only for the near pairs it can apply to.

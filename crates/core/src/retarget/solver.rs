@@ -118,9 +118,9 @@ pub fn solve(
     };
     let ws_cell = std::cell::RefCell::new(ws);
     let terms_cell = std::cell::Cell::new(TermValues::default());
-    // The value at the start: the minimiser's first evaluation, which is at `x0` (`None` when
-    // a cancel may have cut it short).
-    let initial = std::cell::Cell::new(None);
+    // The value and terms at the start: the minimiser's first evaluation, which is at `x0`
+    // (`None` when a cancel may have cut it short).
+    let at_start = std::cell::Cell::new(None);
     let first = std::cell::Cell::new(true);
     let (total, iterations, stop) = lbfgs.minimize(
         &mut x,
@@ -128,7 +128,7 @@ pub fn solve(
             let (v, t) = problem.evaluate_until(weights, x, g, &mut ws_cell.borrow_mut(), cancel);
             terms_cell.set(t);
             if first.replace(false) && !cancel.load(Ordering::Relaxed) {
-                initial.set(Some(v));
+                at_start.set(Some((v, t)));
             }
             v
         },
@@ -159,23 +159,18 @@ pub fn solve(
             .is_some()
             .then_some(&mut apply as &mut dyn FnMut(&mut [f64])),
     );
-    // The terms at the final point (the last accepted evaluation).
-    let mut ws = ws_cell.into_inner();
-    let mut grad = Vec::new();
-    let mut evaluate_at = |x: &[f64]| {
-        grad.resize(x.len(), 0.0);
-        problem.evaluate(weights, x, &mut grad, &mut ws)
-    };
-    let terms = if iterations == 0 {
-        evaluate_at(&x).1
-    } else {
-        last_terms
-    };
     // Where a cancel came during the first evaluation, the start is evaluated whole (the
     // only case that costs an evaluation after a cancel; a later cancel costs none).
-    let initial = match initial.get() {
-        Some(v) => v,
-        None => evaluate_at(x0).0,
+    let (initial, start_terms) = at_start.get().unwrap_or_else(|| {
+        let mut grad = vec![0.0; x0.len()];
+        problem.evaluate(weights, x0, &mut grad, &mut ws_cell.into_inner())
+    });
+    // The value and terms at the final point: the last accepted evaluation, or the start's
+    // where no step was taken (`x` is still `x0`).
+    let (total, terms) = if iterations == 0 {
+        (initial, start_terms)
+    } else {
+        (total, last_terms)
     };
     SolveResult {
         x,
