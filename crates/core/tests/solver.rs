@@ -173,6 +173,37 @@ fn a_job_reports_progress_without_blocking_and_cancels_within_50_ms() {
     );
 }
 
+/// A cancel that comes during the first evaluation leaves the start unevaluated: the result
+/// is the start itself, with its value NaN, not an evaluation run after the cancel (on a
+/// long whole clip that evaluation alone would take longer than a cancel may).
+#[test]
+fn a_cancel_during_the_first_evaluation_evaluates_nothing_after_it() {
+    let _serial = serial();
+    let s = short(scene("builtin:hips", "builtin:heavy"), 20);
+    let settings = RetargetSettings::default();
+    let prepared = build_problem(&s, &settings).unwrap();
+    let x0 = vec![0.0; prepared.problem.variable_count()];
+    // Set before the solve: its first evaluation stops at the first frame it reaches.
+    let cancel = std::sync::atomic::AtomicBool::new(true);
+    let mut events = 0;
+    let result = solve(
+        &prepared.problem,
+        &settings.weights,
+        &x0,
+        &settings.solve,
+        &cancel,
+        |_| events += 1,
+    );
+    assert_eq!(result.stop, tangent_core::retarget::lbfgs::Stop::Cancelled);
+    assert_eq!((result.iterations, events), (0, 0));
+    assert_eq!(result.x, x0);
+    assert!(
+        result.initial.is_nan() && result.total.is_nan(),
+        "{result:?}"
+    );
+    assert!(result.terms.iter().all(|(_, v)| v.is_nan()));
+}
+
 #[test]
 fn settings_round_trip_as_a_preset_and_bad_presets_name_the_file() {
     let _serial = serial();

@@ -148,20 +148,20 @@ fn run_controls(state: &EditorState, ui: &mut egui::Ui, out: &mut Vec<Command>) 
         };
         match &sol.result {
             Some(r) if state.options().hide_timings => ui.label(format!(
-                "solved: {} iterations{}, loss {:.4} to {:.4} ({:?})",
+                "solved: {} iterations{}, loss {} to {} ({:?})",
                 r.iterations,
                 coarse(r),
-                r.initial,
-                r.total,
+                loss(r.initial),
+                loss(r.total),
                 r.stop
             )),
             Some(r) => ui.label(format!(
-                "solved: {} iterations{} in {:.1} s, loss {:.4} to {:.4} ({:?})",
+                "solved: {} iterations{} in {:.1} s, loss {} to {} ({:?})",
                 r.iterations,
                 coarse(r),
                 r.seconds,
-                r.initial,
-                r.total,
+                loss(r.initial),
+                loss(r.total),
                 r.stop
             )),
             None => ui.label(format!("stopped after {} iterations", sol.iterations)),
@@ -492,9 +492,25 @@ pub fn set_pair(groups: &mut Vec<PartGroup>, observer: BodyPart, target: BodyPar
     groups.retain(|g| !g.targets.is_empty());
 }
 
+/// A loss to four places, or "–" where it was not evaluated (a solve cancelled during its
+/// first evaluation).
+fn loss(v: f64) -> String {
+    if v.is_finite() {
+        format!("{v:.4}")
+    } else {
+        "–".to_string()
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_loss_not_evaluated_reads_as_a_dash() {
+        assert_eq!(loss(0.123456), "0.1235");
+        assert_eq!(loss(f64::NAN), "–");
+    }
 
     #[test]
     fn pair_switches_add_and_remove_targets() {

@@ -124,6 +124,11 @@ impl Lbfgs {
         let mut stalled = 0;
         let m = self.s.len();
         let mut fx = f(x, &mut self.g);
+        if cancelled() {
+            // The first evaluation may have been cut short: its gradient says nothing (a
+            // small one is no convergence).
+            return (fx, 0, Stop::Cancelled);
+        }
         for it in 0..self.settings.max_iterations {
             if inf_norm(&self.g) < self.settings.gradient_tolerance {
                 return (fx, it, Stop::SmallGradient);

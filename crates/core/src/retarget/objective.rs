@@ -59,6 +59,11 @@ impl Term {
 pub struct TermValues([f64; 8]);
 
 impl TermValues {
+    /// Every term NaN: not evaluated (a solve cancelled during its first evaluation).
+    pub fn not_evaluated() -> Self {
+        TermValues([f64::NAN; 8])
+    }
+
     pub fn total(&self) -> f64 {
         self.0.iter().sum()
     }

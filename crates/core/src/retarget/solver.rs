@@ -76,6 +76,9 @@ pub struct SolveResult {
     pub coarse_iterations: usize,
     pub seconds: f64,
     pub stop: Stop,
+    /// The objective at the start, and at the end with its terms. NaN where a cancel came
+    /// during the first evaluation: the start was never evaluated whole, and a cancel waits
+    /// for no evaluation.
     pub initial: f64,
     pub total: f64,
     pub terms: TermValues,
@@ -159,12 +162,11 @@ pub fn solve(
             .is_some()
             .then_some(&mut apply as &mut dyn FnMut(&mut [f64])),
     );
-    // Where a cancel came during the first evaluation, the start is evaluated whole (the
-    // only case that costs an evaluation after a cancel; a later cancel costs none).
-    let (initial, start_terms) = at_start.get().unwrap_or_else(|| {
-        let mut grad = vec![0.0; x0.len()];
-        problem.evaluate(weights, x0, &mut grad, &mut ws_cell.into_inner())
-    });
+    // Where a cancel came during the first evaluation, the start's value is not known: it
+    // is not evaluated after the cancel (on a 2,400-frame whole clip that would be 0.2–0.3 s).
+    let (initial, start_terms) = at_start
+        .get()
+        .unwrap_or((f64::NAN, TermValues::not_evaluated()));
     // The value and terms at the final point: the last accepted evaluation, or the start's
     // where no step was taken (`x` is still `x0`).
     let (total, terms) = if iterations == 0 {
