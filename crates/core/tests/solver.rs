@@ -2,7 +2,7 @@
 //! measures it is for, is deterministic, never blocks its caller and stops when asked.
 
 use std::time::{Duration, Instant};
-use tangent_core::retarget::problem::{apply_solution, build_problem, RetargetSettings};
+use tangent_core::retarget::problem::{apply_solution, build_problem, Prepared, RetargetSettings};
 use tangent_core::retarget::run::measure;
 use tangent_core::retarget::scene::Scene;
 use tangent_core::retarget::solver::{solve, Progress, SolverJob};
@@ -34,13 +34,20 @@ fn short(mut s: Scene, frames: usize) -> Scene {
     s
 }
 
-#[test]
-fn solving_hands_on_hips_for_the_heavy_body_removes_penetration_and_keeps_contact() {
-    let _serial = serial();
+/// Hands on hips onto the heavy body, 20 frames around the hold: the scene, the default
+/// settings, its problem and the copy's variables (all zeros).
+fn hips_on_heavy() -> (Scene, RetargetSettings, Prepared, Vec<f64>) {
     let s = short(scene("builtin:hips", "builtin:heavy"), 20);
     let settings = RetargetSettings::default();
     let prepared = build_problem(&s, &settings).unwrap();
     let x0 = vec![0.0; prepared.problem.variable_count()];
+    (s, settings, prepared, x0)
+}
+
+#[test]
+fn solving_hands_on_hips_for_the_heavy_body_removes_penetration_and_keeps_contact() {
+    let _serial = serial();
+    let (s, settings, prepared, x0) = hips_on_heavy();
     let cancel = std::sync::atomic::AtomicBool::new(false);
     let mut totals = Vec::new();
     let result = solve(
@@ -179,10 +186,7 @@ fn a_job_reports_progress_without_blocking_and_cancels_within_50_ms() {
 #[test]
 fn a_cancel_during_the_first_evaluation_evaluates_nothing_after_it() {
     let _serial = serial();
-    let s = short(scene("builtin:hips", "builtin:heavy"), 20);
-    let settings = RetargetSettings::default();
-    let prepared = build_problem(&s, &settings).unwrap();
-    let x0 = vec![0.0; prepared.problem.variable_count()];
+    let (_, settings, prepared, x0) = hips_on_heavy();
     // Set before the solve: its first evaluation stops at the first frame it reaches.
     let cancel = std::sync::atomic::AtomicBool::new(true);
     let mut events = 0;
