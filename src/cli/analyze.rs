@@ -82,8 +82,11 @@ fn print_fidelity(r: &Report, rows: &[(&str, &tangent_core::retarget::report::Me
         "  fidelity to the performer (bone directions, degrees; heading aligned once at frame 0)"
     );
     println!(
-        "  {:<8} {:>6} {:>6} {:>6} {:>6}  worst bones / wrung limbs",
-        "", "mean", "p95", "max", "tilt"
+        "  placement against the performer (95th percentiles, % of leg length: ground where the performer stands on its floor, +floats −sinks; hips over the floor; drift off its path; up: degrees from the world's up in the most upright frames)"
+    );
+    println!(
+        "  {:<8} {:>6} {:>6} {:>6} {:>6} {:>7} {:>6} {:>6} {:>5}  worst bones / wrung limbs",
+        "", "mean", "p95", "max", "tilt", "ground", "hips", "drift", "up"
     );
     for (name, m) in rows {
         match &m.fidelity {
@@ -92,9 +95,30 @@ fn print_fidelity(r: &Report, rows: &[(&str, &tangent_core::retarget::report::Me
                 if !f.wrung.is_empty() {
                     tail = format!("{tail}  WRUNG: {}", f.wrung.join(", "));
                 }
+                let p = &f.placement;
+                let signed = |s: Option<tangent_core::perception::measures::placement::Share>| {
+                    s.map_or("–".to_string(), |s| {
+                        format!(
+                            "{}{:.1}",
+                            if s.signed_mean_pct < 0.0 { "-" } else { "+" },
+                            s.p95_pct
+                        )
+                    })
+                };
                 println!(
-                    "  {:<8} {:>6.1} {:>6.1} {:>6.1} {:>6.1}  {}",
-                    name, f.mean_deg, f.p95_deg, f.max_deg, f.tilt_deg, tail
+                    "  {:<8} {:>6.1} {:>6.1} {:>6.1} {:>6.1} {:>7} {:>6} {:>6} {:>5}  {}",
+                    name,
+                    f.mean_deg,
+                    f.p95_deg,
+                    f.max_deg,
+                    f.tilt_deg,
+                    signed(p.ground),
+                    signed(p.root_height),
+                    p.drift
+                        .map_or("–".to_string(), |d| format!("{:.1}", d.p95_pct)),
+                    p.result_up
+                        .map_or("–".to_string(), |u| format!("{:.0}", u.deg)),
+                    tail
                 );
             }
             None => println!("  {name:<8} (plays its own animation: it is the performer)"),

@@ -1,6 +1,7 @@
-//! The copy corpus: every motion in `../shared/data/motions` (CMU, Bandai), the built-in
-//! motions and RobotExpressive's animations, copied onto every body in
-//! `../shared/data/characters` and the built-in ones. `tangent bench fidelity` prints its
+//! The copy corpus: every motion in `../shared/data/motions` (CMU, Bandai) and
+//! `incoming/motions` (BVH from more pipelines, and every clip of an animation library), the
+//! built-in motions and RobotExpressive's animations, copied onto every body in
+//! `../shared/data/characters`, `incoming/characters` and the built-in ones. `tangent bench fidelity` prints its
 //! table; `tests/corpus.rs` checks it and exports every copy for the glTF validator.
 
 use std::path::{Path, PathBuf};
@@ -28,6 +29,28 @@ pub struct CorpusMotion {
     pub human: bool,
 }
 
+/// Files from more pipelines (`../shared/data/SOURCES.md`, "incoming"): in the corpus, like
+/// the others, wherever they have not been moved yet.
+pub const INCOMING_MOTIONS: &str = "incoming/motions";
+pub const INCOMING_CHARACTERS: &str = "incoming/characters";
+/// The extensions a body is taken from.
+const BODY_EXTENSIONS: &[&str] = &["glb", "gltf", "vrm"];
+
+/// The files in `dir` whose extension is one of `extensions` (any case), sorted.
+fn files_with(dir: &Path, extensions: &[&str]) -> Result<Vec<PathBuf>, FileError> {
+    let mut files: Vec<PathBuf> = std::fs::read_dir(dir)
+        .map_err(|e| FileError::new(dir, FileErrorKind::List(std::sync::Arc::new(e))))?
+        .filter_map(|e| e.ok().map(|e| e.path()))
+        .filter(|p| {
+            p.is_file()
+                && p.extension()
+                    .is_some_and(|x| extensions.iter().any(|e| x.eq_ignore_ascii_case(e)))
+        })
+        .collect();
+    files.sort();
+    Ok(files)
+}
+
 /// The BVH wearer among the shared bodies.
 pub const BVH_WEARER: &str = "characters/MH_adult_male_cmu_rig.glb";
 
@@ -35,23 +58,20 @@ pub const BVH_WEARER: &str = "characters/MH_adult_male_cmu_rig.glb";
 pub fn motions(shared: &Path) -> Result<Vec<CorpusMotion>, FileError> {
     let wearer = shared.join(BVH_WEARER);
     let mut out = Vec::new();
-    for sub in ["motions", "motions/bandai"] {
+    for sub in ["motions", "motions/bandai", INCOMING_MOTIONS] {
         let dir = shared.join(sub);
-        let mut files: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .map_err(|e| FileError::new(&dir, FileErrorKind::List(std::sync::Arc::new(e))))?
-            .filter_map(|e| e.ok().map(|e| e.path()))
-            .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("bvh")))
-            .collect();
-        files.sort();
-        for f in files {
+        if sub == INCOMING_MOTIONS && !dir.is_dir() {
+            continue;
+        }
+        for f in files_with(&dir, &["bvh"])? {
             let stem = f.file_stem().unwrap_or_default().to_string_lossy();
             let name = match sub {
-                "motions" => stem.into_owned(),
-                _ => format!(
+                "motions/bandai" => format!(
                     "bandai/{}",
                     stem.trim_start_matches("dataset-1_")
                         .trim_start_matches("dataset-2_")
                 ),
+                _ => stem.into_owned(),
             };
             out.push(CorpusMotion {
                 name,
@@ -60,6 +80,24 @@ pub fn motions(shared: &Path) -> Result<Vec<CorpusMotion>, FileError> {
                 wearer: wearer.clone(),
                 human: true,
             });
+        }
+    }
+    // Animation libraries (a skin and clips, no mesh): every clip, worn like a BVH.
+    let library = shared.join(INCOMING_MOTIONS);
+    if library.is_dir() {
+        for f in files_with(&library, &["glb", "gltf"])? {
+            let stem = f.file_stem().unwrap_or_default().to_string_lossy();
+            for clip in tangent_core::io::load::load_motion_library(&f)?.clips {
+                // Blender names an action after its armature: `Rig_Medium|Walking_A`.
+                let short = clip.name.rsplit('|').next().unwrap_or(&clip.name);
+                out.push(CorpusMotion {
+                    name: format!("{stem}:{short}"),
+                    file: f.clone(),
+                    animation: Some(clip.name.clone()),
+                    wearer: wearer.clone(),
+                    human: true,
+                });
+            }
         }
     }
     for (name, kind, _, _) in builtin::BUILTINS {
@@ -92,13 +130,21 @@ pub fn motions(shared: &Path) -> Result<Vec<CorpusMotion>, FileError> {
 
 /// The bodies of the corpus: every shared character, then the built-in bodies.
 pub fn bodies(shared: &Path) -> Result<Vec<PathBuf>, FileError> {
-    let dir = shared.join("characters");
-    let mut out: Vec<PathBuf> = std::fs::read_dir(&dir)
-        .map_err(|e| FileError::new(&dir, FileErrorKind::List(std::sync::Arc::new(e))))?
-        .filter_map(|e| e.ok().map(|e| e.path()))
-        .filter(|p| p.extension().is_some_and(|x| x.eq_ignore_ascii_case("glb")))
-        .collect();
-    out.sort();
+    let mut out = files_with(&shared.join("characters"), &["glb"])?;
+    let incoming = shared.join(INCOMING_CHARACTERS);
+    if incoming.is_dir() {
+        out.extend(files_with(&incoming, BODY_EXTENSIONS)?);
+        // A text glTF sits in a folder of its own, with its buffers and images.
+        let mut dirs: Vec<PathBuf> = std::fs::read_dir(&incoming)
+            .map_err(|e| FileError::new(&incoming, FileErrorKind::List(std::sync::Arc::new(e))))?
+            .filter_map(|e| e.ok().map(|e| e.path()))
+            .filter(|p| p.is_dir())
+            .collect();
+        dirs.sort();
+        for d in dirs {
+            out.extend(files_with(&d, &["gltf"])?);
+        }
+    }
     for (name, kind, _, _) in builtin::BUILTINS {
         if *kind == Kind::Body {
             out.push(PathBuf::from(format!("{}{name}", builtin::PREFIX)));

@@ -24,8 +24,9 @@ pub fn result_file(dir: &Path, motion: &str, body: &str) -> PathBuf {
     dir.join(format!("{}__{}.glb", clean(motion), clean(body)))
 }
 
-/// Why a case misses, if it does: a bound it breaks or a wrung limb (human performers), or
-/// an error (any performer).
+/// Why a case misses, if it does: a bound it breaks or a wrung limb (human performers), a
+/// placement it breaks (floats, sinks, hips too high or low, drifts, lies down: any
+/// performer), or an error.
 pub fn miss(human: bool, f: &Fidelity) -> Option<String> {
     let mut why = Vec::new();
     if human && f.mean_deg > MEAN_BOUND {
@@ -37,6 +38,9 @@ pub fn miss(human: bool, f: &Fidelity) -> Option<String> {
     if human && !f.wrung.is_empty() {
         why.push(format!("wrung: {}", f.wrung.join(", ")));
     }
+    // Where it stands: every performer, the robot too (its feet, hips and up are as
+    // measurable as a person's).
+    why.extend(f.stance_flags());
     if !why.is_empty() && !f.worst.is_empty() {
         why.push(format!("worst bones {}", f.worst.join(", ")));
     }
@@ -131,10 +135,14 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
     };
     let mut table = String::new();
     let worn_head = if results.is_some() { "" } else { " worn |" };
-    writeln!(table, "| motion |{worn_head} {} |", names.join(" | "))?;
     writeln!(
         table,
-        "|---|{}{}",
+        "| motion |{worn_head} {} | ground | root | up |",
+        names.join(" | ")
+    )?;
+    writeln!(
+        table,
+        "|---|{}{}---:|---:|---:|",
         if results.is_some() { "" } else { "---:|" },
         "---:|".repeat(names.len())
     )?;
@@ -153,6 +161,46 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
                 }
             }
         }
+        // The placement columns: the worst body's ground and root height (95th percentiles,
+        // per cent of leg length) and the performer's up with the worst result's.
+        let mut ground = (f32::NAN, String::new());
+        let mut root = (f32::NAN, String::new());
+        let mut up = (f32::NAN, f32::NAN);
+        let measured = worn.iter().map(|w| (w, "worn".to_string())).chain(
+            cells.iter().zip(&names).filter_map(|(c, n)| match c {
+                Ok(Some(f)) => Some((f, n.clone())),
+                _ => None,
+            }),
+        );
+        for (f, name) in measured {
+            let p = &f.placement;
+            if let Some(g) = p.ground.filter(|g| !(g.p95_pct <= ground.0)) {
+                ground = (g.p95_pct, name.clone());
+            }
+            if let Some(r) = p.root_height.filter(|r| !(r.p95_pct <= root.0)) {
+                root = (r.p95_pct, name.clone());
+            }
+            if let Some(u) = p.performer_up {
+                up.0 = u.deg;
+            }
+            if let Some(u) = p.result_up.filter(|u| !(u.deg <= up.1)) {
+                up.1 = u.deg;
+            }
+        }
+        let worst_of = |(v, n): &(f32, String)| {
+            if v.is_nan() {
+                "–".to_string()
+            } else {
+                format!("{v:.1} ({n})")
+            }
+        };
+        let placement_cells = format!(
+            " {} | {} | {:.1} / {:.1} |",
+            worst_of(&ground),
+            worst_of(&root),
+            up.0,
+            up.1
+        );
         for (c, name) in cells.iter().zip(&names) {
             match c {
                 Ok(Some(f)) => {
@@ -176,7 +224,7 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
                 }
             }
         }
-        writeln!(table, "{line}")?;
+        writeln!(table, "{line}{placement_cells}")?;
     }
     let mut out = String::new();
     writeln!(

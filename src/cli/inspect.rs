@@ -29,6 +29,8 @@ pub struct Inspection {
     pub triangles: usize,
     pub animations: Vec<AnimationInfo>,
     pub bone_map: BoneMapInfo,
+    /// What the importer decided of the file's conventions (units, up axis) and why.
+    pub conventions: Vec<String>,
     pub warnings: Vec<String>,
 }
 
@@ -63,6 +65,8 @@ pub struct BoneMapInfo {
     /// `retarget` refuses it) and warnings.
     pub errors: Vec<String>,
     pub warnings: Vec<String>,
+    /// What detection decided against the names (`BoneMap::notes`).
+    pub notes: Vec<String>,
 }
 
 /// Gather the facts `inspect` prints.
@@ -70,13 +74,22 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
     let is_bvh = file
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("bvh"));
+    let mut conventions = Vec::new();
     let (character, clips, warnings, kind): (Character, Vec<Clip>, Vec<String>, &'static str) =
         if is_bvh {
-            let m = load::load_motion(file, None)?;
-            (m.performer, vec![m.clip], vec![], "motion")
+            let (performer, clip, decided) = tangent_core::io::bvh::load_bvh(file)?;
+            conventions.push(format!("units: {}", decided.units));
+            conventions.push(format!("up: {}", decided.up));
+            (performer, vec![clip], vec![], "motion")
         } else {
-            let a: gltf_import::GltfAsset = load::load_character(file)?;
-            (a.character, a.clips, a.warnings, "character")
+            // A glTF without a mesh is an animation library: listed as a motion.
+            let a: gltf_import::GltfAsset = load::load_motion_library(file)?;
+            let kind = if a.character.meshes.is_empty() {
+                "motion"
+            } else {
+                "character"
+            };
+            (a.character, a.clips, a.warnings, kind)
         };
     let map = BoneMap::detect(&character.skeleton);
     let findings = map.check(&character.skeleton);
@@ -138,7 +151,9 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
                 .filter(|f| f.severity != tangent_core::rig::bone_map::Severity::Error)
                 .map(|f| f.message.clone())
                 .collect(),
+            notes: map.notes.clone(),
         },
+        conventions,
         warnings,
     };
     Ok((info, character, map))
@@ -207,6 +222,9 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
     }
     println!("{} ({}): {}", info.file, info.kind, info.name);
     println!("  height {:.3} m", info.height_m);
+    for c in &info.conventions {
+        println!("  {c}");
+    }
     println!("  {} joints", info.joints.len());
     for j in &info.joints {
         println!(
@@ -245,6 +263,9 @@ pub fn run(args: &InspectArgs) -> anyhow::Result<()> {
             "  unmapped profile bones: {}",
             info.bone_map.unmapped.join(", ")
         );
+    }
+    for n in &info.bone_map.notes {
+        println!("  bone map: {n}");
     }
     for e in &info.bone_map.errors {
         println!("  bone map error: {e}");

@@ -189,14 +189,14 @@ fn root_position_channels_add_to_offset_or_replace_it() {
         scale: None,
         positions,
     };
-    let (_, clip) =
+    let (_, clip, _) =
         parse_bvh_with_options(TINY, Path::new("t.bvh"), "t", opts(PositionMode::Replace)).unwrap();
     assert!(vec_close(
         clip.translations_at(1)[0],
         Vec3::new(0.1, 0.2, 0.3),
         1e-6
     ));
-    let (_, clip) =
+    let (_, clip, _) =
         parse_bvh_with_options(&abs, Path::new("t.bvh"), "t", opts(PositionMode::Add)).unwrap();
     assert!(vec_close(
         clip.translations_at(1)[0],
@@ -536,7 +536,7 @@ fn real_motions_load() {
     assert!(!files.is_empty(), "no .bvh files in {}", dir.display());
     for path in &files {
         let t = Instant::now();
-        let (ch, clip) = load_bvh(path).unwrap_or_else(|e| panic!("{e}"));
+        let (ch, clip, _) = load_bvh(path).unwrap_or_else(|e| panic!("{e}"));
         let ms = t.elapsed().as_secs_f64() * 1000.0;
         let stem = path.file_stem().unwrap().to_str().unwrap();
         assert_eq!(ch.name, stem);

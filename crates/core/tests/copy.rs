@@ -83,7 +83,7 @@ fn arm_raised_on_source_is_raised_on_target_with_another_rest_pose() {
 }
 
 #[test]
-fn hip_path_is_scaled_by_hip_height() {
+fn hip_path_is_scaled_by_hip_height_and_its_height_by_leg_length() {
     let (src, src_map) = humanoid(0.0, 1.0);
     let (tgt, tgt_map) = humanoid(0.0, 0.5);
     let hs = src_map.get(ProfileBone::Hips).unwrap();
@@ -96,7 +96,10 @@ fn hip_path_is_scaled_by_hip_height() {
             .map(|j| s.rest_position(j).y)
             .fold(f32::INFINITY, f32::min)
     };
+    // Horizontally the path scales by the hip heights; vertically, the body sinks 0.2 m into
+    // the floor, as deep in leg lengths (thigh + shin + the ankle's 5 cm).
     let k = (tgt.rest_position(ht).y - floor(&tgt)) / (src.rest_position(hs).y - floor(&src));
+    let legs = (0.9 * 0.5 + 0.05) / (0.9 + 0.05);
     let p0 = Vec3::from(fk::global_pose(&tgt, &out, 0)[ht].translation);
     let p1 = Vec3::from(fk::global_pose(&tgt, &out, 1)[ht].translation);
     let moved = p1 - p0;
@@ -104,9 +107,44 @@ fn hip_path_is_scaled_by_hip_height() {
         (p0 - tgt.rest_position(ht)).length() < 1e-5,
         "frame 0 is at rest: {p0}"
     );
+    let want = Vec3::new(0.4 * k, -0.2 * legs, 0.2 * k);
+    assert!((moved - want).length() < 1e-5, "moved {moved}, want {want}");
+}
+
+/// Knees bent on a body whose legs are proportioned unlike the performer's (the pelvis and
+/// the ankle do not scale with the legs here): the hips' path scaled by hip heights alone
+/// would float the feet off the floor; the copy keeps them on it.
+#[test]
+fn bent_knees_on_other_proportions_keep_the_feet_on_the_floor() {
+    let (src, src_map) = humanoid(0.0, 1.0);
+    let (tgt, tgt_map) = humanoid(0.0, 0.5);
+    let j = |b| src_map.get(b).unwrap();
+    let mut clip = Clip::rest(&src, 2, 30.0, "crouch");
+    // Thighs forward 50°, shins back 100°: a crouch; the hips lowered until the feet meet
+    // the floor again.
+    for (t, s) in [
+        (ProfileBone::LeftThigh, ProfileBone::LeftShin),
+        (ProfileBone::RightThigh, ProfileBone::RightShin),
+    ] {
+        clip.rotations_at_mut(1)[j(t)] = Quat::from_rotation_x(-50f32.to_radians());
+        clip.rotations_at_mut(1)[j(s)] = Quat::from_rotation_x(100f32.to_radians());
+    }
+    let lowest =
+        |s: &tangent_core::rig::Skeleton, map: &tangent_core::rig::BoneMap, c: &Clip, f| {
+            let g = fk::global_pose(s, c, f);
+            [ProfileBone::LeftFoot, ProfileBone::LeftToe]
+                .iter()
+                .map(|b| g[map.get(*b).unwrap()].translation.y)
+                .fold(f32::INFINITY, f32::min)
+        };
+    let drop = lowest(&src, &src_map, &clip, 1) - lowest(&src, &src_map, &clip, 0);
+    clip.translations_at_mut(1)[j(ProfileBone::Hips)].y -= drop;
+    assert!((lowest(&src, &src_map, &clip, 1) - lowest(&src, &src_map, &clip, 0)).abs() < 1e-5);
+    let out = skeletal_copy(&src, &src_map, &clip, &tgt, &tgt_map).unwrap();
+    let still = lowest(&tgt, &tgt_map, &out, 1) - lowest(&tgt, &tgt_map, &out, 0);
     assert!(
-        (moved - Vec3::new(0.4, -0.2, 0.2) * k).length() < 1e-5,
-        "moved {moved}, k {k}"
+        still.abs() < 1e-4,
+        "the target's feet moved {still} m off the floor"
     );
 }
 

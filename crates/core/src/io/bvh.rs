@@ -1,11 +1,13 @@
 //! BVH (Biovision hierarchy) import: a skeleton from `HIERARCHY` and a clip from `MOTION`.
 //!
 //! Conventions of the result:
-//! - Units are metres. A file is taken to be in centimetres when the rest skeleton (joint
-//!   offsets with all angles zero, end sites included) spans more than 3.0 units along any axis;
-//!   every offset and position channel is then scaled by 0.01. [`BvhOptions::scale`] overrides
-//!   the guess.
-//! - Axes are kept as the file has them (BVH files are normally Y up).
+//! - Units are metres. The file's unit (metres, centimetres, millimetres or inches) is decided
+//!   from the skeleton's size: the longest path through it, end sites included, is a person's
+//!   (`io::conventions`); every offset and position channel is scaled to metres.
+//!   [`BvhOptions::scale`] overrides the decision.
+//! - Y is up. A file whose body stands along another axis (a Z-up file: its T-pose, or its
+//!   clip where the zero pose is none, stands along +Z) is turned to Y up: every offset and
+//!   position turned, every rotation conjugated (`io::conventions`).
 //! - The rest pose is the BVH zero pose: every rest rotation is the identity and every rest
 //!   translation is the joint's `OFFSET`, whether or not that is a standing body (Character
 //!   Creator points every offset up; MotionBuilder-style files lay each along the joint's X).
@@ -18,9 +20,9 @@
 //!   and mark it in [`Clip::animated_translation`]. How they combine with `OFFSET` is set by
 //!   [`PositionMode`]; the default decides per joint from the first frame.
 
-use super::{read, FileError, ImportError};
+use super::{conventions, read, FileError, ImportError};
 use crate::limits;
-use crate::rig::{Character, Clip, Skeleton, Transform};
+use crate::rig::{BoneMap, Character, Clip, ProfileBone, Skeleton, Transform};
 use glam::{Quat, Vec3};
 use std::path::Path;
 
@@ -67,18 +69,18 @@ struct BvhJoint {
 }
 
 /// Read and parse a BVH file; the character and clip take the file stem as their name.
-pub fn load_bvh(path: &Path) -> Result<(Character, Clip), FileError> {
+pub fn load_bvh(path: &Path) -> Result<(Character, Clip, Decided), FileError> {
     let text = read::read_text_bounded(path, limits::FILE_BYTES)?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "bvh".to_string());
-    parse_bvh(&text, path, &name)
+    parse_bvh_with_options(&text, path, &name, BvhOptions::default())
 }
 
 /// Parse BVH text (`path` is used only in error messages), guessing the units.
 pub fn parse_bvh(text: &str, path: &Path, name: &str) -> Result<(Character, Clip), FileError> {
-    parse_bvh_with_options(text, path, name, BvhOptions::default())
+    parse_bvh_with_options(text, path, name, BvhOptions::default()).map(|(c, k, _)| (c, k))
 }
 
 /// Parse BVH text with an explicit factor from file units to metres (`None`: guess).
@@ -97,15 +99,16 @@ pub fn parse_bvh_with_scale(
             ..BvhOptions::default()
         },
     )
+    .map(|(c, k, _)| (c, k))
 }
 
-/// Parse BVH text with all options.
+/// Parse BVH text with all options; also says what it decided of the units and the up axis.
 pub fn parse_bvh_with_options(
     text: &str,
     path: &Path,
     name: &str,
     options: BvhOptions,
-) -> Result<(Character, Clip), FileError> {
+) -> Result<(Character, Clip, Decided), FileError> {
     let err = |e: ImportError| FileError::new(path, e);
     let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).peekable();
 
@@ -178,14 +181,25 @@ pub fn parse_bvh_with_options(
     }
 
     // ---- units ----
+    let mut decided = Decided::default();
     let scale = match options.scale {
-        Some(s) if s.is_finite() && s > 0.0 => s,
+        Some(s) if s.is_finite() && s > 0.0 => {
+            decided.units = format!("{s} m per unit, as asked");
+            s
+        }
         Some(s) => {
             return Err(err(ImportError::Unsupported(format!(
                 "scale {s} is not a positive number"
             ))))
         }
-        None => guess_scale(&joints),
+        None => {
+            let parents: Vec<Option<usize>> = joints.iter().map(|j| j.parent).collect();
+            let offsets: Vec<Vec3> = joints.iter().map(|j| j.offset).collect();
+            let (units, why) =
+                conventions::decide_units(conventions::longest_path(&parents, &offsets));
+            decided.units = format!("{}: {why}", units.name());
+            units.metres()
+        }
     };
 
     // ---- skeleton ----
@@ -271,13 +285,99 @@ pub fn parse_bvh_with_options(
     skeleton.validate().map_err(|e| err(e.into()))?;
     clip.validate(n).map_err(|e| err(e.into()))?;
 
+    // ---- up axis ----
+    let (mut skeleton, mut clip) = (skeleton, clip);
+    decided.up = stand_up(&mut skeleton, &mut clip);
+
     let character = Character {
         name: name.to_string(),
         skeleton,
         meshes: vec![],
         materials: vec![],
     };
-    Ok((character, clip))
+    Ok((character, clip, decided))
+}
+
+/// What the importer decided about a file's conventions, in words (for `inspect` and the
+/// scene's notes).
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct Decided {
+    /// The units and why.
+    pub units: String,
+    /// The up axis and why, and what was done about it.
+    pub up: String,
+}
+
+impl Decided {
+    /// The decisions as notes for a report, where they changed the file (units other than
+    /// metres, an up axis other than +Y).
+    pub fn notes(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if !self.units.starts_with("metres") {
+            out.push(format!("units: {}", self.units));
+        }
+        if !self.up.starts_with("+Y") && !self.up.is_empty() {
+            out.push(format!("up: {}", self.up));
+        }
+        out
+    }
+}
+
+/// Decide the skeleton's up axis from its rest pose or its clip (`io::conventions`) and turn
+/// the file to Y up when it is another: every offset and position turned, every rotation
+/// conjugated (a BVH's rest rotations are the identity, and stay so). Returns the decision in
+/// words.
+fn stand_up(skeleton: &mut Skeleton, clip: &mut Clip) -> String {
+    // Names map any orientation; the topology needs Y up, so it is tried on each turn.
+    let mut found = None;
+    for axis in conventions::Axis::ALL {
+        let (s, c) = if axis == conventions::Axis::PosY {
+            (skeleton.clone(), None)
+        } else {
+            let mut s = skeleton.clone();
+            turn(&mut s, None, axis.to_y_up());
+            (s, Some(axis))
+        };
+        let map = BoneMap::detect(&s);
+        if crate::rig::bone_axis::BoneAxis::torso(&s, &map).is_some()
+            && map.get(ProfileBone::LeftThigh).is_some()
+        {
+            found = Some((map, c));
+            break;
+        }
+    }
+    let Some((map, _)) = found else {
+        return "+Y, as the file has it: no torso and legs to tell by".into();
+    };
+    match conventions::decide_up(skeleton, &map, Some(clip)) {
+        None => {
+            "+Y, as the file has it: neither the rest pose nor the clip stands along an axis".into()
+        }
+        Some((conventions::Axis::PosY, why)) => format!("+Y: {why}"),
+        Some((axis, why)) => {
+            turn(skeleton, Some(clip), axis.to_y_up());
+            format!("{}: {why}; turned to Y up", axis.name())
+        }
+    }
+}
+
+/// Turn a skeleton (and its clip) by `r` about the origin: offsets and positions turned,
+/// rotations conjugated.
+fn turn(skeleton: &mut Skeleton, clip: Option<&mut Clip>, r: Quat) {
+    for t in &mut skeleton.rest_local {
+        t.translation = r * t.translation;
+        t.rotation = (r * t.rotation * r.inverse()).normalize();
+    }
+    skeleton.update_global_rest();
+    skeleton.inverse_bind = skeleton.global_rest.iter().map(|g| g.inverse()).collect();
+    if let Some(clip) = clip {
+        for q in &mut clip.rotations {
+            *q = (r * *q * r.inverse()).normalize();
+        }
+        for t in &mut clip.translations {
+            *t = r * *t;
+        }
+    }
 }
 
 /// Frames per second from a frame time; snapped to a whole number when the frame time is that
@@ -290,27 +390,6 @@ fn fps_from_frame_time(frame_time: f64) -> f32 {
         whole as f32
     } else {
         ((fps * 1000.0).round() / 1000.0) as f32
-    }
-}
-
-/// 0.01 when the rest skeleton spans more than 3 units along some axis (centimetres), else 1.
-fn guess_scale(joints: &[BvhJoint]) -> f32 {
-    let mut global = Vec::with_capacity(joints.len());
-    let mut lo = Vec3::splat(f32::INFINITY);
-    let mut hi = Vec3::splat(f32::NEG_INFINITY);
-    for j in joints {
-        let p = match j.parent {
-            Some(p) => global[p] + j.offset,
-            None => j.offset,
-        };
-        global.push(p);
-        lo = lo.min(p);
-        hi = hi.max(p);
-    }
-    if (hi - lo).max_element() > 3.0 {
-        0.01
-    } else {
-        1.0
     }
 }
 

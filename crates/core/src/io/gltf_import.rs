@@ -22,10 +22,25 @@ pub struct GltfAsset {
     pub warnings: Vec<String>,
 }
 
-/// Read a `.glb` or `.gltf` file (a regular file of at most [`limits::FILE_BYTES`]).
+/// What the caller needs the file to hold.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Need {
+    /// A skinned body: a skeleton with a mesh bound to it.
+    Body,
+    /// A motion: a skeleton and its clips; a mesh is not needed (an animation library ships
+    /// a skin and clips alone).
+    Motion,
+}
+
+/// Read a `.glb`, `.gltf` or `.vrm` body (a regular file of at most [`limits::FILE_BYTES`]).
 pub fn load_gltf(path: &Path) -> Result<GltfAsset, FileError> {
+    load_gltf_for(path, Need::Body)
+}
+
+/// Read a glTF file for what `need` says.
+pub fn load_gltf_for(path: &Path, need: Need) -> Result<GltfAsset, FileError> {
     let bytes = read::read_bounded(path, limits::FILE_BYTES)?;
-    parse_gltf(&bytes, path)
+    parse_gltf_for(&bytes, path, need)
 }
 
 /// Parse glTF bytes; `path` names the file in errors and locates external buffers.
@@ -35,7 +50,12 @@ pub fn load_gltf(path: &Path) -> Result<GltfAsset, FileError> {
 /// are allocated, and a panic inside the `gltf` crate that those checks miss becomes an error
 /// naming the file ([`guard`]).
 pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
-    guard::catch(|| parse_gltf_unguarded(bytes, path)).unwrap_or_else(|panic| {
+    parse_gltf_for(bytes, path, Need::Body)
+}
+
+/// [`parse_gltf`] for what `need` says.
+pub fn parse_gltf_for(bytes: &[u8], path: &Path, need: Need) -> Result<GltfAsset, FileError> {
+    guard::catch(|| parse_gltf_unguarded(bytes, path, need)).unwrap_or_else(|panic| {
         Err(malformed(
             path,
             format!("the glTF reader failed on this file ({panic}): it breaks the format in a way Tangent does not check"),
@@ -43,7 +63,7 @@ pub fn parse_gltf(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
     })
 }
 
-fn parse_gltf_unguarded(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileError> {
+fn parse_gltf_unguarded(bytes: &[u8], path: &Path, need: Need) -> Result<GltfAsset, FileError> {
     let err = |m: String| FileError::new(path, ImportError::Malformed(m));
     let is_glb_name = path
         .extension()
@@ -77,6 +97,9 @@ fn parse_gltf_unguarded(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileErro
     }
     let gltf = gltf::Gltf::from_slice_without_validation(bytes)
         .map_err(|e| err(format!("invalid glTF: {e}")))?;
+    // Before any check of the data: compressed geometry has no plain accessors to check, and
+    // the checks would blame the accessors.
+    refuse_compressed_geometry(gltf.document.as_json()).map_err(|e| FileError::new(path, e))?;
     // Ours first: the `gltf` crate's own validation indexes without checking, too.
     gltf_check::check_document(gltf.document.as_json()).map_err(|e| FileError::new(path, e))?;
     validate_json(gltf.document.as_json()).map_err(|e| FileError::new(path, e))?;
@@ -96,8 +119,32 @@ fn parse_gltf_unguarded(bytes: &[u8], path: &Path) -> Result<GltfAsset, FileErro
         path,
         dir: &dir,
         warnings: Vec::new(),
+        need,
+        json: super::vrm::json_of(bytes),
     }
     .run()
+}
+
+/// Extensions that compress geometry: their accessors have no plain data, so Tangent cannot
+/// read the mesh (or, for meshopt, the animation).
+const COMPRESSED: [(&str, &str); 3] = [
+    ("KHR_draco_mesh_compression", "Draco-compressed meshes"),
+    ("EXT_meshopt_compression", "meshopt-compressed buffers"),
+    ("KHR_mesh_quantization", "quantized vertex attributes"),
+];
+
+/// Refuse a file whose geometry is compressed, naming the extension, rather than fail on the
+/// accessors it leaves without data.
+fn refuse_compressed_geometry(root: &gltf_json::Root) -> Result<(), ImportError> {
+    let names = root.extensions_required.iter().chain(&root.extensions_used);
+    for name in names {
+        if let Some((ext, what)) = COMPRESSED.iter().find(|(e, _)| e == name) {
+            return Err(ImportError::Unsupported(format!(
+                "the file uses {ext} ({what}), which Tangent does not decode: export it again without compression (Blender: glTF export ▸ Data ▸ Compression off; gltf-transform: `gltf-transform copy` without --compress)"
+            )));
+        }
+    }
+    Ok(())
 }
 
 /// The glTF schema checks (every index in range), except the POSITION min/max that many
@@ -293,6 +340,9 @@ struct Importer<'a> {
     path: &'a Path,
     dir: &'a Path,
     warnings: Vec<String>,
+    need: Need,
+    /// The file's JSON, for the extensions the `gltf` crate does not read (VRM's humanoid).
+    json: &'a [u8],
 }
 
 fn node_local(node: &gltf::Node) -> Affine3A {
@@ -464,6 +514,7 @@ impl Importer<'_> {
         skeleton
             .validate()
             .map_err(|e| FileError::new(self.path, ImportError::Skeleton(e)))?;
+        skeleton.humanoid = self.vrm_humanoid(&node_to_joint, &skeleton);
 
         let materials = self.materials()?;
         let meshes = self.meshes(
@@ -473,14 +524,25 @@ impl Importer<'_> {
             &in_skeleton,
             &skeleton_above,
         )?;
-        if meshes.is_empty() {
-            return Err(
-                self.unsupported("the file has skins but no mesh with triangles bound to them")
-            );
-        }
         // Bind at the node rest pose: positions are world-space at rest.
         skeleton.inverse_bind = skeleton.global_rest.iter().map(|g| g.inverse()).collect();
         let clips = self.animations(&nodes, &node_to_joint, &order, &above, &skeleton)?;
+        if meshes.is_empty() && self.need == Need::Body {
+            return Err(self.unsupported(if clips.is_empty() {
+                "the file has skins but no mesh with triangles bound to them".to_string()
+            } else {
+                format!(
+                    "the file has a skin and {} animation{} but no mesh: it is an animation library, a motion and not a body; give it as the motion a skinned body wears",
+                    clips.len(),
+                    if clips.len() == 1 { "" } else { "s" }
+                )
+            }));
+        }
+        if clips.is_empty() && meshes.is_empty() {
+            return Err(self.unsupported(
+                "the file has a skin but no mesh and no animation: neither a body nor a motion",
+            ));
+        }
         let name = self
             .path
             .file_stem()
@@ -496,6 +558,44 @@ impl Importer<'_> {
             clips,
             warnings: self.warnings,
         })
+    }
+
+    /// The VRM humanoid's bone map, on this skeleton's joints (`io::vrm`); a bone whose node
+    /// is not a joint is left out, with a warning.
+    fn vrm_humanoid(
+        &mut self,
+        node_to_joint: &[Option<usize>],
+        skeleton: &Skeleton,
+    ) -> Option<crate::rig::BoneMap> {
+        let (version, bones) = match super::vrm::humanoid(self.json) {
+            Ok(Some(h)) => h,
+            Ok(None) => return None,
+            Err(e) => {
+                self.warnings.push(e);
+                return None;
+            }
+        };
+        let mut map = crate::rig::BoneMap::empty();
+        map.convention = "vrm".into();
+        for (bone, node) in bones {
+            match node_to_joint.get(node).copied().flatten() {
+                Some(j) if map.bone_of_joint(j).is_none() => map.set(bone, Some(j)),
+                _ => self.warnings.push(format!(
+                    "VRM humanoid: {} names node {node}, which is not a joint of the skeleton (or plays another bone): left out",
+                    bone.name()
+                )),
+            }
+        }
+        self.warnings.push(format!(
+            "VRM {}: the file's own humanoid bone map is used ({} of {} profile bones)",
+            match version {
+                super::vrm::Version::Zero => "0.x",
+                super::vrm::Version::One => "1.0",
+            },
+            map.mapped_count(),
+            crate::rig::ProfileBone::COUNT
+        ));
+        map.fits(skeleton).ok().map(|_| map)
     }
 
     fn materials(&mut self) -> Result<Vec<Material>, FileError> {
@@ -849,6 +949,8 @@ impl Importer<'_> {
                 interp: Interpolation,
             }
             let mut tracks = Vec::new();
+            // The furthest a joint's scale goes from its rest scale (a share), for a warning.
+            let mut scaled = 0.0f32;
             for ch in anim.channels() {
                 let target = ch.target();
                 let Some(joint) = node_to_joint[target.node().index()] else {
@@ -857,6 +959,21 @@ impl Importer<'_> {
                 let rotation = match target.property() {
                     Property::Rotation => true,
                     Property::Translation => false,
+                    Property::Scale => {
+                        let rest = Vec3::from(target.node().transform().decomposed().2);
+                        if let Some(gltf::animation::util::ReadOutputs::Scales(it)) =
+                            ch.reader(get).read_outputs()
+                        {
+                            for v in it {
+                                let r = Vec3::from(v) / rest.max(Vec3::splat(1e-12));
+                                let off = (r - Vec3::ONE).abs().max_element();
+                                if off.is_finite() {
+                                    scaled = scaled.max(off);
+                                }
+                            }
+                        }
+                        continue;
+                    }
                     _ => continue,
                 };
                 let reader = ch.reader(get);
@@ -910,6 +1027,12 @@ impl Importer<'_> {
                 self.warnings
                     .push(format!("animation '{aname}' animates no joint, skipped"));
                 continue;
+            }
+            if scaled > 0.01 {
+                self.warnings.push(format!(
+                    "animation '{aname}' scales joints (up to {:.0} % from their size): Tangent retargets rotations and translations, not scale",
+                    100.0 * scaled
+                ));
             }
             let t0 = tracks
                 .iter()

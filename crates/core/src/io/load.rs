@@ -9,14 +9,21 @@ use std::path::Path;
 pub struct Motion {
     pub performer: Character,
     pub clip: Clip,
+    /// What the importer decided or skipped that a user should know (a unit, an up axis,
+    /// data it ignored).
+    pub notes: Vec<String>,
 }
 
-/// Load a skinned character (`.glb` / `.gltf`, or `builtin:NAME`) with its animations.
+/// The extensions of glTF files: binary, text, and VRM (a GLB with a humanoid extension).
+pub const GLTF_EXTENSIONS: [&str; 3] = ["glb", "gltf", "vrm"];
+
+/// Load a skinned character (`.glb` / `.gltf` / `.vrm`, or `builtin:NAME`) with its
+/// animations.
 pub fn load_character(path: &Path) -> Result<gltf_import::GltfAsset, FileError> {
     let resolved = builtin::resolve(path)?;
     let path = resolved.as_path();
     match extension(path).as_str() {
-        "glb" | "gltf" => gltf_import::load_gltf(path),
+        "glb" | "gltf" | "vrm" => gltf_import::load_gltf(path),
         "bvh" => Err(FileError::new(
             path,
             ImportError::Unsupported(
@@ -29,29 +36,34 @@ pub fn load_character(path: &Path) -> Result<gltf_import::GltfAsset, FileError> 
             ImportError::UnknownFormat {
                 role: "character",
                 extension: other.into(),
-                expected: ".glb or .gltf",
+                expected: ".glb, .gltf or .vrm",
             },
         )),
     }
 }
 
 /// Load a motion: a BVH, or the animation called `animation` (default: the first) of a glTF
-/// (or `builtin:NAME`).
+/// (or `builtin:NAME`), with or without a mesh.
 pub fn load_motion(path: &Path, animation: Option<&str>) -> Result<Motion, FileError> {
     let resolved = builtin::resolve(path)?;
     let path = resolved.as_path();
     match extension(path).as_str() {
         "bvh" => {
-            let (performer, clip) = bvh::load_bvh(path)?;
-            Ok(Motion { performer, clip })
+            let (performer, clip, decided) = bvh::load_bvh(path)?;
+            Ok(Motion {
+                performer,
+                clip,
+                notes: decided.notes(),
+            })
         }
-        "glb" | "gltf" => {
-            let asset = gltf_import::load_gltf(path)?;
+        "glb" | "gltf" | "vrm" => {
+            let asset = gltf_import::load_gltf_for(path, gltf_import::Need::Motion)?;
             let clip = pick_animation(&asset, animation)
                 .map_err(|e| FileError::new(path, ImportError::Animation(e)))?;
             Ok(Motion {
                 performer: asset.character,
                 clip,
+                notes: asset.warnings,
             })
         }
         other => Err(FileError::new(
@@ -59,10 +71,17 @@ pub fn load_motion(path: &Path, animation: Option<&str>) -> Result<Motion, FileE
             ImportError::UnknownFormat {
                 role: "motion",
                 extension: other.into(),
-                expected: ".bvh, .glb or .gltf",
+                expected: ".bvh, .glb, .gltf or .vrm",
             },
         )),
     }
+}
+
+/// A glTF motion file with all its clips (an animation library: a skin and clips, with or
+/// without a mesh), for listing them.
+pub fn load_motion_library(path: &Path) -> Result<gltf_import::GltfAsset, FileError> {
+    let resolved = builtin::resolve(path)?;
+    gltf_import::load_gltf_for(resolved.as_path(), gltf_import::Need::Motion)
 }
 
 /// The animation called `name`, or the first one.

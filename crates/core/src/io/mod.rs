@@ -7,6 +7,7 @@ pub mod builtin;
 pub mod bvh;
 #[cfg(unix)]
 pub mod cleanup;
+pub mod conventions;
 pub mod error;
 pub mod glb_export;
 pub mod gltf_check;
@@ -15,6 +16,7 @@ pub mod guard;
 pub mod load;
 pub mod output;
 pub mod read;
+pub mod vrm;
 
 pub use error::{AnimationError, ExportError, FileError, FileErrorKind, ImportError};
 pub use output::{write_atomic, Outputs};

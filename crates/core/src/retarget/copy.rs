@@ -7,9 +7,12 @@
 //! The references (`rig::reference`) are canonical T-poses facing +Z, so `A` is nearly the
 //! identity and the copy keeps the performer's heading in the world.
 //! Local rotations follow from the parents' globals; joints the map does not name keep their
-//! rest local rotation. The hips' path is scaled by the ratio of hip heights.
+//! rest local rotation. The hips' path is scaled by the ratio of hip heights, and where the
+//! source stands on its floor the target's feet are put as high over its own (the ground fit:
+//! legs of other proportions bending the same angles would float or sink).
 
 use super::spine_curve::{curve_follows, Chain};
+use crate::rig::floor::{ground_weight, hip_joints_in, Feet};
 use crate::rig::{BoneMap, Clip, ProfileBone, Reference, RestChoice, Skeleton};
 use glam::{Affine3A, Quat, Vec3};
 use rayon::prelude::*;
@@ -202,8 +205,19 @@ pub fn copy_with_references(
 
     let scale = tgt.side.reference.hip_height / src.side.reference.hip_height;
     let frames = clip.frame_count();
-    let src_rest_hips = src.side.reference.hips_origin;
-    let tgt_rest_hips = tgt.side.reference.hips_origin;
+    // The pelvis each side's path is measured at (the hips joint on most rigs).
+    let pelvis_origin = |s: &Side| {
+        s.side
+            .reference
+            .pelvis_at(s.side.reference.hips_origin, s.rest_rot(s.hips))
+    };
+    let src_rest_pelvis = pelvis_origin(&src);
+    let tgt_rest_pelvis = pelvis_origin(&tgt);
+    // The feet of each side, measured on its reference (`rig::floor::Feet`).
+    let feet = [&src, &tgt].map(|s| Feet::of(s.side.map, &s.side.reference.positions));
+    let floors = [&src, &tgt].map(|s| s.side.reference.floor.height);
+    let legs = [&src, &tgt].map(|s| s.side.reference.leg_length.max(1e-3));
+    let standing = [&src, &tgt].map(|s| s.side.reference.hip_joints_height);
 
     let mut out = Clip::rest(target, frames, clip.fps, &clip.name);
     let nt = target.len();
@@ -254,15 +268,44 @@ pub fn copy_with_references(
                     tgt_rot[j] = global;
                     rot[j] = (parent_rot.inverse() * global).normalize();
                 }
-                // The hips follow the source's hips: the displacement from rest, turned and
-                // scaled by the ratio of hip heights.
-                let p = Vec3::from(src_g[src.hips].translation);
-                let want = tgt_rest_hips + turn * (p - src_rest_hips) * scale;
+                // The pelvis follows the source's pelvis: the displacement from rest, turned and
+                // scaled by the ratio of hip heights; the hips joint is placed under it.
+                let p = src
+                    .side
+                    .reference
+                    .pelvis_at(Vec3::from(src_g[src.hips].translation), src_rot[src.hips]);
+                let want_pelvis = tgt_rest_pelvis + turn * (p - src_rest_pelvis) * scale;
+                let mut want = want_pelvis - tgt_rot[tgt.hips] * tgt.side.reference.pelvis_local;
                 crate::rig::fk::global_pose_into(target, rot, tr, tgt_g);
                 let parent = target.parents[tgt.hips]
                     .map(|p| tgt_g[p])
                     .unwrap_or(Affine3A::IDENTITY);
                 tr[tgt.hips] = parent.inverse().transform_point3(want);
+                // The height, in leg lengths (legs of other proportions bend the same angles to
+                // another share of their hip height, so the scaled path alone floats or sinks
+                // the feet): where the source stands on its floor, the target's feet stand as
+                // high over its own; in the air, its hip joints stand as high over their
+                // standing height; between, a blend of the two.
+                crate::rig::fk::global_pose_into(target, rot, tr, tgt_g);
+                let ratio = legs[1] / legs[0];
+                let height = |s: &Side, g: &[Affine3A]| {
+                    hip_joints_in(s.side.map, g).map_or(g[s.hips].translation.y, |h| h.y)
+                };
+                let air = (height(&src, src_g) - floors[0] - standing[0]) * ratio + standing[1]
+                    - (height(&tgt, tgt_g) - floors[1]);
+                let lift = match &feet {
+                    [Some(fs), Some(ft)] => {
+                        let above = fs.level_in(src_g) - floors[0];
+                        let w = ground_weight(above / legs[0]);
+                        let ground = above * ratio - (ft.level_in(tgt_g) - floors[1]);
+                        w * ground + (1.0 - w) * air
+                    }
+                    _ => air,
+                };
+                if lift.is_finite() {
+                    want.y += lift;
+                    tr[tgt.hips] = parent.inverse().transform_point3(want);
+                }
             },
         );
     out.animated_translation[tgt.hips] = true;

@@ -248,8 +248,10 @@ impl Measures {
 /// CLI and the editor warn.
 pub const FIDELITY_WARN_DEG: f32 = 5.0;
 
-/// A warning, when a motion departs from its performer (mean over [`FIDELITY_WARN_DEG`]) or
-/// wrings a limb: "departs from the performer by 6.1° on average (worst: left_hand, …)".
+/// A warning, when a motion departs from its performer (mean over [`FIDELITY_WARN_DEG`]),
+/// wrings a limb, or stands elsewhere than the performer (floats, sinks, drifts, lies down:
+/// [`Placement::flags`](crate::perception::measures::placement::Placement::flags)):
+/// "departs from the performer by 6.1° on average (worst: left_hand, …)".
 pub fn fidelity_warning(f: &Fidelity) -> Option<String> {
     let mut parts = Vec::new();
     if f.mean_deg > FIDELITY_WARN_DEG {
@@ -266,5 +268,6 @@ pub fn fidelity_warning(f: &Fidelity) -> Option<String> {
             crate::perception::measures::fidelity::WRUNG_DEG
         ));
     }
+    parts.extend(f.stance_flags());
     (!parts.is_empty()).then(|| parts.join("; "))
 }

@@ -152,6 +152,9 @@ fn bone_map(
         (MapOrigin::File, Some(f)) => f.clone(),
         _ => path.to_path_buf(),
     };
+    for n in &map.notes {
+        notes.push(format!("{}: detected bone map: {n}", file_name(path)));
+    }
     let (errors, warnings): (Vec<Finding>, Vec<Finding>) =
         map.check(skeleton).into_iter().partition(Finding::is_error);
     if !errors.is_empty() {
@@ -483,7 +486,17 @@ impl Scene {
             too_long(m.clip.frame_count(), m.performer.skeleton.len(), mpath)?;
         }
         let (performer, source_clip, source_reference) = match (motion, &spec.motion) {
-            (Some(Motion { performer, clip }), Some(mpath)) => {
+            (
+                Some(Motion {
+                    performer,
+                    clip,
+                    notes: motion_notes,
+                }),
+                Some(mpath),
+            ) => {
+                for n in motion_notes {
+                    notes.push(format!("{}: {n}", file_name(mpath)));
+                }
                 let performer_map = bone_map(
                     &performer.skeleton,
                     &spec.motion_map,

@@ -7,6 +7,7 @@ pub mod bone_map;
 pub mod character;
 pub mod clip;
 pub mod fk;
+pub mod floor;
 pub mod mesh;
 pub mod profile;
 pub mod reference;
@@ -14,6 +15,7 @@ pub mod rotation;
 pub mod skeleton;
 pub mod skinning;
 pub mod transform;
+pub mod upright;
 
 pub use bone_map::BoneMap;
 pub use character::Character;

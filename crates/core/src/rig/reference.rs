@@ -25,6 +25,7 @@
 
 use super::body_frame::{BodyFrame, BodyFrameError};
 use super::bone_axis::BoneAxis;
+use super::floor::{clip_floor, lowest_foot, Feet, Floor, FloorSource};
 use super::rotation::{arc, circular_mean, frame_rotation, swing_angle, twist_angle};
 use super::{BoneMap, Clip, ProfileBone, Skeleton};
 use glam::{Affine3A, Quat, Vec3};
@@ -94,13 +95,85 @@ pub struct Reference {
     pub rest_facing: Option<Vec3>,
     /// Where the body faces in the reference (+Z for the canonical kinds).
     pub facing: Vec3,
-    /// The hips' world position the hip path is measured from (metres): the reference's hips,
-    /// or for a built reference the clip's floor plus [`Reference::hip_height`].
+    /// The hips joint's world position the hip path is measured from (metres): the reference's
+    /// hips, or for a built reference over the clip's floor by [`Reference::hip_height`].
     pub hips_origin: Vec3,
-    /// Height of the hips above the lowest foot joint in the reference (metres).
+    /// Height of the pelvis (the hips, see `pelvis_local`) above the lowest foot joint in the
+    /// reference (metres): the skeleton's leg length.
     pub hip_height: f32,
+    /// The legs' length (metres): thigh, shin and the ankle's height over the floor in the
+    /// reference, the mean of both legs ([`Reference::hip_height`] where no leg is mapped).
+    /// Knees bend the same angles to the same share of it on every body.
+    pub leg_length: f32,
+    /// The hip joints' height (`rig::floor::hip_joints`) over the lowest foot joint in the
+    /// reference (metres): where the legs start when the body stands.
+    pub hip_joints_height: f32,
+    /// Where the pelvis is in the hips joint's own space (reference rotation, metres): zero
+    /// where the hips joint sits in the pelvis, as on most rigs; the thighs' midpoint where it
+    /// sits further than [`PELVIS_SHARE`] of the legs' length from it (a ground root the legs
+    /// hang from, as Quaternius's `Root`). The hips' height and path are the pelvis's.
+    pub pelvis_local: Vec3,
+    /// The floor the skeleton stands on (`rig::floor`): the rest pose's feet, or its clip's
+    /// when the clip never stands there (a BVH whose zero pose hangs below the take's floor),
+    /// or for a built reference the clip's. `hips_origin` stands on it.
+    pub floor: Floor,
     /// How twists were decided and anything odd, for the report.
     pub notes: Vec<String>,
+}
+
+/// A hips joint further than this share of the legs' length from the thighs' midpoint is not
+/// in the pelvis (a ground root), and the pelvis is placed at the thighs' midpoint.
+pub const PELVIS_SHARE: f32 = 0.25;
+
+/// The pelvis of a standing pose (world positions; `hips_rotation` the hips joint's global
+/// rotation): its offset in the hips joint's space, and the height of the pelvis above the
+/// lowest foot joint.
+fn pelvis(positions: &[Vec3], map: &BoneMap, hips_rotation: Quat) -> (Vec3, f32) {
+    use ProfileBone::*;
+    let low = lowest_foot(positions, map);
+    let Some(h) = map.get(Hips).filter(|h| *h < positions.len()) else {
+        return (Vec3::ZERO, 1e-3);
+    };
+    let hips = positions[h];
+    let thighs = [LeftThigh, RightThigh].map(|b| map.get(b).and_then(|j| positions.get(j)));
+    if let [Some(l), Some(r)] = thighs {
+        let mid = 0.5 * (*l + *r);
+        let leg = mid.y - low;
+        if leg > 0.0 && hips.distance(mid) > PELVIS_SHARE * leg {
+            return (hips_rotation.inverse() * (mid - hips), leg.max(1e-3));
+        }
+    }
+    (Vec3::ZERO, (hips.y - low).max(1e-3))
+}
+
+/// The legs' length of a standing pose (see [`Reference::leg_length`]); `hip_height` where no
+/// leg is mapped.
+fn leg_length(positions: &[Vec3], map: &BoneMap, hip_height: f32) -> f32 {
+    use ProfileBone::*;
+    let low = lowest_foot(positions, map);
+    let legs: Vec<f32> = [
+        [LeftThigh, LeftShin, LeftFoot],
+        [RightThigh, RightShin, RightFoot],
+    ]
+    .iter()
+    .filter_map(|bones| {
+        let [t, s, f] = bones.map(|b| map.get(b).and_then(|j| positions.get(j).copied()));
+        let (t, s, f) = (t?, s?, f?);
+        Some(t.distance(s) + s.distance(f) + (f.y - low).max(0.0))
+    })
+    .collect();
+    if legs.is_empty() {
+        hip_height
+    } else {
+        (legs.iter().sum::<f32>() / legs.len() as f32).max(1e-3)
+    }
+}
+
+/// See [`Reference::hip_joints_height`]; `hip_height` without hips.
+fn hip_joints_height(positions: &[Vec3], map: &BoneMap, hip_height: f32) -> f32 {
+    super::floor::hip_joints(map, positions).map_or(hip_height, |h| {
+        (h.y - lowest_foot(positions, map)).max(1e-3)
+    })
 }
 
 /// The canonical direction of a bone in the T-pose (world, unit).
@@ -158,22 +231,6 @@ fn positions(skeleton: &Skeleton, local: &[Quat]) -> Vec<Vec3> {
     let mut g = vec![Affine3A::IDENTITY; skeleton.len()];
     super::fk::global_pose_into(skeleton, local, &translations, &mut g);
     g.iter().map(|m| Vec3::from(m.translation)).collect()
-}
-
-/// The lowest foot joint's height in a pose (all joints when no foot is mapped).
-fn floor_of(positions: &[Vec3], map: &BoneMap) -> f32 {
-    use ProfileBone::*;
-    let feet: Vec<f32> = [LeftFoot, LeftToe, RightFoot, RightToe]
-        .iter()
-        .filter_map(|b| map.get(*b))
-        .filter_map(|j| positions.get(j).map(|p| p.y))
-        .collect();
-    let pick = if feet.is_empty() {
-        positions.iter().map(|p| p.y).collect()
-    } else {
-        feet
-    };
-    pick.into_iter().fold(f32::INFINITY, f32::min)
 }
 
 /// True when a rest pose (world positions) stands: torso up, legs down, arms out or down to
@@ -437,11 +494,23 @@ impl Reference {
             .get(ProfileBone::Hips)
             .map(|h| p[h])
             .unwrap_or(Vec3::ZERO);
+        let global_rotations = globals(skeleton, &local);
+        let hips_rotation = map
+            .get(ProfileBone::Hips)
+            .map_or(Quat::IDENTITY, |h| global_rotations[h]);
+        let (pelvis_local, hip_height) = pelvis(&p, map, hips_rotation);
         Ok(Reference {
             kind,
-            global_rotations: globals(skeleton, &local),
+            global_rotations,
             local_rotations: local,
-            hip_height: (hips.y - floor_of(&p, map)).max(1e-3),
+            hip_height,
+            leg_length: leg_length(&p, map, hip_height),
+            hip_joints_height: hip_joints_height(&p, map, hip_height),
+            pelvis_local,
+            floor: Floor {
+                height: lowest_foot(&p, map),
+                source: FloorSource::Rest,
+            },
             hips_origin: hips,
             positions: p,
             rest_facing,
@@ -633,15 +702,59 @@ impl Reference {
             ));
         }
         let p = positions(skeleton, &local);
+        let hips_rotation = map.get(Hips).map_or(Quat::IDENTITY, |h| global[h]);
+        let (pelvis_local, hip_height) = pelvis(&p, map, hips_rotation);
         let hips = map.get(Hips).map(|h| p[h]).unwrap_or(Vec3::ZERO);
-        let hip_height = (hips.y - floor_of(&p, map)).max(1e-3);
+        let pelvis_height = hips.y + (hips_rotation * pelvis_local).y;
+        let legs = leg_length(&p, map, hip_height);
+        let standing_hip_joints = hip_joints_height(&p, map, hip_height);
         // Where the hips stand when the body stands: a standing rest's own hips; for a built
         // reference, the clip's floor (its feet at their lowest, over the take) plus the hip
         // height, about the world origin.
-        let hips_origin = match (&stance, map.get(Hips)) {
-            (Some(stance), Some(_)) => Vec3::new(0.0, stance.floor + hip_height, 0.0),
-            (_, Some(h)) => skeleton.rest_position(h),
-            _ => Vec3::ZERO,
+        // The floor the hips stand over, the feet's level (`rig::floor::Feet`) measured
+        // against this reference's feet: a built reference's clip's floor; a standing rest's
+        // own feet, unless the clip never stands there (then the hips stand as high over the
+        // clip's floor as the rest's over its feet).
+        let feet = Feet::of(map, &p);
+        let (hips_origin, floor) = match (&stance, read_clip, map.get(Hips)) {
+            (Some(stance), Some(c), Some(_)) => {
+                let height = feet
+                    .as_ref()
+                    .and_then(|f| clip_floor(&f.level_per_frame(skeleton, c)))
+                    .unwrap_or(stance.floor);
+                (
+                    Vec3::new(0.0, height + hip_height - (pelvis_height - hips.y), 0.0),
+                    Floor {
+                        height,
+                        source: FloorSource::Clip,
+                    },
+                )
+            }
+            (_, _, Some(h)) => {
+                let rest_floor = match &feet {
+                    Some(f) => f.level(&rest_positions),
+                    None => lowest_foot(&rest_positions, map),
+                };
+                let floor = Floor::decide(skeleton, feet.as_ref(), clip, rest_floor, hip_height);
+                if floor.source == FloorSource::Clip {
+                    notes.push(format!(
+                        "the rest pose's feet are {:.2} m {} the floor the clip stands on: the hips are placed over the clip's floor (its feet at their lowest)",
+                        (floor.height - rest_floor).abs(),
+                        if floor.height > rest_floor { "below" } else { "above" }
+                    ));
+                }
+                (
+                    skeleton.rest_position(h) + Vec3::Y * (floor.height - rest_floor),
+                    floor,
+                )
+            }
+            _ => (
+                Vec3::ZERO,
+                Floor {
+                    height: lowest_foot(&p, map),
+                    source: FloorSource::Rest,
+                },
+            ),
         };
         Ok(Reference {
             kind: if standing {
@@ -656,8 +769,18 @@ impl Reference {
             facing: Vec3::Z,
             hips_origin,
             hip_height,
+            leg_length: legs,
+            hip_joints_height: standing_hip_joints,
+            pelvis_local,
+            floor,
             notes,
         })
+    }
+
+    /// The pelvis's world position in a pose where the hips joint is at `hips_position` with
+    /// global rotation `hips_rotation` (see [`Reference::pelvis_local`]).
+    pub fn pelvis_at(&self, hips_position: Vec3, hips_rotation: Quat) -> Vec3 {
+        hips_position + hips_rotation * self.pelvis_local
     }
 
     /// World position of joint `j` in the reference.
@@ -727,7 +850,7 @@ impl Stance {
             for (q, m) in p.iter_mut().zip(&g) {
                 *q = Vec3::from(m.translation);
             }
-            lows.push(floor_of(&p, map));
+            lows.push(lowest_foot(&p, map));
             let up = torso
                 .as_ref()
                 .and_then(|t| t.vector(&p).try_normalize())
@@ -743,8 +866,7 @@ impl Stance {
                 }
             }
         }
-        lows.sort_by(f32::total_cmp);
-        let floor = lows.get(lows.len() / 20).copied().unwrap_or(0.0);
+        let floor = clip_floor(&lows).unwrap_or(0.0);
         let foot_pitch = foot.map(|samples| {
             let mut planted: Vec<f32> = samples
                 .iter()

@@ -19,6 +19,10 @@ pub struct Skeleton {
     pub inverse_bind: Vec<Affine3A>,
     /// Global rest transform of each joint (joint space to world), derived from `rest_local`.
     pub global_rest: Vec<Affine3A>,
+    /// The file's own bone map, where it has one (a VRM's humanoid): taken instead of
+    /// detecting one (`BoneMap::detect`).
+    #[serde(default)]
+    pub humanoid: Option<super::BoneMap>,
 }
 
 impl Skeleton {
@@ -35,6 +39,7 @@ impl Skeleton {
             names,
             parents,
             rest_local,
+            humanoid: None,
         };
         s.update_global_rest();
         s.inverse_bind = s.global_rest.iter().map(|g| g.inverse()).collect();

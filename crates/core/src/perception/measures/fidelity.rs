@@ -22,13 +22,20 @@
 //!   its parent, measured from each side's reference pose (a swing-twist split), performer
 //!   against result. Directions cannot see a wrung limb; this can. Over 90° is a wrung limb.
 //!
+//! - **Placement** (`placement`): the ground under the feet, the hips' height and path, and
+//!   each skeleton's up, each side against its own floor. Directions cannot see a copy that
+//!   floats, sinks, drifts or lies down; these can.
+//!
 //! Angles are degrees; `mean`, `p95` and `max` are over frames (per bone) or over every bone
 //! and frame (overall direction).
 
+use super::placement::{placement, Placement, Track};
 use crate::rig::body_frame::BodyFrame;
 use crate::rig::bone_axis::BoneAxis;
+use crate::rig::floor::{hip_joints, Feet};
 use crate::rig::reference::canonical_direction;
 use crate::rig::rotation::{twist_angle, wrap_angle};
+use crate::rig::upright::{clip_up, rest_up, straight_rest_up};
 use crate::rig::{fk, BoneMap, Clip, ProfileBone, Reference, Skeleton};
 use glam::{Affine3A, Quat, Vec3};
 use rayon::prelude::*;
@@ -37,6 +44,14 @@ use std::collections::BTreeMap;
 
 /// A twist error beyond this (degrees) is a wrung limb.
 pub const WRUNG_DEG: f32 = 90.0;
+
+/// A performer whose bones are shorter than this share of their rest length, all together,
+/// has collapsed at that frame.
+const COLLAPSED: f32 = 0.5;
+
+/// A whole-body rotation from the performer beyond this (degrees, in any frame) tips the
+/// result over: it leans or lies where the performer stands.
+pub const TILT_BOUND_DEG: f32 = 5.0;
 
 /// A motion on a skeleton, with the reference its rotations are measured from.
 #[derive(Clone, Copy)]
@@ -53,6 +68,23 @@ pub struct AngleStats {
     pub mean_deg: f32,
     pub p95_deg: f32,
     pub max_deg: f32,
+}
+
+impl Fidelity {
+    /// Where the result stands apart from the performer, in words: tipped over
+    /// ([`TILT_BOUND_DEG`]), then the placement's flags (floats, sinks, hips too high or low,
+    /// drifts, lies down).
+    pub fn stance_flags(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        if self.tilt_deg > TILT_BOUND_DEG {
+            out.push(format!(
+                "tips over: the whole body turns up to {:.0}° from the performer's",
+                self.tilt_deg
+            ));
+        }
+        out.extend(self.placement.flags());
+        out
+    }
 }
 
 impl AngleStats {
@@ -99,7 +131,12 @@ pub struct Fidelity {
     /// The bones with the largest mean direction error, worst first (at most three, each over
     /// 1°).
     pub worst: Vec<String>,
-    /// The mean direction error of each frame.
+    /// Where the result stands against the performer: ground, hips, path, up.
+    pub placement: Placement,
+    /// Frames not measured because the performer collapses in them (its bones shorter than
+    /// half their rest length in all: an animation that scales it from nothing).
+    pub collapsed_frames: usize,
+    /// The mean direction error of each frame (0 where the performer collapses).
     #[serde(skip)]
     pub per_frame_deg: Vec<f32>,
 }
@@ -279,6 +316,11 @@ struct FrameResult {
     direction: Vec<f32>,
     twist: Vec<f32>,
     tilt: f32,
+    /// Per side: the level the feet stand on (`rig::floor::Feet`, NaN without feet), the hip
+    /// joints' position and the pelvis's (metres, world).
+    feet_level: [f32; 2],
+    hip_joints: [Option<Vec3>; 2],
+    pelvis: [Option<Vec3>; 2],
 }
 
 /// Per side, the buffers of one frame.
@@ -287,8 +329,8 @@ struct Scratch {
     rotation: [Vec<Quat>; 2],
 }
 
-/// The fidelity of `result` to `performer`, over the frames both have; `None` when they
-/// share no compared bone or no frame.
+/// The fidelity of `result` to `performer`, over the frames both have where the performer
+/// does not collapse; `None` when they share no compared bone or no such frame.
 pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelity> {
     let sides = [performer, result];
     let bones = compared(sides);
@@ -311,11 +353,38 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
             global_rotations_into(side.skeleton, side.clip.rotations_at(f), &mut s.rotation[k]);
         }
     };
+    // Frames where the performer collapses (an animation that scales it from nothing, or
+    // moves every joint onto one point) have no bone directions: they are not measured.
+    let rest_length: f32 = {
+        let rest: Vec<Vec3> = (0..performer.skeleton.len())
+            .map(|j| performer.skeleton.rest_position(j))
+            .collect();
+        bones.iter().map(|b| b.axis[0].vector(&rest).length()).sum()
+    };
+    let collapsed: Vec<bool> = (0..frames)
+        .into_par_iter()
+        .map_init(
+            || vec![Affine3A::IDENTITY; performer.skeleton.len()],
+            |g, f| {
+                fk::global_pose_into(
+                    performer.skeleton,
+                    performer.clip.rotations_at(f),
+                    performer.clip.translations_at(f),
+                    g,
+                );
+                let length: f32 = bones.iter().map(|b| b.axis[0].vector_in(g).length()).sum();
+                length < COLLAPSED * rest_length
+            },
+        )
+        .collect();
+    let Some(first) = collapsed.iter().position(|c| !c) else {
+        return None;
+    };
     // Heading: the turn about +Y taking the result's hips (the line between the thighs, made
-    // horizontal) onto the performer's at frame 0, else the whole body frame; from the
-    // bones' horizontal directions where neither can be found.
+    // horizontal) onto the performer's at the first frame measured, else the whole body frame;
+    // from the bones' horizontal directions where neither can be found.
     let mut s0 = scratch();
-    pose(&mut s0, 0);
+    pose(&mut s0, first);
     let headings = [0, 1].map(|k| {
         let map = sides[k].map;
         let at = |b| {
@@ -349,9 +418,11 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
             Quat::from_rotation_y(sin.atan2(cos))
         }
     };
-    let results: Vec<FrameResult> = (0..frames)
-        .into_par_iter()
-        .map_init(scratch, |s, f| {
+    let feet = sides.map(|s| Feet::of(s.map, &s.reference.positions));
+    let measured: Vec<usize> = (0..frames).filter(|f| !collapsed[*f]).collect();
+    let results: Vec<FrameResult> = measured
+        .par_iter()
+        .map_init(scratch, |s, &f| {
             pose(s, f);
             let mut direction = Vec::with_capacity(bones.len());
             let mut twist = Vec::with_capacity(bones.len());
@@ -391,10 +462,28 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
             }
             let q = best_rotation(&dr, &dp);
             let tilt = (2.0 * q.w.abs().min(1.0).acos()).to_degrees();
+            let at = |k: usize| -> Vec<Vec3> {
+                s.global[k]
+                    .iter()
+                    .map(|m| Vec3::from(m.translation))
+                    .collect()
+            };
+            let positions = [at(0), at(1)];
             FrameResult {
                 direction,
                 twist,
                 tilt,
+                feet_level: [0, 1].map(|k| {
+                    feet[k]
+                        .as_ref()
+                        .map_or(f32::NAN, |ft| ft.level(&positions[k]))
+                }),
+                hip_joints: [0, 1].map(|k| hip_joints(sides[k].map, &positions[k])),
+                pelvis: [0, 1].map(|k| {
+                    let h = sides[k].map.get(ProfileBone::Hips)?;
+                    let at = *positions[k].get(h)?;
+                    Some(sides[k].reference.pelvis_at(at, s.rotation[k][h]))
+                }),
             }
         })
         .collect();
@@ -420,6 +509,36 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
         per_bone.insert(b.name.to_string(), BoneFidelity { direction, twist });
     }
     means.sort_by(|a, b| b.1.total_cmp(&a.1));
+    let lows: [Vec<f32>; 2] = [0, 1].map(|k| {
+        if feet[k].is_some() {
+            results.iter().map(|r| r.feet_level[k]).collect()
+        } else {
+            Vec::new()
+        }
+    });
+    let hip_track: [Option<Vec<Vec3>>; 2] =
+        [0, 1].map(|k| results.iter().map(|r| r.hip_joints[k]).collect());
+    let pelvis: [Option<Vec<Vec3>>; 2] =
+        [0, 1].map(|k| results.iter().map(|r| r.pelvis[k]).collect());
+    let track = |k: usize| Track {
+        lowest_foot: &lows[k],
+        hip_joints: hip_track[k].as_deref(),
+        pelvis: pelvis[k].as_deref(),
+        path_scale: sides[k].reference.hip_height,
+        floor: sides[k].reference.floor.height,
+        leg: sides[k].reference.leg_length,
+        standing: sides[k].reference.hip_joints_height,
+    };
+    let placement = placement(
+        &track(0),
+        &track(1),
+        heading,
+        [
+            clip_up(performer.skeleton, performer.map, performer.clip),
+            straight_rest_up(performer.skeleton, performer.map),
+            rest_up(result.skeleton, result.map),
+        ],
+    );
     Some(Fidelity {
         mean_deg: overall.mean_deg,
         p95_deg: overall.p95_deg,
@@ -428,16 +547,21 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
         heading_deg: (2.0 * heading.w.abs().min(1.0).acos()).to_degrees(),
         per_bone,
         wrung,
+        placement,
         worst: means
             .iter()
             .filter(|(_, m)| *m > 1.0)
             .take(3)
             .map(|(n, _)| n.to_string())
             .collect(),
-        per_frame_deg: results
-            .iter()
-            .map(|r| r.direction.iter().sum::<f32>() / r.direction.len() as f32)
-            .collect(),
+        per_frame_deg: {
+            let mut per_frame = vec![0.0f32; frames];
+            for (r, f) in results.iter().zip(&measured) {
+                per_frame[*f] = r.direction.iter().sum::<f32>() / r.direction.len() as f32;
+            }
+            per_frame
+        },
+        collapsed_frames: frames - measured.len(),
     })
 }
 

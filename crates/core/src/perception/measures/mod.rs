@@ -8,6 +8,7 @@ pub mod fidelity;
 pub mod ground;
 pub mod inside;
 pub mod penetration;
+pub mod placement;
 pub mod pose;
 
 pub use contact::{arm_radius, contact_error};

@@ -18,6 +18,7 @@ use super::profile::Side;
 use super::{ProfileBone, Skeleton};
 mod names;
 mod topology;
+mod verify;
 
 use glam::Vec3;
 use serde::{Deserialize, Serialize};
@@ -28,9 +29,14 @@ use std::collections::BTreeMap;
 pub struct BoneMap {
     /// Indexed by `ProfileBone::index()`.
     pub joints: [Option<usize>; ProfileBone::COUNT],
-    /// The naming convention detection recognised ("mixamo", "cmu", "game_engine",
-    /// "makehuman", "reallusion_cc", "blender", "topology", "file").
+    /// The naming convention detection recognised ("mixamo", "humanik", "second_life",
+    /// "xsens", "cmu", "game_engine", "makehuman", "reallusion_cc", "blender", "topology",
+    /// "vrm", "file").
     pub convention: String,
+    /// What detection decided against the names, one line each, naming the joints (a limb
+    /// moved where names and topology disagree).
+    #[serde(default, skip)]
+    pub notes: Vec<String>,
 }
 
 /// A bone map as stored on disk: profile bone names (`"left_hand"`) to joint names.
@@ -84,6 +90,7 @@ impl BoneMap {
         BoneMap {
             joints: [None; ProfileBone::COUNT],
             convention: "none".into(),
+            notes: Vec::new(),
         }
     }
 
@@ -128,11 +135,21 @@ impl BoneMap {
         out
     }
 
-    /// Detect the map from joint names, falling back to topology.
+    /// The file's own map where it has one (`Skeleton::humanoid`), else detected from joint
+    /// names, falling back to topology; every limb is then checked against the skeleton's
+    /// shape (`verify`: a collar taken for an upper arm moves down).
     pub fn detect(skeleton: &Skeleton) -> BoneMap {
+        // The file's own map (a VRM's humanoid), where it fits the skeleton.
+        if let Some(own) = skeleton
+            .humanoid
+            .as_ref()
+            .filter(|m| m.fits(skeleton).is_ok())
+        {
+            return own.clone().checked_against_topology(skeleton);
+        }
         let by_names = BoneMap::detect_by_names(skeleton);
         if LIMB_CORE.iter().all(|b| by_names.get(*b).is_some()) {
-            return by_names;
+            return by_names.checked_against_topology(skeleton);
         }
         let by_topology = BoneMap::detect_by_topology(skeleton);
         if by_topology.mapped_count() > by_names.mapped_count() {
@@ -140,6 +157,7 @@ impl BoneMap {
         } else {
             by_names
         }
+        .checked_against_topology(skeleton)
     }
 
     /// What is wrong with a map, worst first within each kind: [`Severity::Error`] where a copy
@@ -268,6 +286,9 @@ impl BoneMap {
                 )),
                 _ => {}
             }
+        }
+        for w in verify::skipped_joint_warning(skeleton, self) {
+            out.push(Finding::warning(FindingKind::JointSkipped, w));
         }
         for b in CORE {
             if self.get(b).is_none() {
@@ -435,6 +456,9 @@ pub enum FindingKind {
     WrongSide,
     /// A core bone no joint plays.
     Unmapped,
+    /// A limb bone with a joint of the limb's own inside it near its start: its joint may be
+    /// one too high (a collar mapped as the upper arm).
+    JointSkipped,
 }
 
 /// One thing [`BoneMap::check`] found, in words (`message`, naming the bones and joints).

@@ -8,9 +8,19 @@ impl BoneMap {
         let n = skeleton.len();
         let infos: Vec<NameInfo> = skeleton.names.iter().map(|s| classify(s)).collect();
         let tree = Tree::new(skeleton);
+        // A side's joints of a part; where it has none, the joints whose name plays that
+        // part in another convention (a shoulder joint is the upper arm where no joint is
+        // named one: Xsens's and Second Life's LeftCollar → LeftShoulder → LeftElbow; a side's
+        // hip is its thigh: LeftHip → LeftKnee).
         let candidates = |part: Part, side: Side| -> Vec<usize> {
-            (0..n)
+            let primary: Vec<usize> = (0..n)
                 .filter(|&j| infos[j].part == Some(part) && infos[j].side == side)
+                .collect();
+            if !primary.is_empty() {
+                return primary;
+            }
+            (0..n)
+                .filter(|&j| infos[j].fallback == Some(part) && infos[j].side == side)
                 .collect()
         };
         let mut map = BoneMap::empty();
@@ -161,6 +171,10 @@ struct NameInfo {
     side_suffix: bool,
     /// A twist/end/IK/finger... joint: never a candidate.
     excluded: bool,
+    /// The part the name plays in conventions that name joints rather than bones, taken
+    /// where its side has no joint of that part: a shoulder for the upper arm, a side's hip for
+    /// the thigh.
+    fallback: Option<Part>,
 }
 
 /// Tokens that make a joint no candidate for any profile bone.
@@ -239,6 +253,10 @@ const NOISE: &[&str] = &[
     "rig",
     "armature",
     "sk",
+    // Second Life's internal skeleton: mPelvis, mShoulderLeft.
+    "m",
+    // HumanIK's namespace: Character1_LeftUpLeg.
+    "character",
 ];
 
 fn part_of_key(key: &str) -> Option<Part> {
@@ -249,7 +267,8 @@ fn part_of_key(key: &str) -> Option<Part> {
         "neck" => Part::Neck,
         "head" => Part::Head,
         "shoulder" | "clavicle" | "collar" | "collarbone" | "clav" => Part::Shoulder,
-        "upperarm" | "arm" | "uparm" | "armupper" | "humerus" => Part::UpperArm,
+        // Poser and Second Life: lCollar, lShldr, lForeArm.
+        "upperarm" | "arm" | "uparm" | "armupper" | "humerus" | "shldr" => Part::UpperArm,
         "forearm" | "lowerarm" | "loarm" | "armlower" | "elbow" => Part::Forearm,
         "hand" | "wrist" => Part::Hand,
         "thigh" | "upleg" | "upperleg" | "legupper" | "femur" => Part::Thigh,
@@ -260,6 +279,18 @@ fn part_of_key(key: &str) -> Option<Part> {
         "toe" | "toes" | "ball" => Part::Toe,
         _ => return None,
     })
+}
+
+/// A joint named as a helper, never a bone's joint (twist, roll, IK, control, …).
+pub(super) fn is_helper(name: &str) -> bool {
+    classify(name).excluded
+}
+
+/// A joint named as the end of a chain (a BVH `End Site`, `_end`, `_nub`, `_tip`), not a bone.
+pub(super) fn is_end_site(name: &str) -> bool {
+    tokens(name)
+        .iter()
+        .any(|t| matches!(t.as_str(), "end" | "nub" | "tip" | "site"))
 }
 
 /// Lower-case tokens of a joint name, namespace (`mixamorig:`) removed.
@@ -341,10 +372,17 @@ fn classify(name: &str) -> NameInfo {
         let centre = matches!(p, Part::Hips | Part::Spine | Part::Neck | Part::Head);
         centre == (side == Side::Centre)
     });
+    let fallback = match (key.as_str(), side, excluded) {
+        (_, Side::Centre, _) | (_, _, true) => None,
+        ("shoulder", ..) => Some(Part::UpperArm),
+        ("hip", ..) => Some(Part::Thigh),
+        _ => None,
+    };
     NameInfo {
         side,
         part,
         excluded,
+        fallback,
         side_suffix: side_at.is_some_and(|i| {
             i + 1 == toks.len()
                 || toks[i + 1..]
@@ -360,6 +398,15 @@ fn convention_of(skeleton: &Skeleton, map: &BoneMap, infos: &[NameInfo]) -> Stri
     let any_joint = |n: &str| names.iter().any(|s| s.eq_ignore_ascii_case(n));
     let conv = if has(&|s| s.to_ascii_lowercase().starts_with("mixamorig")) {
         "mixamo"
+    } else if has(&|s| {
+        let l = s.to_ascii_lowercase();
+        l.starts_with("character") && l.contains('_')
+    }) {
+        "humanik"
+    } else if any_joint("lShldr") || any_joint("mPelvis") || any_joint("mShoulderLeft") {
+        "second_life"
+    } else if any_joint("LeftCollar") && any_joint("LeftElbow") {
+        "xsens"
     } else if has(&|s| s.starts_with("CC_Base_")) {
         "reallusion_cc"
     } else if any_joint("LowerBack") || any_joint("LHipJoint") {
@@ -422,5 +469,15 @@ mod tests {
         assert_eq!(c("thigh_r"), (Some(Part::Thigh), Side::Right));
         assert_eq!(c("Head_1"), (Some(Part::Head), Side::Centre));
         assert_eq!(c("HeadTop_End").0, None);
+        // Poser / Second Life, Xsens-style joint names, HumanIK's and Second Life's prefixes.
+        assert_eq!(c("lShldr"), (Some(Part::UpperArm), Side::Left));
+        assert_eq!(c("rForeArm"), (Some(Part::Forearm), Side::Right));
+        assert_eq!(c("mElbowLeft"), (Some(Part::Forearm), Side::Left));
+        assert_eq!(c("Character1_LeftUpLeg"), (Some(Part::Thigh), Side::Left));
+        assert_eq!(classify("LeftShoulder").fallback, Some(Part::UpperArm));
+        assert_eq!(classify("LeftHip").fallback, Some(Part::Thigh));
+        assert_eq!(classify("LeftHip").part, None);
+        assert_eq!(c("Chest4"), (Some(Part::Spine), Side::Centre));
+        assert_eq!(c("thigh.l_Armature"), (Some(Part::Thigh), Side::Left));
     }
 }

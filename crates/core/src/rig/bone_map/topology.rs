@@ -1,6 +1,7 @@
 //! Detection from the hierarchy and the rest pose alone, when names do not give the long limb
 //! bones (CesiumMan's COLLADA names, unnamed `joint_12`).
 
+use super::names::is_end_site;
 use super::*;
 
 impl BoneMap {
@@ -155,6 +156,14 @@ impl BoneMap {
                 let mut chain = chain;
                 while chain.len() > 1 && pos[chain[0]].distance(pos[chest]) < tiny {
                     chain.remove(0);
+                }
+                // An end site past the hand (Second Life's `lHand_End`) is not a hand.
+                while chain.len() > 3
+                    && chain.last().is_some_and(|&j| {
+                        tree.children[j].is_empty() && is_end_site(&skeleton.names[j])
+                    })
+                {
+                    chain.pop();
                 }
                 let b = split_arm(&chain, &pos);
                 for k in 0..4 {

@@ -1,0 +1,304 @@
+//! Units and up axis, decided from the data rather than from names or file type alone.
+//!
+//! - **Units** ([`decide_units`]): the longest path through a person's skeleton, a hand to the
+//!   opposite foot, is 2–2.6 m on the shared motion capture (1.3–1.5 times their height). The
+//!   path, summed over bone lengths, does not depend on the pose; the unit is the one of
+//!   metres, centimetres, millimetres and inches that makes it nearest [`HUMAN_SPAN`] (on a log
+//!   scale: a centimetre file reads as inches only where its path would be under 1.44 m, a
+//!   person about a metre tall).
+//! - **Up** ([`decide_up`]): the body axis (`rig::upright`) of the rest pose, where that is a
+//!   T- or A-pose (a straight body with its arms out or down, not along the body: a
+//!   MotionBuilder zero pose lies along X with its arms along the spine), else the mean over
+//!   the clip's frames. The axis nearest it is the file's up, and the file is turned so that it
+//!   is +Y.
+
+use crate::rig::bone_axis::BoneAxis;
+use crate::rig::upright::pose_axis;
+use crate::rig::{fk, BoneMap, Clip, ProfileBone, Skeleton};
+use glam::{Affine3A, Quat, Vec3};
+use serde::Serialize;
+
+/// A length unit a file may be in.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Units {
+    Metres,
+    Centimetres,
+    Millimetres,
+    Inches,
+}
+
+impl Units {
+    pub const ALL: [Units; 4] = [
+        Units::Metres,
+        Units::Centimetres,
+        Units::Millimetres,
+        Units::Inches,
+    ];
+
+    /// Metres per unit.
+    pub fn metres(self) -> f32 {
+        match self {
+            Units::Metres => 1.0,
+            Units::Centimetres => 0.01,
+            Units::Millimetres => 0.001,
+            Units::Inches => 0.0254,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Units::Metres => "metres",
+            Units::Centimetres => "centimetres",
+            Units::Millimetres => "millimetres",
+            Units::Inches => "inches",
+        }
+    }
+}
+
+/// The size a person's skeleton is decided against (metres): the longest path through it.
+pub const HUMAN_SPAN: f32 = 2.3;
+
+/// The longest path between two joints of a skeleton, summing the lengths of the bones on it
+/// (file units): fingertip to fingertip, or head to toe. `offsets` are each joint's offset from
+/// its parent (roots' ignored).
+pub fn longest_path(parents: &[Option<usize>], offsets: &[Vec3]) -> f32 {
+    let n = parents.len();
+    // Per joint, the longest way down into its subtree; the best path bends at some joint.
+    let mut down = vec![0.0f32; n];
+    let mut best = 0.0f32;
+    for j in (0..n).rev() {
+        if let Some(p) = parents[j] {
+            let through = down[j] + offsets[j].length();
+            best = best.max(down[p] + through);
+            down[p] = down[p].max(through);
+        }
+    }
+    best
+}
+
+/// The units that make a skeleton whose longest path is `span` (file units) a person's size,
+/// with the reason in words.
+pub fn decide_units(span: f32) -> (Units, String) {
+    if !(span.is_finite() && span > 0.0) {
+        return (
+            Units::Metres,
+            "the skeleton has no length: taken as metres".into(),
+        );
+    }
+    let off = |u: Units| (span * u.metres() / HUMAN_SPAN).ln().abs();
+    let best = Units::ALL
+        .iter()
+        .copied()
+        .min_by(|a, b| off(*a).total_cmp(&off(*b)))
+        .unwrap_or(Units::Metres);
+    let why = format!(
+        "the longest path through the skeleton (a hand to the opposite foot) is {span:.1} units: {:.2} m in {} (a person's is about {HUMAN_SPAN} m)",
+        span * best.metres(),
+        best.name()
+    );
+    (best, why)
+}
+
+/// One of the six axis directions a file may take as up.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Axis {
+    #[serde(rename = "+X")]
+    PosX,
+    #[serde(rename = "-X")]
+    NegX,
+    #[serde(rename = "+Y")]
+    PosY,
+    #[serde(rename = "-Y")]
+    NegY,
+    #[serde(rename = "+Z")]
+    PosZ,
+    #[serde(rename = "-Z")]
+    NegZ,
+}
+
+impl Axis {
+    pub const ALL: [Axis; 6] = [
+        Axis::PosY,
+        Axis::PosZ,
+        Axis::NegZ,
+        Axis::PosX,
+        Axis::NegX,
+        Axis::NegY,
+    ];
+
+    pub fn vector(self) -> Vec3 {
+        match self {
+            Axis::PosX => Vec3::X,
+            Axis::NegX => -Vec3::X,
+            Axis::PosY => Vec3::Y,
+            Axis::NegY => -Vec3::Y,
+            Axis::PosZ => Vec3::Z,
+            Axis::NegZ => -Vec3::Z,
+        }
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Axis::PosX => "+X",
+            Axis::NegX => "-X",
+            Axis::PosY => "+Y",
+            Axis::NegY => "-Y",
+            Axis::PosZ => "+Z",
+            Axis::NegZ => "-Z",
+        }
+    }
+
+    /// The turn that takes this axis onto +Y: about X for ±Z (Z-up files, as Blender's glTF
+    /// exporter turns them), about Z for ±X, a half turn about X for −Y.
+    pub fn to_y_up(self) -> Quat {
+        use std::f32::consts::{FRAC_PI_2, PI};
+        match self {
+            Axis::PosY => Quat::IDENTITY,
+            Axis::PosZ => Quat::from_rotation_x(-FRAC_PI_2),
+            Axis::NegZ => Quat::from_rotation_x(FRAC_PI_2),
+            Axis::PosX => Quat::from_rotation_z(FRAC_PI_2),
+            Axis::NegX => Quat::from_rotation_z(-FRAC_PI_2),
+            Axis::NegY => Quat::from_rotation_x(PI),
+        }
+    }
+
+    /// The axis nearest `v` and the angle to it (degrees).
+    pub fn nearest(v: Vec3) -> (Axis, f32) {
+        let d = v.normalize_or_zero();
+        let best = Axis::ALL
+            .iter()
+            .copied()
+            .max_by(|a, b| a.vector().dot(d).total_cmp(&b.vector().dot(d)))
+            .unwrap_or(Axis::PosY);
+        (
+            best,
+            best.vector().dot(d).clamp(-1.0, 1.0).acos().to_degrees(),
+        )
+    }
+}
+
+/// A body axis is taken for an up axis only within this angle of it (degrees)…
+const SNAP_DEG: f32 = 35.0;
+/// … and a clip's mean body axis only when its frames agree this well (the mean of unit
+/// axes is at least this long).
+const CLIP_AGREES: f32 = 0.6;
+
+/// The up axis a skeleton stands along, from its rest pose or its clip (see the module
+/// documentation), with the reason in words. `None` when neither tells (no torso mapped, a
+/// clip whose frames point every way).
+pub fn decide_up(
+    skeleton: &Skeleton,
+    map: &BoneMap,
+    clip: Option<&Clip>,
+) -> Option<(Axis, String)> {
+    let torso = BoneAxis::torso(skeleton, map)?;
+    let rest: Vec<Vec3> = (0..skeleton.len())
+        .map(|j| skeleton.rest_position(j))
+        .collect();
+    if let Some((axis, true)) = pose_axis(&torso, map, &rest) {
+        if arms_across(map, &rest, axis) {
+            let (a, off) = Axis::nearest(axis);
+            if off <= SNAP_DEG {
+                return Some((
+                    a,
+                    format!(
+                        "the rest pose stands along {} ({off:.0}° off): a T- or A-pose, its legs below and its arms out",
+                        a.name()
+                    ),
+                ));
+            }
+        }
+    }
+    let clip = clip.filter(|c| c.frame_count() > 0)?;
+    let mut g = vec![Affine3A::IDENTITY; skeleton.len()];
+    let mut p = vec![Vec3::ZERO; skeleton.len()];
+    let mut sum = Vec3::ZERO;
+    let mut count = 0usize;
+    for f in 0..clip.frame_count() {
+        fk::global_pose_into(
+            skeleton,
+            clip.rotations_at(f),
+            clip.translations_at(f),
+            &mut g,
+        );
+        for (q, m) in p.iter_mut().zip(&g) {
+            *q = Vec3::from(m.translation);
+        }
+        if let Some((a, _)) = pose_axis(&torso, map, &p) {
+            sum += a;
+            count += 1;
+        }
+    }
+    if count == 0 {
+        return None;
+    }
+    let mean = sum / count as f32;
+    let (a, off) = Axis::nearest(mean);
+    (mean.length() >= CLIP_AGREES && off <= SNAP_DEG).then(|| {
+        (
+            a,
+            format!(
+                "the body stands along {} over the clip's frames ({off:.0}° off on average; the rest pose is no T- or A-pose)",
+                a.name()
+            ),
+        )
+    })
+}
+
+/// The upper arms point across the body axis or down along it, not up it (a T- or A-pose,
+/// not a zero pose with every bone along one axis); true without arms.
+fn arms_across(map: &BoneMap, positions: &[Vec3], axis: Vec3) -> bool {
+    use ProfileBone::*;
+    [(LeftUpperArm, LeftForearm), (RightUpperArm, RightForearm)]
+        .iter()
+        .all(|(u, f)| {
+            match (
+                map.get(*u).and_then(|j| positions.get(j)),
+                map.get(*f).and_then(|j| positions.get(j)),
+            ) {
+                (Some(a), Some(b)) => (*b - *a).normalize_or_zero().dot(axis) < 0.5,
+                _ => true,
+            }
+        })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_longest_path_bends_where_it_must() {
+        // A root with two chains of 3 and 2 units, and a third of 1 below the first's joint.
+        let parents = [None, Some(0), Some(1), Some(0), Some(1)];
+        let offsets = [Vec3::ZERO, Vec3::X, Vec3::X * 2.0, Vec3::Y * 2.0, Vec3::Z];
+        assert!((longest_path(&parents, &offsets) - 5.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn units_make_a_person_of_a_skeleton() {
+        for (span, want) in [
+            (2.3, Units::Metres),
+            (0.9, Units::Metres),
+            (257.0, Units::Centimetres),
+            (150.0, Units::Centimetres),
+            (2080.0, Units::Millimetres),
+            (96.7, Units::Inches),
+            (60.0, Units::Inches),
+        ] {
+            assert_eq!(decide_units(span).0, want, "{span}");
+        }
+    }
+
+    #[test]
+    fn each_axis_turns_onto_y() {
+        for a in Axis::ALL {
+            let v = a.to_y_up() * a.vector();
+            assert!(v.distance(Vec3::Y) < 1e-6, "{a:?}: {v}");
+            assert_eq!(Axis::nearest(a.vector()).0, a);
+        }
+        // Z up, forward −Y (Blender's): turned Y up, forward +Z.
+        let v = Axis::PosZ.to_y_up() * -Vec3::Y;
+        assert!(v.distance(Vec3::Z) < 1e-6, "{v}");
+    }
+}
