@@ -941,9 +941,16 @@ impl Importer<'_> {
                 .map(str::to_string)
                 .unwrap_or_else(|| format!("animation_{}", anim.index()));
             // Channels on skeleton joints, read as (joint, property, times, values, interpolation).
+            #[derive(PartialEq)]
+            enum Kind {
+                Rotation,
+                Translation,
+                /// A joint's scale, as a share of its rest scale (the mean of the axes).
+                Scale(f32),
+            }
             struct Track {
                 joint: usize,
-                rotation: bool,
+                kind: Kind,
                 times: Vec<f32>,
                 values: Vec<[f32; 4]>,
                 interp: Interpolation,
@@ -956,23 +963,12 @@ impl Importer<'_> {
                 let Some(joint) = node_to_joint[target.node().index()] else {
                     continue;
                 };
-                let rotation = match target.property() {
-                    Property::Rotation => true,
-                    Property::Translation => false,
+                let kind = match target.property() {
+                    Property::Rotation => Kind::Rotation,
+                    Property::Translation => Kind::Translation,
                     Property::Scale => {
                         let rest = Vec3::from(target.node().transform().decomposed().2);
-                        if let Some(gltf::animation::util::ReadOutputs::Scales(it)) =
-                            ch.reader(get).read_outputs()
-                        {
-                            for v in it {
-                                let r = Vec3::from(v) / rest.max(Vec3::splat(1e-12));
-                                let off = (r - Vec3::ONE).abs().max_element();
-                                if off.is_finite() {
-                                    scaled = scaled.max(off);
-                                }
-                            }
-                        }
-                        continue;
+                        Kind::Scale((rest.abs().element_sum() / 3.0).max(1e-12))
                     }
                     _ => continue,
                 };
@@ -986,6 +982,9 @@ impl Importer<'_> {
                         r.into_f32().collect()
                     }
                     Some(gltf::animation::util::ReadOutputs::Translations(t)) => {
+                        t.map(|v| [v[0], v[1], v[2], 0.0]).collect()
+                    }
+                    Some(gltf::animation::util::ReadOutputs::Scales(t)) => {
                         t.map(|v| [v[0], v[1], v[2], 0.0]).collect()
                     }
                     _ => {
@@ -1015,9 +1014,17 @@ impl Importer<'_> {
                         self.err(format!("animation '{aname}': key times are not increasing"))
                     );
                 }
+                if let Kind::Scale(rest) = kind {
+                    for v in &values {
+                        let off = ((v[0] + v[1] + v[2]) / 3.0 / rest - 1.0).abs();
+                        if off.is_finite() {
+                            scaled = scaled.max(off);
+                        }
+                    }
+                }
                 tracks.push(Track {
                     joint,
-                    rotation,
+                    kind,
                     times,
                     values,
                     interp,
@@ -1030,7 +1037,7 @@ impl Importer<'_> {
             }
             if scaled > 0.01 {
                 self.warnings.push(format!(
-                    "animation '{aname}' scales joints (up to {:.0} % from their size): Tangent retargets rotations and translations, not scale",
+                    "animation '{aname}' scales joints (up to {:.0} % from their size): their children move with the scale, but a copy does not scale the body it is put on",
                     100.0 * scaled
                 ));
             }
@@ -1077,22 +1084,50 @@ impl Importer<'_> {
             let mut local_t: Vec<Vec3> = node_rest.iter().map(|t| t.translation).collect();
             let mut animated_t = vec![false; nj];
             for t in &tracks {
-                if !t.rotation {
+                if t.kind == Kind::Translation {
                     animated_t[t.joint] = true;
                 }
             }
+            // Animated scale: each joint's share of its rest scale, and that of it and its
+            // ancestors together, by which its children's offsets shrink or grow. The clip has
+            // no scale, so a joint scaled to nothing takes its children with it in position
+            // (an animation that pops the body in from nothing collapses there, and fidelity
+            // leaves those frames out).
+            let any_scale = tracks.iter().any(|t| matches!(t.kind, Kind::Scale(_)));
+            let mut share = vec![1.0f32; nj];
+            let mut chain = vec![1.0f32; nj];
             for f in 0..frames {
                 let time = t0 + f as f32 / fps;
                 for (j, nt) in node_rest.iter().enumerate() {
                     local_r[j] = nt.rotation;
                     local_t[j] = nt.translation;
                 }
+                if any_scale {
+                    share.fill(1.0);
+                }
                 for t in &tracks {
-                    let v = sample(&t.times, &t.values, t.interp, time, t.rotation);
-                    if t.rotation {
-                        local_r[t.joint] = Quat::from_array(v).normalize();
-                    } else {
-                        local_t[t.joint] = Vec3::new(v[0], v[1], v[2]);
+                    let v = sample(
+                        &t.times,
+                        &t.values,
+                        t.interp,
+                        time,
+                        t.kind == Kind::Rotation,
+                    );
+                    match t.kind {
+                        Kind::Rotation => local_r[t.joint] = Quat::from_array(v).normalize(),
+                        Kind::Translation => local_t[t.joint] = Vec3::new(v[0], v[1], v[2]),
+                        Kind::Scale(rest) => {
+                            share[t.joint] = ((v[0] + v[1] + v[2]) / 3.0 / rest).max(0.0)
+                        }
+                    }
+                }
+                if any_scale {
+                    for j in 0..nj {
+                        let parent = skeleton.parents[j];
+                        chain[j] = share[j] * parent.map_or(1.0, |p| chain[p]);
+                        if let Some(p) = parent {
+                            local_t[j] *= chain[p];
+                        }
                     }
                 }
                 clip.rotations_at_mut(f)[..nj].copy_from_slice(&local_r[..nj]);

@@ -45,13 +45,20 @@ impl Chain<'_> {
     /// Midpoints of the path's segments as fractions of its length (one per joint but the
     /// last), or `None` when the path has no length.
     fn midpoints(&self, path: &[usize]) -> Option<Vec<f32>> {
+        // The hips' segment starts at the pelvis (a ground root's joint lies at the feet).
+        let at = |j: usize| {
+            if Some(j) == self.map.get(ProfileBone::Hips) {
+                self.reference.pelvis_at(
+                    self.reference.position(j),
+                    self.reference.global_rotations[j],
+                )
+            } else {
+                self.reference.position(j)
+            }
+        };
         let lengths: Vec<f32> = path
             .windows(2)
-            .map(|w| {
-                self.reference
-                    .position(w[1])
-                    .distance(self.reference.position(w[0]))
-            })
+            .map(|w| at(w[1]).distance(at(w[0])))
             .collect();
         let total: f32 = lengths.iter().sum();
         if total < 1e-4 {

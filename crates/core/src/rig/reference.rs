@@ -122,8 +122,10 @@ pub struct Reference {
 }
 
 /// A hips joint further than this share of the legs' length from the thighs' midpoint is not
-/// in the pelvis (a ground root), and the pelvis is placed at the thighs' midpoint.
-pub const PELVIS_SHARE: f32 = 0.25;
+/// in the pelvis (a ground root: Quaternius's is at the feet, a whole leg away), and the
+/// pelvis is placed at the thighs' midpoint. A chibi's hips joint sits a third of its short
+/// legs above its thighs, and is still its pelvis.
+pub const PELVIS_SHARE: f32 = 0.5;
 
 /// The pelvis of a standing pose (world positions; `hips_rotation` the hips joint's global
 /// rotation): its offset in the hips joint's space, and the height of the pelvis above the
@@ -780,7 +782,13 @@ impl Reference {
     /// The pelvis's world position in a pose where the hips joint is at `hips_position` with
     /// global rotation `hips_rotation` (see [`Reference::pelvis_local`]).
     pub fn pelvis_at(&self, hips_position: Vec3, hips_rotation: Quat) -> Vec3 {
-        hips_position + hips_rotation * self.pelvis_local
+        hips_position + self.pelvis_local_at(hips_rotation)
+    }
+
+    /// The pelvis's offset from the hips joint in the world, where the hips joint has global
+    /// rotation `hips_rotation`.
+    pub fn pelvis_local_at(&self, hips_rotation: Quat) -> Vec3 {
+        hips_rotation * self.pelvis_local
     }
 
     /// World position of joint `j` in the reference.

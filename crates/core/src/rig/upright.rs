@@ -44,19 +44,13 @@ pub struct Up {
     pub source: UpSource,
 }
 
-/// The unit direction from the hip joints to the mean of the mapped feet (else shins).
+/// The unit direction from the hip joints to the mean of the mapped feet; `None` without
+/// both feet (knees alone sit forward of the hips on a toy's bent legs).
 fn legs_direction(map: &BoneMap, positions: &[Vec3]) -> Option<Vec3> {
     use ProfileBone::*;
     let hips = hip_joints(map, positions)?;
-    let ends: Vec<Vec3> = [[LeftFoot, LeftShin], [RightFoot, RightShin]]
-        .iter()
-        .filter_map(|c| c.iter().find_map(|b| map.get(*b)))
-        .filter_map(|j| positions.get(j).copied())
-        .collect();
-    if ends.is_empty() {
-        return None;
-    }
-    (ends.iter().sum::<Vec3>() / ends.len() as f32 - hips).try_normalize()
+    let [l, r] = [LeftFoot, RightFoot].map(|b| map.get(b).and_then(|j| positions.get(j)));
+    (0.5 * (*l? + *r?) - hips).try_normalize()
 }
 
 /// The body axis of a pose (unit, world), and whether the pose is a straight body (torso and

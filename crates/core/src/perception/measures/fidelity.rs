@@ -30,7 +30,6 @@
 //! and frame (overall direction).
 
 use super::placement::{placement, Placement, Track};
-use crate::rig::body_frame::BodyFrame;
 use crate::rig::bone_axis::BoneAxis;
 use crate::rig::floor::{hip_joints, Feet};
 use crate::rig::reference::canonical_direction;
@@ -159,6 +158,19 @@ const BONES: [(ProfileBone, &str, bool); 14] = [
     (ProfileBone::RightFoot, "right_foot", true),
 ];
 
+/// The bones the heading is aligned by.
+const HEADING_BONES: [&str; 9] = [
+    "torso",
+    "left_upper_arm",
+    "left_forearm",
+    "right_upper_arm",
+    "right_forearm",
+    "left_thigh",
+    "left_shin",
+    "right_thigh",
+    "right_shin",
+];
+
 /// A bone both sides have: its axis on each, and for twist the joints of its nearest profile
 /// ancestor mapped on both sides, with its reference direction on each.
 struct Compared {
@@ -223,6 +235,25 @@ fn compared(sides: [&Performance; 2]) -> Vec<Compared> {
         });
     }
     out
+}
+
+/// A compared bone's unit direction in a pose; the torso runs from the pelvis (the hips
+/// joint on most rigs; the thighs' midpoint where the hips joint is a ground root the legs
+/// hang from: `Reference::pelvis_local`).
+fn bone_vector(
+    axis: &BoneAxis,
+    name: &str,
+    side: &Performance,
+    global: &[Affine3A],
+    rotation: &[Quat],
+) -> Vec3 {
+    let v = axis.vector_in(global);
+    let v = if name == "torso" {
+        v - side.reference.pelvis_local_at(rotation[axis.start])
+    } else {
+        v
+    };
+    v.normalize_or_zero()
 }
 
 /// Global rotations (scale left out) from local ones.
@@ -380,43 +411,23 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
     let Some(first) = collapsed.iter().position(|c| !c) else {
         return None;
     };
-    // Heading: the turn about +Y taking the result's hips (the line between the thighs, made
-    // horizontal) onto the performer's at the first frame measured, else the whole body frame;
-    // from the bones' horizontal directions where neither can be found.
+    // Heading: the turn about +Y that best takes the result's long bones onto the performer's
+    // at the first frame measured (each bone's horizontal part, so a bone standing up counts
+    // little). The line between the thighs alone points anywhere once the body lies down.
     let mut s0 = scratch();
     pose(&mut s0, first);
-    let headings = [0, 1].map(|k| {
-        let map = sides[k].map;
-        let at = |b| {
-            map.get(b)
-                .map(|j: usize| Vec3::from(s0.global[k][j].translation))
-        };
-        let hips = match (at(ProfileBone::LeftThigh), at(ProfileBone::RightThigh)) {
-            (Some(l), Some(r)) => {
-                let left = Vec3::new(l.x - r.x, 0.0, l.z - r.z);
-                left.try_normalize().map(|l| l.cross(Vec3::Y))
-            }
-            _ => None,
-        };
-        hips.or_else(|| {
-            BodyFrame::of_pose(&s0.global[k], map)
-                .ok()
-                .and_then(|f| f.heading())
-        })
-    });
-    let heading = match headings {
-        [Some(p), Some(r)] => Quat::from_rotation_arc(r, p),
-        _ => {
-            let (mut sin, mut cos) = (0.0f32, 0.0f32);
-            for b in &bones {
-                let flat = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
-                let p = flat(b.axis[0].vector_in(&s0.global[0]).normalize_or_zero());
-                let r = flat(b.axis[1].vector_in(&s0.global[1]).normalize_or_zero());
-                sin += r.cross(p).y;
-                cos += r.dot(p);
-            }
-            Quat::from_rotation_y(sin.atan2(cos))
+    let heading = {
+        let (mut sin, mut cos) = (0.0f32, 0.0f32);
+        // The long bones and the torso: the copy aligns these (hands, feet and the head keep
+        // their rig's own angles).
+        for b in bones.iter().filter(|b| HEADING_BONES.contains(&b.name)) {
+            let flat = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
+            let p = flat(b.axis[0].vector_in(&s0.global[0]).normalize_or_zero());
+            let r = flat(b.axis[1].vector_in(&s0.global[1]).normalize_or_zero());
+            sin += r.cross(p).y;
+            cos += r.dot(p);
         }
+        Quat::from_rotation_y(sin.atan2(cos))
     };
     let feet = sides.map(|s| Feet::of(s.map, &s.reference.positions));
     let measured: Vec<usize> = (0..frames).filter(|f| !collapsed[*f]).collect();
@@ -438,8 +449,15 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
                         (turn(0), heading * turn(1))
                     }
                     None => (
-                        b.axis[0].vector_in(&s.global[0]).normalize_or_zero(),
-                        heading * b.axis[1].vector_in(&s.global[1]).normalize_or_zero(),
+                        bone_vector(&b.axis[0], b.name, sides[0], &s.global[0], &s.rotation[0]),
+                        heading
+                            * bone_vector(
+                                &b.axis[1],
+                                b.name,
+                                sides[1],
+                                &s.global[1],
+                                &s.rotation[1],
+                            ),
                     ),
                 };
                 direction.push(p.dot(r).clamp(-1.0, 1.0).acos().to_degrees());

@@ -197,22 +197,28 @@ pub fn placement(
     let mut ground = Vec::new();
     let mut root = Vec::new();
     for f in 0..frames.max(hips_frames) {
-        let (above, feet) = if f < frames {
-            feet_error(f)
-        } else {
-            (f32::NAN, f32::NAN)
+        // How far the performer's feet are off its floor (in the air without feet).
+        let above = match performer.lowest_foot.get(f) {
+            Some(l) if l.is_finite() => (l - performer.floor) / lp,
+            _ => f32::INFINITY,
         };
-        // Without feet a frame is in the air.
-        let w = if above.is_finite() {
-            ground_weight(above)
+        let w = ground_weight(above);
+        let feet = if f < frames {
+            feet_error(f).1
         } else {
-            0.0
+            f32::NAN
         };
         let hips = hips_error(f);
+        // A result without feet has no ground to measure: where the performer stands on its
+        // floor nothing is measured, and off it the hips alone.
         if w >= 1.0 {
-            ground.push(feet);
+            if feet.is_finite() {
+                ground.push(feet);
+            }
         } else if w > 0.0 && hips.is_finite() {
-            root.push(w * feet + (1.0 - w) * hips);
+            if feet.is_finite() {
+                root.push(w * feet + (1.0 - w) * hips);
+            }
         } else if hips.is_finite() {
             root.push(hips);
         }
