@@ -82,8 +82,19 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
             conventions.push(format!("up: {}", decided.up));
             (performer, vec![clip], vec![], "motion")
         } else {
-            // A glTF without a mesh is an animation library: listed as a motion.
-            let a: gltf_import::GltfAsset = load::load_motion_library(file)?;
+            // A glTF without a mesh is an animation library: listed as a motion. Anything not a
+            // glTF is refused as a character is, naming its extension.
+            let resolved = tangent_core::io::builtin::resolve(file)?;
+            let gltf = resolved.extension().is_some_and(|e| {
+                load::GLTF_EXTENSIONS
+                    .iter()
+                    .any(|g| e.eq_ignore_ascii_case(g))
+            });
+            let a: gltf_import::GltfAsset = if gltf {
+                load::load_motion_library(file)?
+            } else {
+                load::load_character(file)?
+            };
             let kind = if a.character.meshes.is_empty() {
                 "motion"
             } else {

@@ -210,7 +210,12 @@ fn a_body_without_triangles_is_refused_on_loading() {
     });
     let dir = tempfile::tempdir().unwrap();
     let p = write(dir.path(), "flat.glb", &bytes);
-    fails_naming(&["inspect", &p], "flat.glb", &["no mesh with triangles"]);
+    // A skin and a clip with no mesh is an animation library: inspect lists it as a motion;
+    // as a body it is refused.
+    let (listed, _) = tangent(&["inspect", &p]);
+    assert!(listed.status.success(), "{listed:?}");
+    let text = String::from_utf8_lossy(&listed.stdout);
+    assert!(text.contains("flat.glb (motion)"), "{text}");
     let out = dir.path().join("out.glb").display().to_string();
     for cmd in [
         vec![

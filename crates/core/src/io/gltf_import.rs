@@ -532,7 +532,7 @@ impl Importer<'_> {
                 "the file has skins but no mesh with triangles bound to them".to_string()
             } else {
                 format!(
-                    "the file has a skin and {} animation{} but no mesh: it is an animation library, a motion and not a body; give it as the motion a skinned body wears",
+                    "the file has a skin and {} animation{} but no mesh with triangles bound to them: it is an animation library, a motion and not a body; give it as the motion a skinned body wears",
                     clips.len(),
                     if clips.len() == 1 { "" } else { "s" }
                 )

@@ -158,17 +158,14 @@ const BONES: [(ProfileBone, &str, bool); 14] = [
     (ProfileBone::RightFoot, "right_foot", true),
 ];
 
-/// The bones the heading is aligned by.
-const HEADING_BONES: [&str; 9] = [
+/// The bones the heading is aligned by: the torso and the bones at the roots of the limbs,
+/// which the copy aligns (a bent knee or elbow wrong below them must not turn the rest).
+const HEADING_BONES: [&str; 5] = [
     "torso",
     "left_upper_arm",
-    "left_forearm",
     "right_upper_arm",
-    "right_forearm",
     "left_thigh",
-    "left_shin",
     "right_thigh",
-    "right_shin",
 ];
 
 /// A bone both sides have: its axis on each, and for twist the joints of its nearest profile
@@ -411,15 +408,15 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
     let Some(first) = collapsed.iter().position(|c| !c) else {
         return None;
     };
-    // Heading: the turn about +Y that best takes the result's long bones onto the performer's
-    // at the first frame measured (each bone's horizontal part, so a bone standing up counts
+    // Heading: the turn about +Y that best takes the result's torso, upper arms and thighs
+    // onto the performer's at the first frame measured (each bone's horizontal part, so a bone standing up counts
     // little). The line between the thighs alone points anywhere once the body lies down.
     let mut s0 = scratch();
     pose(&mut s0, first);
     let heading = {
         let (mut sin, mut cos) = (0.0f32, 0.0f32);
-        // The long bones and the torso: the copy aligns these (hands, feet and the head keep
-        // their rig's own angles).
+        // Hands, feet and the head keep their rig's own angles, and the bones below a knee or
+        // an elbow follow whatever is above them.
         for b in bones.iter().filter(|b| HEADING_BONES.contains(&b.name)) {
             let flat = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
             let p = flat(b.axis[0].vector_in(&s0.global[0]).normalize_or_zero());
