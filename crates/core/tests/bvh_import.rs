@@ -410,10 +410,50 @@ fn bad_truncated_after_motion() {
     assert_mentions(&msg, &["truncated"]);
 }
 
+/// Lines after the declared frames are not frames of the take: the declared frames are read
+/// and the rest is ignored with a note (QAvimator appends its key-frame table: a line per joint
+/// of a count and the key frames, "3 12 40 55").
 #[test]
-fn bad_more_frames_than_declared() {
-    let msg = parse_err(&TINY.replace("Frames: 2", "Frames: 1"));
-    assert_mentions(&msg, &["more frame lines", "declared"]);
+fn lines_after_the_declared_frames_are_ignored_with_a_note() {
+    let opts = BvhOptions::default();
+    let (_, clip, decided) = parse_bvh_with_options(
+        &TINY.replace("Frames: 2", "Frames: 1"),
+        Path::new("t.bvh"),
+        "t",
+        opts,
+    )
+    .unwrap();
+    assert_eq!(clip.frame_count(), 1);
+    assert!(
+        decided
+            .notes
+            .iter()
+            .any(|n| n.contains("1 line after the 1 frames")),
+        "{decided:?}"
+    );
+    let qavimator = format!("{TINY}2 12 40\n0\n1 7\n");
+    let (_, clip, decided) =
+        parse_bvh_with_options(&qavimator, Path::new("q.bvh"), "q", opts).unwrap();
+    assert_eq!(clip.frame_count(), 2);
+    assert!(
+        decided.notes()[0].contains("3 lines after the 2 frames"),
+        "{decided:?}"
+    );
+    // Without trailing data, nothing to say.
+    let (_, _, decided) = parse_bvh_with_options(TINY, Path::new("t.bvh"), "t", opts).unwrap();
+    assert!(decided.notes.is_empty());
+}
+
+/// Line ends: LF, CR LF and a lone CR read the same.
+#[test]
+fn cr_only_and_crlf_line_ends_read_the_same() {
+    let (a, ca) = parse(TINY);
+    for text in [TINY.replace('\n', "\r\n"), TINY.replace('\n', "\r")] {
+        let (b, cb) = parse(&text);
+        assert_eq!(a.skeleton.names, b.skeleton.names);
+        assert_eq!(ca.rotations, cb.rotations);
+        assert_eq!(ca.translations, cb.translations);
+    }
 }
 
 #[test]

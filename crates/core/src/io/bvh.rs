@@ -110,7 +110,10 @@ pub fn parse_bvh_with_options(
     options: BvhOptions,
 ) -> Result<(Character, Clip, Decided), FileError> {
     let err = |e: ImportError| FileError::new(path, e);
-    let mut lines = text.lines().enumerate().map(|(i, l)| (i + 1, l)).peekable();
+    let mut lines = lines_of(text)
+        .enumerate()
+        .map(|(i, l)| (i + 1, l))
+        .peekable();
 
     // ---- HIERARCHY ----
     let joints = parse_hierarchy(&mut lines).map_err(err)?;
@@ -142,15 +145,22 @@ pub fn parse_bvh_with_options(
     let mut values: Vec<f32> = Vec::with_capacity(declared.unwrap_or(0).min(text.len() / 2));
     let mut frame = 0usize;
     let mut last_line = 0usize;
+    let mut decided = Decided::default();
+    // Lines after the declared frames (QAvimator appends its key-frame table; some exporters
+    // miscount): ignored, counted for a note.
+    let mut trailing = 0usize;
+    let mut trailing_from = 0usize;
     for (ln, line) in lines.by_ref() {
         last_line = ln;
         if line.trim().is_empty() {
             continue;
         }
         if frame == frames {
-            return Err(err(bad(format!(
-                "line {ln}: more frame lines than the {frames} declared by 'Frames:'"
-            ))));
+            if trailing == 0 {
+                trailing_from = ln;
+            }
+            trailing += 1;
+            continue;
         }
         let start = values.len();
         for tok in line.split_ascii_whitespace() {
@@ -174,6 +184,12 @@ pub fn parse_bvh_with_options(
         }
         frame += 1;
     }
+    if trailing > 0 {
+        decided.notes.push(format!(
+            "{trailing} line{} after the {frames} frames 'Frames:' declares (from line {trailing_from}) ignored: not frames of this take (QAvimator writes its key-frame table there)",
+            if trailing == 1 { "" } else { "s" }
+        ));
+    }
     if frame < frames {
         return Err(err(bad(format!(
             "file truncated: 'Frames:' declares {frames} frames but only {frame} frame lines are present (last line {last_line})"
@@ -181,7 +197,6 @@ pub fn parse_bvh_with_options(
     }
 
     // ---- units ----
-    let mut decided = Decided::default();
     let scale = match options.scale {
         Some(s) if s.is_finite() && s > 0.0 => {
             decided.units = format!("{s} m per unit, as asked");
@@ -306,6 +321,8 @@ pub struct Decided {
     pub units: String,
     /// The up axis and why, and what was done about it.
     pub up: String,
+    /// What else the importer skipped or changed (lines after the frames).
+    pub notes: Vec<String>,
 }
 
 impl Decided {
@@ -319,6 +336,7 @@ impl Decided {
         if !self.up.starts_with("+Y") && !self.up.is_empty() {
             out.push(format!("up: {}", self.up));
         }
+        out.extend(self.notes.iter().cloned());
         out
     }
 }
@@ -378,6 +396,29 @@ fn turn(skeleton: &mut Skeleton, clip: Option<&mut Clip>, r: Quat) {
             *t = r * *t;
         }
     }
+}
+
+/// The lines of a text ended by LF, CR LF or a lone CR (old Mac exporters write CR only).
+fn lines_of(text: &str) -> impl Iterator<Item = &str> {
+    let mut rest = text;
+    std::iter::from_fn(move || {
+        if rest.is_empty() {
+            return None;
+        }
+        match rest.find(['\n', '\r']) {
+            Some(i) => {
+                let line = &rest[..i];
+                let skip = if rest[i..].starts_with("\r\n") { 2 } else { 1 };
+                rest = &rest[i + skip..];
+                Some(line)
+            }
+            None => {
+                let line = rest;
+                rest = "";
+                Some(line)
+            }
+        }
+    })
 }
 
 /// Frames per second from a frame time; snapped to a whole number when the frame time is that

@@ -25,15 +25,28 @@ pub struct BodyFrame {
     pub toes_agree: Option<f32>,
 }
 
-/// Why no frame could be found.
+/// Why no frame could be found. Each says what is missing or wrong, not only that it failed:
+/// a map whose hips are mapped is never told it has no hips.
 #[derive(Clone, Debug, PartialEq, Eq, thiserror::Error)]
 pub enum BodyFrameError {
-    #[error("no hips and no torso joint above them are mapped: cannot tell which way is up")]
+    #[error("no joint is mapped to the hips: cannot tell which way is up")]
+    NoHips,
+    #[error(
+        "the hips are mapped but no joint above them is (neck, upper chest, chest or head): cannot tell which way is up"
+    )]
     NoTorso,
+    #[error("the {0} is not below the hips in the skeleton: cannot tell which way is up")]
+    TorsoNotBelowHips(&'static str),
+    #[error("the torso has no length: the {0} sits where the hips are")]
+    FlatTorso(&'static str),
     #[error(
         "no left–right pair is mapped (thighs, upper arms or shoulders): cannot tell which way the body faces"
     )]
     NoSides,
+    #[error(
+        "the left–right pairs ({0}) are mapped but lie along the torso, not across it: cannot tell which way the body faces"
+    )]
+    SidesAlongTorso(String),
 }
 
 /// The top of the torso chain, in the order tried.
@@ -54,24 +67,38 @@ impl BodyFrame {
     /// The frame of a pose given by joint world positions (metres).
     pub fn of_positions(positions: &[Vec3], map: &BoneMap) -> Result<BodyFrame, BodyFrameError> {
         let at = |b: ProfileBone| map.get(b).and_then(|j| positions.get(j).copied());
-        let hips = at(ProfileBone::Hips).ok_or(BodyFrameError::NoTorso)?;
-        let up = TOPS
+        let hips = at(ProfileBone::Hips).ok_or(BodyFrameError::NoHips)?;
+        let tops: Vec<(ProfileBone, Vec3)> = TOPS
             .iter()
-            .filter_map(|b| at(*b))
-            .find_map(|p| (p - hips).try_normalize())
-            .ok_or(BodyFrameError::NoTorso)?;
+            .filter_map(|b| at(*b).map(|p| (*b, p)))
+            .collect();
+        let up = match tops.first() {
+            None => return Err(BodyFrameError::NoTorso),
+            Some((first, _)) => tops
+                .iter()
+                .find_map(|(_, p)| (*p - hips).try_normalize())
+                .ok_or(BodyFrameError::FlatTorso(first.name()))?,
+        };
         let mut left = Vec3::ZERO;
         let mut pairs = 0u8;
+        let mut mapped = Vec::new();
         for (l, r) in PAIRS {
-            if let (Some(l), Some(r)) = (at(l), at(r)) {
-                let d = l - r;
+            if let (Some(lp), Some(rp)) = (at(l), at(r)) {
+                mapped.push(l.name().trim_start_matches("left_"));
+                let d = lp - rp;
                 if let Some(d) = (d - up * d.dot(up)).try_normalize() {
                     left += d;
                     pairs += 1;
                 }
             }
         }
-        let left = left.try_normalize().ok_or(BodyFrameError::NoSides)?;
+        let left = left.try_normalize().ok_or_else(|| {
+            if mapped.is_empty() {
+                BodyFrameError::NoSides
+            } else {
+                BodyFrameError::SidesAlongTorso(mapped.join(", "))
+            }
+        })?;
         let forward = left.cross(up).normalize();
         let left = up.cross(forward);
         let mut toes = Vec3::ZERO;

@@ -616,15 +616,21 @@ impl Reference {
                 // The hips: up along the whole torso (hips to neck, through the torso's own
                 // shape), left from the thighs.
                 Hips => {
-                    let up = torso_top(map)
-                        .and_then(|top| offset_in(skeleton, &shape, j, top))
-                        .and_then(|v| v.try_normalize())
-                        .ok_or(BodyFrameError::NoTorso)?;
-                    let lateral = [(LeftThigh, RightThigh), (LeftUpperArm, RightUpperArm)]
+                    let top = torso_top(map).ok_or(BodyFrameError::NoTorso)?;
+                    let top_name = map.bone_of_joint(top).map_or("neck", |b| b.name());
+                    let up = offset_in(skeleton, &shape, j, top)
+                        .ok_or(BodyFrameError::TorsoNotBelowHips(top_name))?
+                        .try_normalize()
+                        .ok_or(BodyFrameError::FlatTorso(top_name))?;
+                    let (pair, lateral) = [(LeftThigh, RightThigh), (LeftUpperArm, RightUpperArm)]
                         .iter()
-                        .find_map(|(l, r)| Some(local_vector(j, map.get(*l)?, map.get(*r)?)))
+                        .find_map(|(l, r)| Some((*l, local_vector(j, map.get(*l)?, map.get(*r)?))))
                         .ok_or(BodyFrameError::NoSides)?;
-                    frame_rotation(up, lateral, Vec3::Y, Vec3::X).ok_or(BodyFrameError::NoSides)?
+                    frame_rotation(up, lateral, Vec3::Y, Vec3::X).ok_or_else(|| {
+                        BodyFrameError::SidesAlongTorso(
+                            pair.name().trim_start_matches("left_").to_string(),
+                        )
+                    })?
                 }
                 // The spine keeps its shape (its curve is the rig's, and the hips have stood
                 // it up), the neck, head and shoulders their posture: a standing rest's (the
