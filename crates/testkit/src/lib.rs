@@ -3,6 +3,10 @@
 //! clips, the Khronos glTF validator, and taking a GLB apart to edit its JSON. A dev-dependency
 //! only.
 
+pub mod bvh_spelling;
+pub mod gltf_spelling;
+pub mod naming;
+
 use std::path::{Path, PathBuf};
 use std::process::Command;
 use tangent_core::rig::{fk, Character, Clip};

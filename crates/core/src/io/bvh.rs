@@ -22,7 +22,7 @@
 
 use super::{conventions, read, FileError, ImportError};
 use crate::limits;
-use crate::rig::{BoneMap, Character, Clip, ProfileBone, Skeleton, Transform};
+use crate::rig::{Character, Clip, Skeleton, Transform};
 use glam::{Quat, Vec3};
 use std::path::Path;
 
@@ -347,24 +347,7 @@ impl Decided {
 /// words.
 fn stand_up(skeleton: &mut Skeleton, clip: &mut Clip) -> String {
     // Names map any orientation; the topology needs Y up, so it is tried on each turn.
-    let mut found = None;
-    for axis in conventions::Axis::ALL {
-        let (s, c) = if axis == conventions::Axis::PosY {
-            (skeleton.clone(), None)
-        } else {
-            let mut s = skeleton.clone();
-            turn(&mut s, None, axis.to_y_up());
-            (s, Some(axis))
-        };
-        let map = BoneMap::detect(&s);
-        if crate::rig::bone_axis::BoneAxis::torso(&s, &map).is_some()
-            && map.get(ProfileBone::LeftThigh).is_some()
-        {
-            found = Some((map, c));
-            break;
-        }
-    }
-    let Some((map, _)) = found else {
+    let Some(map) = conventions::standing_map(skeleton) else {
         return "+Y, as the file has it: no torso and legs to tell by".into();
     };
     match conventions::decide_up(skeleton, &map, Some(clip)) {
@@ -373,28 +356,21 @@ fn stand_up(skeleton: &mut Skeleton, clip: &mut Clip) -> String {
         }
         Some((conventions::Axis::PosY, why)) => format!("+Y: {why}"),
         Some((axis, why)) => {
-            turn(skeleton, Some(clip), axis.to_y_up());
+            turn(skeleton, clip, axis.to_y_up());
             format!("{}: {why}; turned to Y up", axis.name())
         }
     }
 }
 
-/// Turn a skeleton (and its clip) by `r` about the origin: offsets and positions turned,
+/// Turn a skeleton and its clip by `r` about the origin: offsets and positions turned,
 /// rotations conjugated.
-fn turn(skeleton: &mut Skeleton, clip: Option<&mut Clip>, r: Quat) {
-    for t in &mut skeleton.rest_local {
-        t.translation = r * t.translation;
-        t.rotation = (r * t.rotation * r.inverse()).normalize();
+fn turn(skeleton: &mut Skeleton, clip: &mut Clip, r: Quat) {
+    *skeleton = conventions::turned_copy(skeleton, r);
+    for q in &mut clip.rotations {
+        *q = (r * *q * r.inverse()).normalize();
     }
-    skeleton.update_global_rest();
-    skeleton.inverse_bind = skeleton.global_rest.iter().map(|g| g.inverse()).collect();
-    if let Some(clip) = clip {
-        for q in &mut clip.rotations {
-            *q = (r * *q * r.inverse()).normalize();
-        }
-        for t in &mut clip.translations {
-            *t = r * *t;
-        }
+    for t in &mut clip.translations {
+        *t = r * *t;
     }
 }
 

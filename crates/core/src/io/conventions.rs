@@ -14,7 +14,7 @@
 
 use crate::rig::bone_axis::BoneAxis;
 use crate::rig::upright::pose_axis;
-use crate::rig::{fk, BoneMap, Clip, ProfileBone, Skeleton};
+use crate::rig::{fk, BoneMap, Character, Clip, ProfileBone, Skeleton, Transform};
 use glam::{Affine3A, Quat, Vec3};
 use serde::Serialize;
 
@@ -261,6 +261,124 @@ fn arms_across(map: &BoneMap, positions: &[Vec3], axis: Vec3) -> bool {
                 _ => true,
             }
         })
+}
+
+/// A bone map of a skeleton whatever its up axis: detected as it is, else (the topology needs
+/// Y up) on the skeleton turned so that each axis in turn is up; the map of the first that finds
+/// a torso and a left leg (joint indices are the skeleton's either way). `None` when none does.
+pub fn standing_map(skeleton: &Skeleton) -> Option<BoneMap> {
+    for axis in Axis::ALL {
+        let turned;
+        let s = if axis == Axis::PosY {
+            skeleton
+        } else {
+            turned = turned_copy(skeleton, axis.to_y_up());
+            &turned
+        };
+        let map = BoneMap::detect(s);
+        if BoneAxis::torso(s, &map).is_some() && map.get(ProfileBone::LeftThigh).is_some() {
+            return Some(map);
+        }
+    }
+    None
+}
+
+/// `skeleton` turned by `r` about the origin, its rest rotations conjugated (positions turn,
+/// joint axes keep their place on the bones): for detection, never for a body's mesh.
+pub fn turned_copy(skeleton: &Skeleton, r: Quat) -> Skeleton {
+    let mut s = skeleton.clone();
+    for t in &mut s.rest_local {
+        t.translation = r * t.translation;
+        t.rotation = (r * t.rotation * r.inverse()).normalize();
+    }
+    s.update_global_rest();
+    s.inverse_bind = s.global_rest.iter().map(|g| g.inverse()).collect();
+    s
+}
+
+/// A glTF is metres and Y up by its specification; a body is scaled or turned only on clear
+/// evidence: a skeleton whose longest path is over this (metres) is read in the unit that makes
+/// it a person (an exporter that forgot centimetres makes a 230 m giant) …
+const GLTF_TOO_BIG: f32 = 20.0;
+
+/// … and a rest pose that is a T- or A-pose along another axis is stood up. A glTF's clips are
+/// not asked: a motion of lying down is a motion, not an axis.
+pub fn stand_gltf(character: &mut Character, clips: &mut [Clip]) -> Vec<String> {
+    let mut out = Vec::new();
+    let sk = &character.skeleton;
+    let offsets: Vec<Vec3> = (0..sk.len())
+        .map(|j| match sk.parents[j] {
+            Some(p) => sk.rest_position(j) - sk.rest_position(p),
+            None => Vec3::ZERO,
+        })
+        .collect();
+    let span = longest_path(&sk.parents, &offsets);
+    let mut scale = 1.0f32;
+    if span > GLTF_TOO_BIG {
+        let (units, why) = decide_units(span);
+        if units != Units::Metres {
+            scale = units.metres();
+            out.push(format!(
+                "units: {} (a glTF should be metres): {why}; scaled to metres",
+                units.name()
+            ));
+        }
+    }
+    let map = standing_map(sk).unwrap_or_else(|| BoneMap::detect(sk));
+    let mut turn = Quat::IDENTITY;
+    if let Some(torso) = BoneAxis::torso(sk, &map) {
+        let rest: Vec<Vec3> = (0..sk.len()).map(|j| sk.rest_position(j)).collect();
+        if let Some((axis, true)) = pose_axis(&torso, &map, &rest) {
+            let (a, off) = Axis::nearest(axis);
+            if a != Axis::PosY && off <= SNAP_DEG && arms_across(&map, &rest, axis) {
+                turn = a.to_y_up();
+                out.push(format!(
+                    "up: {} (a glTF should be Y up): the rest pose stands along {} ({off:.0}° off), a T- or A-pose; turned to Y up",
+                    a.name(),
+                    a.name()
+                ));
+            }
+        }
+    }
+    if scale != 1.0 || turn != Quat::IDENTITY {
+        let m = Affine3A::from_scale_rotation_translation(Vec3::splat(scale), turn, Vec3::ZERO);
+        place(character, clips, m);
+    }
+    out
+}
+
+/// Put a character and its clips under `m` (a turn and a uniform scale about the origin): its
+/// roots' rest and animation, and its meshes bound at rest.
+fn place(character: &mut Character, clips: &mut [Clip], m: Affine3A) {
+    let sk = &mut character.skeleton;
+    for j in 0..sk.len() {
+        if sk.parents[j].is_none() {
+            sk.rest_local[j] = Transform::from_affine(&(m * sk.rest_local[j].to_affine()));
+        }
+    }
+    sk.update_global_rest();
+    sk.inverse_bind = sk.global_rest.iter().map(|g| g.inverse()).collect();
+    let (_, turn, _) = m.to_scale_rotation_translation();
+    for mesh in &mut character.meshes {
+        for p in &mut mesh.positions {
+            *p = m.transform_point3(*p);
+        }
+        for n in &mut mesh.normals {
+            *n = (turn * *n).normalize_or_zero();
+        }
+    }
+    for clip in clips {
+        for f in 0..clip.frame_count() {
+            for j in 0..sk.len() {
+                if sk.parents[j].is_none() {
+                    let r = &mut clip.rotations_at_mut(f)[j];
+                    *r = (turn * *r).normalize();
+                    let t = &mut clip.translations_at_mut(f)[j];
+                    *t = m.transform_point3(*t);
+                }
+            }
+        }
+    }
 }
 
 #[cfg(test)]

@@ -548,13 +548,18 @@ impl Importer<'_> {
             .file_stem()
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "character".into());
+        let mut character = Character {
+            name,
+            skeleton,
+            meshes,
+            materials,
+        };
+        let mut clips = clips;
+        // A body exported in centimetres, or lying along Z, is scaled and stood up.
+        let conventions = super::conventions::stand_gltf(&mut character, &mut clips);
+        self.warnings.extend(conventions);
         Ok(GltfAsset {
-            character: Character {
-                name,
-                skeleton,
-                meshes,
-                materials,
-            },
+            character,
             clips,
             warnings: self.warnings,
         })
