@@ -9,7 +9,7 @@ use tangent_testkit as common;
 use std::fmt::Write;
 use std::path::PathBuf;
 use tangent::cli::corpus::{self, CorpusCase};
-use tangent::cli::fidelity_bench::{miss, result_file};
+use tangent::cli::fidelity_bench::{map_miss, miss, result_file};
 use tangent_core::io::glb_export::export_glb;
 
 #[test]
@@ -33,6 +33,9 @@ fn every_shared_motion_copies_faithfully_onto_every_body_as_a_valid_glb() {
                 return;
             }
         };
+        if let Some(why) = map_miss(scene) {
+            failures.push(format!("{name}: {why}"));
+        }
         let (worn, copy) = case.fidelity().expect("a scene");
         let Some(copy) = copy else {
             failures.push(format!("{name}: no bone to compare"));

@@ -47,6 +47,30 @@ pub fn miss(human: bool, f: &Fidelity) -> Option<String> {
     (!why.is_empty()).then(|| why.join("; "))
 }
 
+/// Why a case's bone maps miss, if they do: a limb whose joint is one too high (a collar taken
+/// for the upper arm: `BoneMap::check`'s `JointSkipped`) on the performer, the source or the
+/// target. Fidelity cannot see it: it measures each side by its own map.
+pub fn map_miss(scene: &tangent_core::retarget::scene::Scene) -> Option<String> {
+    use tangent_core::rig::bone_map::FindingKind;
+    let mut sides = vec![
+        ("source", &scene.source.skeleton, &scene.source_map),
+        ("target", &scene.target.skeleton, &scene.target_map),
+    ];
+    if let Some(p) = &scene.performer {
+        sides.push(("performer", &p.character.skeleton, &p.map));
+    }
+    let why: Vec<String> = sides
+        .into_iter()
+        .flat_map(|(side, skeleton, map)| {
+            map.check(skeleton)
+                .into_iter()
+                .filter(|f| f.kind == FindingKind::JointSkipped)
+                .map(move |f| format!("{side}'s bone map: {}", f.message))
+        })
+        .collect();
+    (!why.is_empty()).then(|| why.join("; "))
+}
+
 /// One motion's row: its name, whether a person performed it, the fidelity of the motion worn
 /// by its wearer, and per body the fidelity of the result (or why there is none).
 type Row = (
@@ -107,7 +131,15 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
     let start = Instant::now();
     // Rows in corpus order: (motion, human, worn, per body).
     let mut rows: Vec<Row> = Vec::new();
+    let mut map_misses: Vec<String> = Vec::new();
     corpus::run(&shared, |case| {
+        if let Some(why) = case.scene.as_ref().ok().and_then(map_miss) {
+            map_misses.push(format!(
+                "{} on {}: {why}",
+                case.motion.name,
+                corpus::body_name(&case.body)
+            ));
+        }
         let got = measure(&case, results);
         if rows.last().is_none_or(|r| r.0 != case.motion.name) {
             rows.push((
@@ -146,7 +178,7 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
         if results.is_some() { "" } else { "---:|" },
         "---:|".repeat(names.len())
     )?;
-    let mut misses = Vec::new();
+    let mut misses = map_misses;
     let (mut cases, mut all_mean, mut worst) = (0usize, 0.0f64, (0.0f32, String::new()));
     for (motion, human, worn, cells) in &rows {
         let mut line = format!("| {motion} |");

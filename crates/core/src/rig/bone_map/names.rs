@@ -286,6 +286,12 @@ pub(super) fn is_helper(name: &str) -> bool {
     classify(name).excluded
 }
 
+/// Two joint names that name the same part of the same side (`upperarm01.L`, `upperarm02.L`).
+pub(super) fn names_same_part(a: &str, b: &str) -> bool {
+    let (a, b) = (classify(a), classify(b));
+    a.part.is_some() && a.part == b.part && a.side == b.side
+}
+
 /// A joint named as the end of a chain (a BVH `End Site`, `_end`, `_nub`, `_tip`), not a bone.
 pub(super) fn is_end_site(name: &str) -> bool {
     tokens(name)

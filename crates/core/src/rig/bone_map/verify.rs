@@ -10,7 +10,7 @@
 //! the joint above it taking the bone above (the collar becomes the shoulder), and the map
 //! says so in one line naming the joints.
 
-use super::names::is_helper;
+use super::names::{is_helper, names_same_part};
 use super::*;
 
 /// The first joint of a limb that looks one joint too high, in words, for
@@ -50,8 +50,9 @@ const LIMBS: [(&str, Option<ProfileBone>, [ProfileBone; 3]); 4] = [
 ];
 
 /// A joint inside a limb bone nearer its start than this share of the bone's length carries
-/// the bone itself: the bone's joint is one too high.
-const NEAR_START: f32 = 0.35;
+/// the bone itself: the bone's joint is one too high (a collar is a fifth to two fifths of the
+/// way from the chest's side to the elbow).
+const NEAR_START: f32 = 0.5;
 
 /// Joints closer than this (metres) are one place (a zero-length helper).
 const SAME_PLACE: f32 = 0.005;
@@ -87,8 +88,11 @@ fn first_skip(skeleton: &Skeleton, map: &BoneMap, limb: &[ProfileBone; 3]) -> Op
             cur = skeleton.parents[c];
         }
         path.reverse();
+        // Not a helper (a twist joint), nor a second segment of the same bone
+        // (MakeHuman's upperarm01 → upperarm02).
         let inside = path.into_iter().find(|&m| {
             !is_helper(&skeleton.names[m])
+                && !names_same_part(&skeleton.names[m], &skeleton.names[a])
                 && at(m).distance(at(a)) > SAME_PLACE
                 && at(m).distance(at(b)) > SAME_PLACE
         });
