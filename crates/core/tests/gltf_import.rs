@@ -259,3 +259,183 @@ fn an_uneven_or_mirroring_transform_above_the_skeleton_is_refused_by_name() {
             < 1e-6
     );
 }
+
+/// The built-in slim body with its one primitive cut into `pieces` primitives that share its
+/// vertex buffer, each on a node of its own with a skin of its own over the same joints (as
+/// exporters write a body whose parts have their own materials).
+fn slim_in_pieces(pieces: usize) -> Vec<u8> {
+    use serde_json::json;
+    let path = tangent_core::io::builtin::resolve(std::path::Path::new("builtin:slim")).unwrap();
+    let (mut j, bin) = common::glb_split(&std::fs::read(path).unwrap());
+    let prim = j["meshes"][0]["primitives"][0].clone();
+    let ia = prim["indices"].as_u64().unwrap() as usize;
+    let acc = j["accessors"][ia].clone();
+    let count = acc["count"].as_u64().unwrap() as usize;
+    let per = (count / 3).div_ceil(pieces) * 3;
+    let size = match acc["componentType"].as_u64().unwrap() {
+        5123 => 2,
+        _ => 4,
+    };
+    let node = (0..j["nodes"].as_array().unwrap().len())
+        .find(|&n| j["nodes"][n].get("mesh").is_some())
+        .unwrap();
+    let skin = j["skins"][0].clone();
+    for k in 0..pieces {
+        let start = k * per;
+        if start >= count {
+            break;
+        }
+        let mut a = acc.clone();
+        a["byteOffset"] = json!(acc["byteOffset"].as_u64().unwrap_or(0) as usize + start * size);
+        a["count"] = json!(per.min(count - start));
+        j["accessors"].as_array_mut().unwrap().push(a);
+        let mut p = prim.clone();
+        p["indices"] = json!(j["accessors"].as_array().unwrap().len() - 1);
+        j["meshes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!({"primitives": [p]}));
+        j["skins"].as_array_mut().unwrap().push(skin.clone());
+        let mut nd = j["nodes"][node].clone();
+        nd["mesh"] = json!(j["meshes"].as_array().unwrap().len() - 1);
+        nd["skin"] = json!(j["skins"].as_array().unwrap().len() - 1);
+        j["nodes"].as_array_mut().unwrap().push(nd);
+        let n = j["nodes"].as_array().unwrap().len() - 1;
+        j["scenes"][0]["nodes"]
+            .as_array_mut()
+            .unwrap()
+            .push(json!(n));
+    }
+    // The whole body's node is gone; its pieces stay.
+    j["nodes"][node].as_object_mut().unwrap().remove("mesh");
+    j["nodes"][node].as_object_mut().unwrap().remove("skin");
+    common::glb_join(&j, &bin)
+}
+
+/// Fifty-nine primitives over one vertex buffer: each keeps the vertices its triangles use,
+/// so the body has its own number of vertices, not fifty-nine times it, and copies as fast.
+#[test]
+fn pieces_sharing_one_vertex_buffer_keep_only_their_own_vertices() {
+    let whole = load_gltf(std::path::Path::new(
+        &tangent_core::io::builtin::resolve(std::path::Path::new("builtin:slim")).unwrap(),
+    ))
+    .unwrap();
+    let pieces = parse_gltf(&slim_in_pieces(59), std::path::Path::new("pieces.glb")).unwrap();
+    assert_eq!(pieces.character.meshes.len(), 59);
+    let (v0, v1) = (
+        whole.character.vertex_count(),
+        pieces.character.vertex_count(),
+    );
+    assert_eq!(
+        pieces.character.triangle_count(),
+        whole.character.triangle_count()
+    );
+    // A vertex on the border of two pieces is in both (the cut here runs through the index
+    // order, all over the body): more, but never 59 times as many.
+    assert!(v1 >= v0 && v1 < 2 * v0, "{v1} vertices against {v0}");
+    let (lo0, hi0) = whole.character.rest_bounds();
+    let (lo1, hi1) = pieces.character.rest_bounds();
+    assert!(lo0.distance(lo1) < 1e-6 && hi0.distance(hi1) < 1e-6);
+}
+
+/// A Draco-compressed file is refused by name, not as a broken accessor.
+#[test]
+fn draco_and_meshopt_are_refused_by_name() {
+    for ext in ["KHR_draco_mesh_compression", "EXT_meshopt_compression"] {
+        let text = format!(
+            r#"{{"asset":{{"version":"2.0"}},"extensionsUsed":["{ext}"],"extensionsRequired":["{ext}"],
+            "accessors":[{{"componentType":5126,"count":3,"type":"VEC3"}}],
+            "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0}}}}]}}],"nodes":[{{"mesh":0}}]}}"#
+        );
+        let msg = err_of(text.as_bytes(), "draco.gltf");
+        assert!(msg.contains("draco.gltf") && msg.contains(ext), "{msg}");
+        assert!(msg.contains("without compression"), "{msg}");
+    }
+}
+
+/// A skin and clips without a mesh is an animation library: a motion, refused as a body with
+/// a message that says so.
+#[test]
+fn an_animation_library_is_a_motion_and_not_a_body() {
+    use tangent_core::io::gltf_import::{parse_gltf_for, Need};
+    use tangent_core::io::load;
+    let path = tangent_core::io::builtin::resolve(std::path::Path::new("builtin:walk")).unwrap();
+    let (mut j, bin) = common::glb_split(&std::fs::read(path).unwrap());
+    for n in j["nodes"].as_array_mut().unwrap() {
+        n.as_object_mut().unwrap().remove("mesh");
+    }
+    let bytes = common::glb_join(&j, &bin);
+    let p = std::path::Path::new("library.glb");
+    let msg = parse_gltf(&bytes, p).unwrap_err().to_string();
+    assert!(
+        msg.contains("library.glb") && msg.contains("animation library"),
+        "{msg}"
+    );
+    let asset = parse_gltf_for(&bytes, p, Need::Motion).unwrap();
+    assert!(asset.character.meshes.is_empty());
+    assert_eq!(asset.clips.len(), 1);
+    // Worn by a body as a BVH is.
+    let dir = tempfile::tempdir().unwrap();
+    let file = dir.path().join("library.glb");
+    std::fs::write(&file, &bytes).unwrap();
+    let m = load::load_motion(&file, None).unwrap();
+    assert!(m.clip.frame_count() > 10);
+    assert!(load::load_character(&file).is_err());
+}
+
+/// A VRM's humanoid extension is its bone map, whatever its joints are called.
+#[test]
+fn a_vrm_humanoid_is_the_bone_map() {
+    use serde_json::json;
+    use tangent_core::rig::{BoneMap, ProfileBone};
+    let path = tangent_core::io::builtin::resolve(std::path::Path::new("builtin:slim")).unwrap();
+    let (mut j, bin) = common::glb_split(&std::fs::read(path).unwrap());
+    let names: Vec<String> = j["nodes"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|n| n["name"].as_str().unwrap_or("").to_string())
+        .collect();
+    let detected = load_gltf(
+        &tangent_core::io::builtin::resolve(std::path::Path::new("builtin:slim")).unwrap(),
+    )
+    .unwrap();
+    let sk = &detected.character.skeleton;
+    let map = BoneMap::detect(sk);
+    // The file's map, in VRM 0.x form, on joints renamed to mean nothing.
+    let vrm = [
+        (ProfileBone::Hips, "hips"),
+        (ProfileBone::LeftUpperArm, "leftUpperArm"),
+        (ProfileBone::LeftForearm, "leftLowerArm"),
+        (ProfileBone::RightThigh, "rightUpperLeg"),
+    ];
+    let mut bones = Vec::new();
+    for (b, name) in vrm {
+        let joint = &sk.names[map.get(b).unwrap()];
+        let node = names.iter().position(|n| n == joint).unwrap();
+        bones.push(json!({"bone": name, "node": node}));
+    }
+    for (k, n) in j["nodes"].as_array_mut().unwrap().iter_mut().enumerate() {
+        n["name"] = json!(format!("bone{k}"));
+    }
+    j["extensions"] = json!({"VRM": {"humanoid": {"humanBones": bones}}});
+    let asset = parse_gltf(&common::glb_join(&j, &bin), std::path::Path::new("x.vrm")).unwrap();
+    let got = BoneMap::detect(&asset.character.skeleton);
+    assert_eq!(got.convention, "vrm");
+    for (b, _) in vrm {
+        assert_eq!(
+            got.get(b)
+                .map(|j| asset.character.skeleton.names[j].clone()),
+            map.get(b).map(|j| format!(
+                "bone{}",
+                names.iter().position(|n| *n == sk.names[j]).unwrap()
+            ))
+        );
+    }
+    assert_eq!(got.get(ProfileBone::Head), None, "only the file's bones");
+    assert!(
+        asset.warnings.iter().any(|w| w.contains("VRM 0.x")),
+        "{:?}",
+        asset.warnings
+    );
+}

@@ -916,6 +916,10 @@ impl Importer<'_> {
                         }
                     }
                 }
+                // Primitives that share one vertex buffer (one skin's vertices, each piece of
+                // the body its own index range) keep the vertices their triangles use: the
+                // body is skinned and measured once, not once per piece.
+                drop_unused_vertices(&mut mesh_out);
                 if normals.is_none() || mesh_out.normals.contains(&Vec3::ZERO) {
                     mesh_out.normals = smooth_normals(&mesh_out.positions, &mesh_out.triangles);
                 }
@@ -1206,6 +1210,40 @@ fn guess_mime(bytes: &[u8]) -> &'static str {
 fn transform_normal(a: &Affine3A, n: Vec3) -> Vec3 {
     let inv_t = a.matrix3.inverse().transpose();
     Vec3::from(inv_t * Vec3A::from(n)).normalize_or_zero()
+}
+
+/// Keep only the vertices `mesh`'s triangles use, renumbered in their order; returns how many
+/// were dropped.
+fn drop_unused_vertices(mesh: &mut SkinnedMesh) -> usize {
+    let nv = mesh.positions.len();
+    let mut new_index = vec![u32::MAX; nv];
+    let mut kept: Vec<usize> = Vec::new();
+    for t in &mut mesh.triangles {
+        for v in t.iter_mut() {
+            let old = *v as usize;
+            if new_index[old] == u32::MAX {
+                new_index[old] = kept.len() as u32;
+                kept.push(old);
+            }
+            *v = new_index[old];
+        }
+    }
+    if kept.len() == nv && kept.iter().enumerate().all(|(k, v)| k == *v) {
+        return 0;
+    }
+    fn pick<T: Copy>(values: &mut Vec<T>, kept: &[usize]) {
+        if !values.is_empty() {
+            *values = kept.iter().map(|&v| values[v]).collect();
+        }
+    }
+    pick(&mut mesh.positions, &kept);
+    pick(&mut mesh.normals, &kept);
+    pick(&mut mesh.joints, &kept);
+    pick(&mut mesh.weights, &kept);
+    if let Some(uvs) = &mut mesh.uvs {
+        pick(uvs, &kept);
+    }
+    nv - kept.len()
 }
 
 /// Area-weighted vertex normals.
