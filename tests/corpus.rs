@@ -1,8 +1,12 @@
-//! The copy corpus (`cli::corpus`): every motion in `../shared/data/motions` (CMU, Bandai),
-//! the built-in motions and RobotExpressive's animations, onto every shared and built-in
-//! body. Each pair loads, copies and exports a GLB the Khronos validator accepts; a human
-//! performer's copy keeps the fidelity bounds (mean ≤ 3°, p95 ≤ 8°, no wrung limb) and its
-//! heading. Needs `../shared/data` (skips with a message without it).
+//! The copy corpus (`cli::corpus`): every motion in `../shared/data/motions` (CMU, Bandai)
+//! and `incoming/motions` (BVH from more pipelines, an animation library's clips), the built-in
+//! motions and RobotExpressive's animations, onto every shared, incoming and built-in body.
+//! Each pair loads, copies and exports a GLB the Khronos validator accepts; a human performer's
+//! copy keeps the fidelity bounds (mean ≤ 3°, p95 ≤ 8°, no wrung limb) and its heading; every
+//! copy stands where its performer does (ground within 3 % of leg length where the performer
+//! stands on its floor, hips within 5 %, not tipped over or lying down: `miss`), and no bone
+//! map has a limb one joint off (`map_miss`). Needs `../shared/data` (skips with a message
+//! without it).
 
 use tangent_testkit as common;
 
@@ -53,10 +57,22 @@ fn every_shared_motion_copies_faithfully_onto_every_body_as_a_valid_glb() {
                 ));
             }
         }
+        let p = &copy.placement;
+        let pct = |s: Option<tangent_core::perception::measures::placement::Share>| {
+            s.map_or("–".to_string(), |s| format!("{:.1}", s.p95_pct))
+        };
         writeln!(
             table,
-            "{:<44} {:<40} {:>5.2} {:>5.2} {:>5.2}",
-            case.motion.name, body, copy.mean_deg, copy.p95_deg, copy.tilt_deg
+            "{:<44} {:<40} {:>5.2} {:>5.2} {:>5.2} {:>6} {:>6} {:>5}",
+            case.motion.name,
+            body,
+            copy.mean_deg,
+            copy.p95_deg,
+            copy.tilt_deg,
+            pct(p.ground),
+            pct(p.root_height),
+            p.performer_up
+                .map_or("–".to_string(), |u| format!("{:.1}", u.deg)),
         )
         .unwrap();
         let file = result_file(out.path(), &case.motion.name, &body);
@@ -67,12 +83,14 @@ fn every_shared_motion_copies_faithfully_onto_every_body_as_a_valid_glb() {
     })
     .unwrap();
     println!(
-        "{:<44} {:<40} {:>5} {:>5} {:>5}",
-        "motion", "body", "mean", "p95", "tilt"
+        "{:<44} {:<40} {:>5} {:>5} {:>5} {:>6} {:>6} {:>5}",
+        "motion", "body", "mean", "p95", "tilt", "ground", "hips", "up"
     );
     print!("{table}");
     println!("{cases} pairs, {} exported", files.len());
-    assert!(cases >= 11 * 10, "the corpus shrank to {cases} pairs");
+    // 51 motions (16 of them the incoming files' and the animation library's 15 clips) onto
+    // 14 bodies (4 incoming).
+    assert!(cases >= 51 * 14, "the corpus shrank to {cases} pairs");
     for chunk in files.chunks(40) {
         common::run_validator_many(chunk);
     }

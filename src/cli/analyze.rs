@@ -82,7 +82,7 @@ fn print_fidelity(r: &Report, rows: &[(&str, &tangent_core::retarget::report::Me
         "  fidelity to the performer (bone directions, degrees; heading aligned once at frame 0)"
     );
     println!(
-        "  placement against the performer (95th percentiles, % of leg length: ground where the performer stands on its floor, +floats −sinks; hips over the floor; drift off its path; up: degrees from the world's up in the most upright frames)"
+        "  placement against the performer (95th percentiles, % of leg length: ground where the performer stands on its floor, +floats −sinks; hips off the floor; drift off its path; up: the body's axis from the world's up at rest, degrees)"
     );
     println!(
         "  {:<8} {:>6} {:>6} {:>6} {:>6} {:>7} {:>6} {:>6} {:>5}  worst bones / wrung limbs",
@@ -136,6 +136,13 @@ fn print_fidelity(r: &Report, rows: &[(&str, &tangent_core::retarget::report::Me
     println!(
         "  facing: performer {} at frame 0, source {}, target {}, copy {} at frame 0",
         r.facing.performer, r.facing.source, r.facing.target, r.facing.copy
+    );
+    let deg = |v: Option<f32>| v.map_or("–".to_string(), |d| format!("{d:.0}°"));
+    println!(
+        "  up (the body axis from the world's up): performer {} in its most upright frames, source {} and target {} at rest",
+        deg(r.up.performer),
+        deg(r.up.source),
+        deg(r.up.target)
     );
     println!(
         "  reference: performer {}; source {}; target {}",

@@ -52,7 +52,7 @@ fn builtin_kind(p: &Path) -> Option<Kind> {
     BUILTINS.iter().find(|b| b.0 == name).map(|b| b.1)
 }
 
-/// Put opened files into a scene: a `.bvh` is the motion; of `.glb`/`.gltf` bodies the first of
+/// Put opened files into a scene: a `.bvh` is the motion; of `.glb`/`.gltf`/`.vrm` bodies the first of
 /// two is the source and the second the target, and a single one replaces the body of
 /// `single_body` (the view it was dropped on; the target when unknown).
 pub fn assign(
@@ -65,7 +65,7 @@ pub fn assign(
     for p in paths {
         match ext(p).as_str() {
             "bvh" => out.motion = Some(p.clone()),
-            "glb" | "gltf" => bodies.push(p.clone()),
+            "glb" | "gltf" | "vrm" => bodies.push(p.clone()),
             _ if builtin_kind(p) == Some(Kind::Motion) => out.motion = Some(p.clone()),
             _ if builtin_kind(p) == Some(Kind::Body) => bodies.push(p.clone()),
             _ => return Err(EditorError::NotOpenable { path: p.clone() }),
@@ -191,8 +191,8 @@ fn open_dialog(title: &str, filters: &[(&str, &[&str])]) -> rfd::FileDialog {
     d
 }
 
-const BODY: (&str, &[&str]) = ("glTF body", &["glb", "gltf"]);
-const MOTION: (&str, &[&str]) = ("Motion", &["bvh", "glb", "gltf"]);
+const BODY: (&str, &[&str]) = ("glTF or VRM body", &["glb", "gltf", "vrm"]);
+const MOTION: (&str, &[&str]) = ("Motion", &["bvh", "glb", "gltf", "vrm"]);
 const SESSION: (&str, &[&str]) = ("Tangent session", &["ron"]);
 const MAP: (&str, &[&str]) = ("Bone map", &["ron", "json"]);
 const PRESET: (&str, &[&str]) = ("Preset", &["ron", "json"]);

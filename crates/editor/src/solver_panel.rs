@@ -207,7 +207,7 @@ fn measures_table(state: &EditorState, ui: &mut egui::Ui) {
             ui.label("Solved");
             ui.end_row();
             type Get = fn(&Measures) -> Option<f32>;
-            let rows: [(&str, &str, Get); 10] = [
+            let rows: [(&str, &str, Get); 12] = [
                 ("Penetration", "%", |m| Some(m.penetration_pct)),
                 ("Contact error", "", |m| m.contact_error),
                 ("Pose change", "°", |m| m.pose_change_deg),
@@ -227,6 +227,19 @@ fn measures_table(state: &EditorState, ui: &mut egui::Ui) {
                 }),
                 ("Whole-body tilt", "°", |m| {
                     m.fidelity.as_ref().map(|f| f.tilt_deg)
+                }),
+                // Where it stands against the performer, in leg lengths (floats or sinks).
+                ("Feet off the floor p95", "%", |m| {
+                    m.fidelity
+                        .as_ref()
+                        .and_then(|f| f.placement.ground)
+                        .map(|g| g.p95_pct)
+                }),
+                ("Hips height p95", "%", |m| {
+                    m.fidelity
+                        .as_ref()
+                        .and_then(|f| f.placement.root_height)
+                        .map(|g| g.p95_pct)
                 }),
             ];
             for (name, unit, get) in rows {

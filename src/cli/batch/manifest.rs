@@ -53,8 +53,8 @@ impl Role {
     /// The file extensions a folder or a wildcard picks for this list.
     fn extensions(self) -> &'static [&'static str] {
         match self {
-            Role::Motion => &["bvh", "glb", "gltf"],
-            Role::Source | Role::Target => &["glb", "gltf"],
+            Role::Motion => &["bvh", "glb", "gltf", "vrm"],
+            Role::Source | Role::Target => &["glb", "gltf", "vrm"],
         }
     }
 

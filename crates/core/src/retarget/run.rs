@@ -7,7 +7,7 @@ use super::problem::{
 };
 use super::reach::GivenUp;
 use super::report::{contact_pairs, measure_source, measure_target, Measures, SourceSide};
-use super::scene::{Facing, References, Scene};
+use super::scene::{Facing, References, Scene, Ups};
 use super::solver::{solve, Progress, SolveResult};
 use crate::perception::measures::contact::arm_radius;
 use crate::perception::measures::penetration::{ArmParts, PenetrationSettings};
@@ -36,6 +36,8 @@ pub struct Report {
     pub do_no_harm: Option<HarmReport>,
     /// Which way the performer, the bodies and the copy face.
     pub facing: Facing,
+    /// How far the performer and the bodies stand from the world's up.
+    pub up: Ups,
     /// The reference pose each skeleton's rotations are measured from.
     pub references: References,
     /// What a user should know about this scene (odd skeletons, references).
@@ -187,6 +189,7 @@ pub fn measure_perceived(
         do_no_harm: None,
         given_up: given_up.clone(),
         facing: scene.facing(),
+        up: scene.ups(),
         references: scene.references(),
         notes: scene
             .notes

@@ -296,6 +296,15 @@ pub struct Facing {
     pub copy: String,
 }
 
+/// How far each skeleton's body axis is from the world's up (degrees, `rig::upright`): the
+/// performer in its most upright frames, the bodies at rest. `None` without a torso.
+#[derive(Clone, Debug, Serialize)]
+pub struct Ups {
+    pub performer: Option<f32>,
+    pub source: Option<f32>,
+    pub target: Option<f32>,
+}
+
 /// What reference pose each skeleton's rotations are measured from, in words.
 #[derive(Clone, Debug, Serialize)]
 pub struct References {
@@ -723,6 +732,17 @@ impl Scene {
             source: rest(&self.source_reference),
             target: rest(&self.target_reference),
             copy: facing_of(&first(&self.target.skeleton, &self.copy), &self.target_map),
+        }
+    }
+
+    /// How far the performer and the bodies stand from the world's up.
+    pub fn ups(&self) -> Ups {
+        use crate::rig::upright::{clip_up, rest_up};
+        let p = self.performance();
+        Ups {
+            performer: clip_up(p.skeleton, p.map, p.clip).map(|u| u.deg),
+            source: rest_up(&self.source.skeleton, &self.source_map).map(|u| u.deg),
+            target: rest_up(&self.target.skeleton, &self.target_map).map(|u| u.deg),
         }
     }
 
