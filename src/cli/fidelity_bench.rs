@@ -7,6 +7,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tangent_core::perception::measures::fidelity::{fidelity, Fidelity};
+use tangent_core::perception::measures::placement;
 
 /// The bounds a human performer's copy must keep (degrees): mean and 95th percentile of the
 /// bone direction error, over every bone and frame.
@@ -263,11 +264,25 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
         out,
         "Mean / 95th percentile of the bone direction error against the performer, degrees, \
          over every compared bone and frame (METHOD.md §6 beside, `perception::measures::fidelity`); \
-         W marks a wrung limb (twist off by more than 90°). Rows: motions (BVH worn by \
-         `{}` first, glTF motions played by their own body); columns: target bodies; \
-         \"worn\" is the motion on its wearer. Bounds for human performers: mean ≤ {MEAN_BOUND}°, \
-         p95 ≤ {P95_BOUND}°, no wrung limb.\n",
-        corpus::BVH_WEARER
+         W marks a wrung limb (twist off by more than 90°). Rows: motions (BVH and animation \
+         libraries worn by `{}` first, glTF motions played by their own body); columns: target \
+         bodies; \"worn\" is the motion on its wearer. Bounds for human performers: mean ≤ \
+         {MEAN_BOUND}°, p95 ≤ {P95_BOUND}°, no wrung limb.\n\n\
+         Where each copy stands (`perception::measures::placement`), the worst of the row's \
+         bodies (worn included), 95th percentiles in per cent of leg length: **ground**, the \
+         feet off the floor (each side against its own floor) over the frames the performer \
+         stands on its floor; **root**, the hips' height over their standing height where the \
+         performer's feet are off the floor. **up**: the performer's body axis from the world's \
+         up in its most upright frames / the worst body's at rest, degrees. Bounds for every \
+         performer: ground ≤ {}%, root ≤ {}%, up ≤ {}° (a performer lying down in every frame \
+         only where its rest pose does not stand either), whole-body tilt ≤ {}°, drift ≤ {}% \
+         of the hip height; and no bone map with a limb one joint off.\n",
+        corpus::BVH_WEARER,
+        placement::GROUND_BOUND_PCT,
+        placement::ROOT_BOUND_PCT,
+        placement::UP_BOUND_DEG,
+        tangent_core::perception::measures::fidelity::TILT_BOUND_DEG,
+        placement::DRIFT_BOUND_PCT,
     )?;
     writeln!(out, "{table}")?;
     writeln!(

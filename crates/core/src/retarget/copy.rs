@@ -222,9 +222,13 @@ pub fn copy_with_references(
     let mut out = Clip::rest(target, frames, clip.fps, &clip.name);
     let nt = target.len();
     let ns = source.len();
+    // Per frame: where the hips joint goes before its height is fitted (world), the inverse of
+    // its parent's transform, and the lift the fit asks for (metres).
+    let mut placed = vec![(Vec3::ZERO, Affine3A::IDENTITY, 0.0f32); frames];
     out.rotations
         .par_chunks_mut(nt)
         .zip(out.translations.par_chunks_mut(nt))
+        .zip(placed.par_iter_mut())
         .enumerate()
         .for_each_init(
             || {
@@ -235,7 +239,7 @@ pub fn copy_with_references(
                     vec![Affine3A::IDENTITY; nt],
                 )
             },
-            |(src_g, src_rot, tgt_rot, tgt_g), (f, (rot, tr))| {
+            |(src_g, src_rot, tgt_rot, tgt_g), (f, ((rot, tr), place))| {
                 crate::rig::fk::global_pose_into(
                     source,
                     clip.rotations_at(f),
@@ -275,7 +279,7 @@ pub fn copy_with_references(
                     .reference
                     .pelvis_at(Vec3::from(src_g[src.hips].translation), src_rot[src.hips]);
                 let want_pelvis = tgt_rest_pelvis + turn * (p - src_rest_pelvis) * scale;
-                let mut want = want_pelvis - tgt_rot[tgt.hips] * tgt.side.reference.pelvis_local;
+                let want = want_pelvis - tgt_rot[tgt.hips] * tgt.side.reference.pelvis_local;
                 crate::rig::fk::global_pose_into(target, rot, tr, tgt_g);
                 let parent = target.parents[tgt.hips]
                     .map(|p| tgt_g[p])
@@ -302,12 +306,52 @@ pub fn copy_with_references(
                     }
                     _ => air,
                 };
-                if lift.is_finite() {
-                    want.y += lift;
-                    tr[tgt.hips] = parent.inverse().transform_point3(want);
-                }
+                *place = (
+                    want,
+                    parent.inverse(),
+                    if lift.is_finite() { lift } else { 0.0 },
+                );
             },
         );
+    // The lift, smoothed in time: the lowest foot joint passes from one foot (or heel) to the
+    // other with a kink, which every joint above would take as an acceleration. It stays within
+    // `LIFT_HOLD` leg lengths of the fit (a landing is fast).
+    let raw: Vec<f32> = placed.iter().map(|p| p.2).collect();
+    let smoothed = smooth(&raw, LIFT_SMOOTHING_S * clip.fps);
+    let hold = LIFT_HOLD * legs[1];
+    for (f, (want, parent_inv, lift)) in placed.iter().enumerate() {
+        let lift = smoothed[f].clamp(lift - hold, lift + hold);
+        out.translations_at_mut(f)[tgt.hips] = parent_inv.transform_point3(*want + Vec3::Y * lift);
+    }
     out.animated_translation[tgt.hips] = true;
     Ok(out)
+}
+
+/// The lift's smoothing (seconds: the Gaussian's standard deviation).
+const LIFT_SMOOTHING_S: f32 = 0.08;
+/// How far the smoothed lift may leave the fit (leg lengths).
+const LIFT_HOLD: f32 = 0.01;
+
+/// `values` smoothed by a Gaussian of `sigma` frames (as they are under half a frame), the ends
+/// held.
+fn smooth(values: &[f32], sigma: f32) -> Vec<f32> {
+    if !(sigma >= 0.5) || values.len() < 3 {
+        return values.to_vec();
+    }
+    let reach = (3.0 * sigma).ceil() as isize;
+    let kernel: Vec<f32> = (-reach..=reach)
+        .map(|k| (-0.5 * (k as f32 / sigma).powi(2)).exp())
+        .collect();
+    let n = values.len() as isize;
+    (0..n)
+        .map(|f| {
+            let (mut sum, mut weight) = (0.0f32, 0.0f32);
+            for (i, k) in (-reach..=reach).enumerate() {
+                let at = (f + k).clamp(0, n - 1) as usize;
+                sum += kernel[i] * values[at];
+                weight += kernel[i];
+            }
+            sum / weight
+        })
+        .collect()
 }

@@ -408,23 +408,44 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
     let Some(first) = collapsed.iter().position(|c| !c) else {
         return None;
     };
-    // Heading: the turn about +Y that best takes the result's torso, upper arms and thighs
-    // onto the performer's at the first frame measured (each bone's horizontal part, so a bone standing up counts
-    // little). The line between the thighs alone points anywhere once the body lies down.
+    // Heading: the turn about +Y taking the result's hips (the line between the thighs, made
+    // horizontal) onto the performer's at the first frame measured, where both stand upright
+    // with that line level. A body lying down has that line pointing anywhere: then the turn
+    // that best takes the result's torso, upper arms and thighs onto the performer's (each
+    // bone's horizontal part; hands, feet and the head keep their rig's own angles, and the
+    // bones below a knee or an elbow follow whatever is above them).
     let mut s0 = scratch();
     pose(&mut s0, first);
-    let heading = {
-        let (mut sin, mut cos) = (0.0f32, 0.0f32);
-        // Hands, feet and the head keep their rig's own angles, and the bones below a knee or
-        // an elbow follow whatever is above them.
-        for b in bones.iter().filter(|b| HEADING_BONES.contains(&b.name)) {
-            let flat = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
-            let p = flat(b.axis[0].vector_in(&s0.global[0]).normalize_or_zero());
-            let r = flat(b.axis[1].vector_in(&s0.global[1]).normalize_or_zero());
-            sin += r.cross(p).y;
-            cos += r.dot(p);
+    let hips_line = [0, 1].map(|k| {
+        let map = sides[k].map;
+        let at = |b| {
+            map.get(b)
+                .map(|j: usize| Vec3::from(s0.global[k][j].translation))
+        };
+        let upright = BoneAxis::torso(sides[k].skeleton, map)
+            .and_then(|t| t.vector_in(&s0.global[k]).try_normalize())
+            .is_some_and(|u| u.y > 0.8);
+        match (at(ProfileBone::LeftThigh), at(ProfileBone::RightThigh)) {
+            (Some(l), Some(r)) if upright && (l - r).y.abs() < 0.5 * (l - r).length() => {
+                let left = Vec3::new(l.x - r.x, 0.0, l.z - r.z);
+                left.try_normalize().map(|l| l.cross(Vec3::Y))
+            }
+            _ => None,
         }
-        Quat::from_rotation_y(sin.atan2(cos))
+    });
+    let heading = match hips_line {
+        [Some(p), Some(r)] => Quat::from_rotation_arc(r, p),
+        _ => {
+            let (mut sin, mut cos) = (0.0f32, 0.0f32);
+            for b in bones.iter().filter(|b| HEADING_BONES.contains(&b.name)) {
+                let flat = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
+                let p = flat(b.axis[0].vector_in(&s0.global[0]).normalize_or_zero());
+                let r = flat(b.axis[1].vector_in(&s0.global[1]).normalize_or_zero());
+                sin += r.cross(p).y;
+                cos += r.dot(p);
+            }
+            Quat::from_rotation_y(sin.atan2(cos))
+        }
     };
     let feet = sides.map(|s| Feet::of(s.map, &s.reference.positions));
     let measured: Vec<usize> = (0..frames).filter(|f| !collapsed[*f]).collect();
