@@ -243,7 +243,22 @@ fn measures_table(state: &EditorState, ui: &mut egui::Ui) {
                 }),
             ];
             for (name, unit, get) in rows {
-                ui.label(name);
+                let help = match name {
+                    "Feet off the floor p95" => Some(
+                        "the lowest foot over the floor against the performer's, in % of leg \
+                         length, over the frames the performer stands on its floor",
+                    ),
+                    "Hips height p95" => Some(
+                        "the hips over the floor against the performer's, in % of leg length, \
+                         over the frames the performer's feet leave its floor (– when they \
+                         never do)",
+                    ),
+                    _ => None,
+                };
+                let label = ui.label(name);
+                if let Some(help) = help {
+                    label.on_hover_text(help);
+                }
                 let cell = |ui: &mut egui::Ui, m: Option<&Measures>, key: &str| {
                     let text = match m.and_then(get) {
                         Some(v) => format!("{v:.2}{unit}"),

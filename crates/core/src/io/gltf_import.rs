@@ -1216,20 +1216,22 @@ fn transform_normal(a: &Affine3A, n: Vec3) -> Vec3 {
 /// were dropped.
 fn drop_unused_vertices(mesh: &mut SkinnedMesh) -> usize {
     let nv = mesh.positions.len();
-    let mut new_index = vec![u32::MAX; nv];
-    let mut kept: Vec<usize> = Vec::new();
-    for t in &mut mesh.triangles {
-        for v in t.iter_mut() {
-            let old = *v as usize;
-            if new_index[old] == u32::MAX {
-                new_index[old] = kept.len() as u32;
-                kept.push(old);
-            }
-            *v = new_index[old];
-        }
+    let mut used = vec![false; nv];
+    for &v in mesh.triangles.iter().flatten() {
+        used[v as usize] = true;
     }
-    if kept.len() == nv && kept.iter().enumerate().all(|(k, v)| k == *v) {
+    let kept: Vec<usize> = (0..nv).filter(|&v| used[v]).collect();
+    if kept.len() == nv {
         return 0;
+    }
+    // The kept vertices keep their order, so a file whose vertices are all used reads as
+    // written and one that shares a buffer reads as its own slice of it.
+    let mut new_index = vec![u32::MAX; nv];
+    for (k, &v) in kept.iter().enumerate() {
+        new_index[v] = k as u32;
+    }
+    for v in mesh.triangles.iter_mut().flatten() {
+        *v = new_index[*v as usize];
     }
     fn pick<T: Copy>(values: &mut Vec<T>, kept: &[usize]) {
         if !values.is_empty() {

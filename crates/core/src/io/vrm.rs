@@ -94,9 +94,12 @@ pub fn profile_bone(vrm: &str) -> Option<ProfileBone> {
     })
 }
 
-/// The humanoid of a glTF's JSON, if it has one: the version and, per profile bone, the node
-/// that plays it. An extension that is not the shape VRM gives is an error in words.
-pub fn humanoid(json: &[u8]) -> Result<Option<(Version, Vec<(ProfileBone, usize)>)>, String> {
+/// A VRM humanoid: the version that wrote it and, per profile bone, the glTF node that plays it.
+pub type Humanoid = (Version, Vec<(ProfileBone, usize)>);
+
+/// The humanoid of a glTF's JSON, if it has one. An extension that is not the shape VRM gives
+/// is an error in words.
+pub fn humanoid(json: &[u8]) -> Result<Option<Humanoid>, String> {
     let probe: Probe = serde_json::from_slice(json)
         .map_err(|e| format!("the VRM humanoid extension is not what VRM writes: {e}"))?;
     let Extensions { vrm0, vrm1 } = probe.extensions;

@@ -405,9 +405,7 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
             },
         )
         .collect();
-    let Some(first) = collapsed.iter().position(|c| !c) else {
-        return None;
-    };
+    let first = collapsed.iter().position(|c| !c)?;
     // Heading: the turn about +Y taking the result's hips (the line between the thighs, made
     // horizontal) onto the performer's at the first frame measured, where both stand upright
     // with that line level. A body lying down has that line pointing anywhere: then the turn
