@@ -185,3 +185,52 @@ fn analyze_reports_the_measures_of_source_and_copy_on_the_default_scene() {
             > r["source"]["penetration_pct"].as_f64().unwrap()
     );
 }
+
+#[test]
+fn inspect_says_the_units_and_up_it_decided_for_a_gltf_and_why() {
+    use common::gltf_spelling::{respell_gltf, GltfSpelling};
+    let dir = tempfile::tempdir().unwrap();
+    let slim = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/characters/slim.glb");
+    let conventions = |path: &Path| -> Vec<String> {
+        let out = tangent(&["inspect", path.to_str().unwrap(), "--json"]);
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+        v["conventions"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|c| c.as_str().unwrap().to_string())
+            .collect()
+    };
+    let plain = conventions(&slim);
+    assert!(
+        plain[0].starts_with("units: metres, as glTF is")
+            && plain[1].starts_with("up: +Y, as glTF is"),
+        "{plain:?}"
+    );
+    // Lying along Z at a hundred times its size: scaled to metres and stood up, each said.
+    let odd = respell_gltf(
+        &slim,
+        &GltfSpelling {
+            reverse_nodes: false,
+            armature: glam::Quat::from_rotation_x(std::f32::consts::FRAC_PI_2),
+            armature_scale: 100.0,
+            compensate: false,
+        },
+        dir.path(),
+        "slim_z_up_cm",
+    );
+    let odd = conventions(&odd);
+    assert!(
+        odd[0].starts_with("units: centimetres") && odd[0].contains("scaled to metres"),
+        "{odd:?}"
+    );
+    assert!(
+        odd[1].starts_with("up: +Z") && odd[1].contains("turned to Y up"),
+        "{odd:?}"
+    );
+}

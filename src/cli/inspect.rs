@@ -95,6 +95,8 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
             } else {
                 load::load_character(file)?
             };
+            conventions.push(format!("units: {}", a.decisions.units));
+            conventions.push(format!("up: {}", a.decisions.up));
             let kind = if a.character.meshes.is_empty() {
                 "motion"
             } else {

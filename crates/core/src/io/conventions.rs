@@ -303,8 +303,7 @@ const GLTF_TOO_BIG: f32 = 20.0;
 
 /// … and a rest pose that is a T- or A-pose along another axis is stood up. A glTF's clips are
 /// not asked: a motion of lying down is a motion, not an axis.
-pub fn stand_gltf(character: &mut Character, clips: &mut [Clip]) -> Vec<String> {
-    let mut out = Vec::new();
+pub fn stand_gltf(character: &mut Character, clips: &mut [Clip]) -> Decisions {
     let sk = &character.skeleton;
     let offsets: Vec<Vec3> = (0..sk.len())
         .map(|j| match sk.parents[j] {
@@ -313,38 +312,67 @@ pub fn stand_gltf(character: &mut Character, clips: &mut [Clip]) -> Vec<String> 
         })
         .collect();
     let span = longest_path(&sk.parents, &offsets);
+    let mut decided = Decisions::default();
     let mut scale = 1.0f32;
-    if span > GLTF_TOO_BIG {
-        let (units, why) = decide_units(span);
-        if units != Units::Metres {
-            scale = units.metres();
-            out.push(format!(
-                "units: {} (a glTF should be metres): {why}; scaled to metres",
-                units.name()
-            ));
-        }
-    }
+    let (units, why) = decide_units(span);
+    decided.units = if span > GLTF_TOO_BIG && units != Units::Metres {
+        scale = units.metres();
+        let line = format!(
+            "{} (a glTF should be metres): {why}; scaled to metres",
+            units.name()
+        );
+        decided.changed.push(format!("units: {line}"));
+        line
+    } else {
+        format!(
+            "metres, as glTF is: the longest path through the skeleton (a hand to the opposite foot) is {span:.2} m (a person's is about {HUMAN_SPAN} m; only over {GLTF_TOO_BIG:.0} m is it read as another unit)"
+        )
+    };
     let map = standing_map(sk).unwrap_or_else(|| BoneMap::detect(sk));
     let mut turn = Quat::IDENTITY;
-    if let Some(torso) = BoneAxis::torso(sk, &map) {
-        let rest: Vec<Vec3> = (0..sk.len()).map(|j| sk.rest_position(j)).collect();
-        if let Some((axis, true)) = pose_axis(&torso, &map, &rest) {
+    let rest: Vec<Vec3> = (0..sk.len()).map(|j| sk.rest_position(j)).collect();
+    decided.up = match BoneAxis::torso(sk, &map).map(|t| pose_axis(&t, &map, &rest)) {
+        None => "+Y, as glTF is: no torso is mapped to tell otherwise".to_string(),
+        Some(None) => "+Y, as glTF is: the rest pose has no hips to tell otherwise".to_string(),
+        Some(Some((_, false))) => {
+            "+Y, as glTF is: the rest pose is no straight body (no feet, or bent) to tell otherwise"
+                .to_string()
+        }
+        Some(Some((axis, true))) => {
             let (a, off) = Axis::nearest(axis);
-            if a != Axis::PosY && off <= SNAP_DEG && arms_across(&map, &rest, axis) {
+            if a == Axis::PosY {
+                format!("+Y, as glTF is: the rest pose stands along +Y ({off:.0}° off)")
+            } else if off <= SNAP_DEG && arms_across(&map, &rest, axis) {
                 turn = a.to_y_up();
-                out.push(format!(
-                    "up: {} (a glTF should be Y up): the rest pose stands along {} ({off:.0}° off), a T- or A-pose; turned to Y up",
+                let line = format!(
+                    "{} (a glTF should be Y up): the rest pose stands along {} ({off:.0}° off), a T- or A-pose; turned to Y up",
                     a.name(),
                     a.name()
-                ));
+                );
+                decided.changed.push(format!("up: {line}"));
+                line
+            } else {
+                format!(
+                    "+Y, as glTF is: the rest pose lies along {} ({off:.0}° off) but is no T- or A-pose with its arms out, so it is taken as posed, not turned",
+                    a.name()
+                )
             }
         }
-    }
+    };
     if scale != 1.0 || turn != Quat::IDENTITY {
         let m = Affine3A::from_scale_rotation_translation(Vec3::splat(scale), turn, Vec3::ZERO);
         place(character, clips, m);
     }
-    out
+    decided
+}
+
+/// What an importer decided about a file's units and up axis, each with its reason in words
+/// (shown by `tangent inspect`), and the lines for what it changed (the file's warnings).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Decisions {
+    pub units: String,
+    pub up: String,
+    pub changed: Vec<String>,
 }
 
 /// Put a character and its clips under `m` (a turn and a uniform scale about the origin): its

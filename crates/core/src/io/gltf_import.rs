@@ -20,6 +20,8 @@ pub struct GltfAsset {
     pub clips: Vec<Clip>,
     /// Things the importer skipped or changed (shown by `tangent inspect`).
     pub warnings: Vec<String>,
+    /// The units and up axis the importer decided, and why.
+    pub decisions: super::conventions::Decisions,
 }
 
 /// What the caller needs the file to hold.
@@ -556,12 +558,13 @@ impl Importer<'_> {
         };
         let mut clips = clips;
         // A body exported in centimetres, or lying along Z, is scaled and stood up.
-        let conventions = super::conventions::stand_gltf(&mut character, &mut clips);
-        self.warnings.extend(conventions);
+        let decisions = super::conventions::stand_gltf(&mut character, &mut clips);
+        self.warnings.extend(decisions.changed.iter().cloned());
         Ok(GltfAsset {
             character,
             clips,
             warnings: self.warnings,
+            decisions,
         })
     }
 
