@@ -13,6 +13,17 @@ fn tangent(args: &[&str]) -> Output {
         .expect("run tangent")
 }
 
+/// `tangent inspect <path> --json`, which must succeed.
+fn inspect_json(path: &Path) -> serde_json::Value {
+    let out = tangent(&["inspect", path.to_str().unwrap(), "--json"]);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    serde_json::from_slice(&out.stdout).unwrap()
+}
+
 /// The command fails with one error line that names `file` and contains `what`.
 fn fails_naming(args: &[&str], file: &str, what: &str) {
     let out = tangent(args);
@@ -77,13 +88,7 @@ fn inspect_json_reports_joints_meshes_animations_and_the_bone_map() {
     let Some(path) = common::character("CesiumMan.glb") else {
         return;
     };
-    let out = tangent(&["inspect", path.to_str().unwrap(), "--json"]);
-    assert!(
-        out.status.success(),
-        "{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
+    let v = inspect_json(&path);
     assert_eq!(v["joints"].as_array().unwrap().len(), 19);
     assert_eq!(v["vertices"], 3273);
     assert_eq!(v["animations"][0]["frames"].as_u64().unwrap(), 48);
@@ -192,14 +197,7 @@ fn inspect_says_the_units_and_up_it_decided_for_a_gltf_and_why() {
     let dir = tempfile::tempdir().unwrap();
     let slim = Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/characters/slim.glb");
     let conventions = |path: &Path| -> Vec<String> {
-        let out = tangent(&["inspect", path.to_str().unwrap(), "--json"]);
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
-        let v: serde_json::Value = serde_json::from_slice(&out.stdout).unwrap();
-        v["conventions"]
+        inspect_json(path)["conventions"]
             .as_array()
             .unwrap()
             .iter()

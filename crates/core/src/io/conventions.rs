@@ -211,25 +211,14 @@ pub fn decide_up(
         }
     }
     let clip = clip.filter(|c| c.frame_count() > 0)?;
-    let mut g = vec![Affine3A::IDENTITY; skeleton.len()];
-    let mut p = vec![Vec3::ZERO; skeleton.len()];
     let mut sum = Vec3::ZERO;
     let mut count = 0usize;
-    for f in 0..clip.frame_count() {
-        fk::global_pose_into(
-            skeleton,
-            clip.rotations_at(f),
-            clip.translations_at(f),
-            &mut g,
-        );
-        for (q, m) in p.iter_mut().zip(&g) {
-            *q = Vec3::from(m.translation);
-        }
-        if let Some((a, _)) = pose_axis(&torso, map, &p) {
+    fk::for_each_frame_positions(skeleton, clip, |_, p| {
+        if let Some((a, _)) = pose_axis(&torso, map, p) {
             sum += a;
             count += 1;
         }
-    }
+    });
     if count == 0 {
         return None;
     }

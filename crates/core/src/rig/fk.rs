@@ -36,6 +36,29 @@ pub fn global_pose(skeleton: &Skeleton, clip: &Clip, frame: usize) -> Vec<Affine
     out
 }
 
+/// Each frame of `clip` in turn, as joint positions (world, metres): `visit(frame, positions)`,
+/// the buffers reused from frame to frame.
+pub fn for_each_frame_positions(
+    skeleton: &Skeleton,
+    clip: &Clip,
+    mut visit: impl FnMut(usize, &[Vec3]),
+) {
+    let mut g = vec![Affine3A::IDENTITY; skeleton.len()];
+    let mut p = vec![Vec3::ZERO; skeleton.len()];
+    for f in 0..clip.frame_count() {
+        global_pose_into(
+            skeleton,
+            clip.rotations_at(f),
+            clip.translations_at(f),
+            &mut g,
+        );
+        for (q, m) in p.iter_mut().zip(&g) {
+            *q = Vec3::from(m.translation);
+        }
+        visit(f, &p);
+    }
+}
+
 /// Skinning matrices `global · inverse_bind` for a global pose (world at bind to world posed).
 pub fn skin_matrices_into(skeleton: &Skeleton, global: &[Affine3A], out: &mut [Affine3A]) {
     for j in 0..skeleton.len() {

@@ -135,22 +135,9 @@ impl Feet {
 
     /// [`Feet::level`] of every frame of a clip.
     pub fn level_per_frame(&self, skeleton: &Skeleton, clip: &Clip) -> Vec<f32> {
-        let mut g = vec![Affine3A::IDENTITY; skeleton.len()];
-        let mut p = vec![Vec3::ZERO; skeleton.len()];
-        (0..clip.frame_count())
-            .map(|f| {
-                fk::global_pose_into(
-                    skeleton,
-                    clip.rotations_at(f),
-                    clip.translations_at(f),
-                    &mut g,
-                );
-                for (q, m) in p.iter_mut().zip(&g) {
-                    *q = Vec3::from(m.translation);
-                }
-                self.level(&p)
-            })
-            .collect()
+        let mut out = Vec::with_capacity(clip.frame_count());
+        fk::for_each_frame_positions(skeleton, clip, |_, p| out.push(self.level(p)));
+        out
     }
 }
 

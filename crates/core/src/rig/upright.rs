@@ -16,7 +16,7 @@
 use super::bone_axis::BoneAxis;
 use super::floor::hip_joints;
 use super::{fk, BoneMap, Clip, ProfileBone, Skeleton};
-use glam::{Affine3A, Vec3};
+use glam::Vec3;
 use serde::Serialize;
 
 /// A pose is a straight body when its torso and legs are further apart than this (degrees): a
@@ -79,22 +79,11 @@ fn clip_axes(skeleton: &Skeleton, map: &BoneMap, clip: &Clip) -> Vec<Vec3> {
     let Some(torso) = BoneAxis::torso(skeleton, map) else {
         return Vec::new();
     };
-    let mut g = vec![Affine3A::IDENTITY; skeleton.len()];
-    let mut p = vec![Vec3::ZERO; skeleton.len()];
-    (0..clip.frame_count())
-        .filter_map(|f| {
-            fk::global_pose_into(
-                skeleton,
-                clip.rotations_at(f),
-                clip.translations_at(f),
-                &mut g,
-            );
-            for (q, m) in p.iter_mut().zip(&g) {
-                *q = Vec3::from(m.translation);
-            }
-            pose_axis(&torso, map, &p).map(|(a, _)| a)
-        })
-        .collect()
+    let mut out = Vec::with_capacity(clip.frame_count());
+    fk::for_each_frame_positions(skeleton, clip, |_, p| {
+        out.extend(pose_axis(&torso, map, p).map(|(a, _)| a));
+    });
+    out
 }
 
 fn from_up_deg(axis: Vec3) -> f32 {
