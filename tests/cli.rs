@@ -232,3 +232,28 @@ fn inspect_says_the_units_and_up_it_decided_for_a_gltf_and_why() {
         "{odd:?}"
     );
 }
+
+#[test]
+fn inspect_shows_what_the_bvh_importer_skipped() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("trail.bvh");
+    // One frame, then a key-frame table as QAvimator writes it.
+    std::fs::write(
+        &path,
+        "HIERARCHY\nROOT Hips\n{\n OFFSET 0 0 0\n CHANNELS 6 Xposition Yposition Zposition Zrotation Xrotation Yrotation\n JOINT Spine\n {\n  OFFSET 0 10 0\n  CHANNELS 3 Zrotation Xrotation Yrotation\n  End Site\n  {\n   OFFSET 0 10 0\n  }\n }\n}\nMOTION\nFrames: 1\nFrame Time: 0.033\n0 90 0 0 0 0 0 0 0\n2 12 40\n0\n",
+    )
+    .unwrap();
+    let v = inspect_json(&path);
+    let warnings: Vec<&str> = v["warnings"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|w| w.as_str().unwrap())
+        .collect();
+    assert!(
+        warnings
+            .iter()
+            .any(|w| w.contains("2 lines after the 1 frames") && w.contains("ignored")),
+        "{warnings:?}"
+    );
+}

@@ -42,7 +42,7 @@ pub struct BatchArgs {
     /// wildcards or builtin:NAME.
     #[arg(long, value_delimiter = ',')]
     pub source: Vec<PathBuf>,
-    /// Motions (.bvh, .glb, .gltf): files, folders (their motion files, not below), wildcards
+    /// Motions (.bvh, .glb, .gltf, .vrm): files, folders (their motion files, not below), wildcards
     /// or builtin:NAME.
     #[arg(long, value_delimiter = ',')]
     pub motions: Vec<PathBuf>,

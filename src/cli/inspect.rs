@@ -7,7 +7,7 @@ use tangent_core::rig::{BoneMap, Character, Clip};
 
 #[derive(clap::Args, Debug)]
 pub struct InspectArgs {
-    /// A character (.glb/.gltf), a motion (.bvh), `builtin:NAME`, or `builtin` to list them.
+    /// A character (.glb, .gltf, .vrm), a motion (.bvh, or a glTF animation library), `builtin:NAME`, or `builtin` to list them.
     pub file: PathBuf,
     /// Print JSON instead of text.
     #[arg(long)]
@@ -80,7 +80,7 @@ pub fn inspect(file: &std::path::Path) -> anyhow::Result<(Inspection, Character,
             let (performer, clip, decided) = tangent_core::io::bvh::load_bvh(file)?;
             conventions.push(format!("units: {}", decided.units));
             conventions.push(format!("up: {}", decided.up));
-            (performer, vec![clip], vec![], "motion")
+            (performer, vec![clip], decided.notes, "motion")
         } else {
             // A glTF without a mesh is an animation library: listed as a motion. Anything not a
             // glTF is refused as a character is, naming its extension.

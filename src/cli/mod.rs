@@ -86,16 +86,16 @@ pub enum Command {
 /// Files that make a scene, shared by `retarget` and `render`.
 #[derive(clap::Args, Debug, Clone)]
 pub struct SceneArgs {
-    /// The skinned body whose motion is retargeted (.glb/.gltf).
+    /// The skinned body whose motion is retargeted (.glb, .gltf, .vrm).
     #[arg(long)]
     pub source: PathBuf,
-    /// A motion for the source to wear first (.bvh, .glb, .gltf).
+    /// A motion for the source to wear first (.bvh, .glb, .gltf, .vrm).
     #[arg(long)]
     pub motion: Option<PathBuf>,
     /// Which glTF animation to use (default: the first).
     #[arg(long)]
     pub animation: Option<String>,
-    /// The body that receives the motion (.glb/.gltf).
+    /// The body that receives the motion (.glb, .gltf, .vrm).
     #[arg(long)]
     pub target: PathBuf,
     /// Bone map file (RON or JSON) for the source, instead of automatic detection.
@@ -115,6 +115,15 @@ pub struct SceneArgs {
     /// pose or bind pose).
     #[arg(long)]
     pub rest_as_is: bool,
+    /// The motion BVH's length unit (m, cm, mm or in) where the one decided from its skeleton
+    /// is wrong (`tangent inspect` says what it decided and why).
+    #[arg(long, value_name = "UNIT", value_parser = parse_units)]
+    pub motion_units: Option<tangent_core::io::conventions::Units>,
+}
+
+fn parse_units(text: &str) -> Result<tangent_core::io::conventions::Units, String> {
+    tangent_core::io::conventions::Units::parse(text)
+        .ok_or_else(|| format!("'{text}' is no unit: give m, cm, mm or in"))
 }
 
 impl SceneArgs {
@@ -130,6 +139,7 @@ impl SceneArgs {
             target_map: None,
             rest_frame: None,
             rest_as_is: false,
+            motion_units: None,
         }
     }
 
@@ -147,6 +157,7 @@ impl SceneArgs {
                 (None, true) => tangent_core::rig::RestChoice::AsIs,
                 (None, false) => tangent_core::rig::RestChoice::Auto,
             },
+            motion_units: self.motion_units,
         }
     }
 }

@@ -428,7 +428,7 @@ fn lines_after_the_declared_frames_are_ignored_with_a_note() {
         decided
             .notes
             .iter()
-            .any(|n| n.contains("1 line after the 1 frames")),
+            .any(|n| n.contains("1 line after the 1 frames") && n.contains("miscount")),
         "{decided:?}"
     );
     let qavimator = format!("{TINY}2 12 40\n0\n1 7\n");
@@ -436,7 +436,8 @@ fn lines_after_the_declared_frames_are_ignored_with_a_note() {
         parse_bvh_with_options(&qavimator, Path::new("q.bvh"), "q", opts).unwrap();
     assert_eq!(clip.frame_count(), 2);
     assert!(
-        decided.notes()[0].contains("3 lines after the 2 frames"),
+        decided.notes()[0].contains("3 lines after the 2 frames")
+            && decided.notes()[0].contains("QAvimator"),
         "{decided:?}"
     );
     // Without trailing data, nothing to say.
@@ -618,5 +619,47 @@ fn real_motions_load() {
         assert!((1.2..2.2).contains(&height), "{stem}: height {height}");
         // Feet near the floor in frame 0.
         assert!(lo.abs() < 0.15, "{stem}: lowest joint at {lo}");
+    }
+}
+
+/// Units given for a motion replace the decided ones (the artist's word over the skeleton's
+/// size), say so, and are refused for a glTF, which is metres by its specification.
+#[test]
+fn motion_units_given_replace_the_decided_ones() {
+    use tangent_core::io::conventions::Units;
+    use tangent_core::io::load::load_motion_in;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("tiny.bvh");
+    std::fs::write(&path, TINY).unwrap();
+    let height = |units| {
+        let m = load_motion_in(&path, None, units).unwrap();
+        let sk = &m.performer.skeleton;
+        (0..sk.len())
+            .map(|j| sk.rest_position(j).length())
+            .fold(0.0f32, f32::max)
+    };
+    let metres = height(Some(Units::Metres));
+    let inches = height(Some(Units::Inches));
+    assert!(metres > 0.0);
+    assert!(
+        (inches / metres - 0.0254).abs() < 1e-4,
+        "{inches} against {metres}"
+    );
+    let (_, _, decided) = load_bvh_in(&path, Some(Units::Inches)).unwrap();
+    assert_eq!(decided.units, "inches, as asked");
+    let glb = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../assets/motions/clap.glb");
+    let e = match load_motion_in(&glb, None, Some(Units::Centimetres)) {
+        Ok(_) => panic!("units for a glTF are refused"),
+        Err(e) => e.to_string(),
+    };
+    assert!(e.contains("clap.glb") && e.contains("BVH only"), "{e}");
+    for (text, want) in [
+        ("cm", Some(Units::Centimetres)),
+        ("Inches", Some(Units::Inches)),
+        ("metre", Some(Units::Metres)),
+        ("MM", Some(Units::Millimetres)),
+        ("feet", None),
+    ] {
+        assert_eq!(Units::parse(text), want, "{text}");
     }
 }

@@ -29,6 +29,8 @@ pub enum Command {
     OpenMotion(PathBuf),
     /// Measure the motion from another reference pose (reloads the scene).
     SetRest(RestChoice),
+    /// Read the motion BVH in this unit (`None`: decided from its skeleton; reloads the scene).
+    SetMotionUnits(Option<tangent_core::io::conventions::Units>),
     LoadSession(PathBuf),
     SaveSession(PathBuf),
     LoadPreset(PathBuf),

@@ -9,6 +9,7 @@ use super::maps_panel::MapsWindow;
 use super::state::{same_rest_kind, EditorState};
 use std::path::{Path, PathBuf};
 use tangent_core::io::builtin::{Kind, BUILTINS};
+use tangent_core::io::conventions::Units;
 use tangent_core::retarget::scene::SceneSpec;
 use tangent_core::rig::RestChoice;
 
@@ -88,6 +89,10 @@ pub fn assign(
             out.target = tgt.clone();
         }
         _ => return Err(EditorError::TooManyBodies),
+    }
+    // Units given for one file are not another's.
+    if out.motion != spec.motion {
+        out.motion_units = None;
     }
     Ok(out)
 }
@@ -244,6 +249,24 @@ pub fn menu_bar(
                     && rest != choice
                 {
                     out.push(Command::SetRest(choice));
+                    ui.close();
+                }
+            }
+            // The BVH's length unit, where the one decided from its skeleton is wrong.
+            ui.separator();
+            ui.label("Units of the motion file");
+            let spec = state.spec();
+            let bvh = spec.motion.as_deref().is_some_and(|m| ext(m) == "bvh");
+            let units = spec.motion_units;
+            let mut choices = vec![(None, "Decided from the skeleton".to_string())];
+            choices.extend(Units::ALL.map(|u| (Some(u), u.name().to_string())));
+            for (choice, label) in choices {
+                let radio = ui
+                    .add_enabled(bvh, egui::RadioButton::new(units == choice, label))
+                    .on_hover_text("the unit is the one that makes the skeleton a person's size; `tangent inspect` says which and why")
+                    .on_disabled_hover_text("a BVH motion has units to give; a glTF is metres");
+                if radio.clicked() && units != choice {
+                    out.push(Command::SetMotionUnits(choice));
                     ui.close();
                 }
             }

@@ -570,12 +570,19 @@ impl EditorState {
             Command::OpenMotion(path) => {
                 self.spec.motion = Some(path.clone());
                 self.spec.animation = None;
+                self.spec.motion_units = None;
                 self.add_recent(&path);
                 self.start_load(Adopt::default());
             }
             Command::SetRest(choice) => {
                 if self.spec.rest != choice {
                     self.spec.rest = choice;
+                    self.start_load(Adopt::default());
+                }
+            }
+            Command::SetMotionUnits(units) => {
+                if self.spec.motion_units != units {
+                    self.spec.motion_units = units;
                     self.start_load(Adopt::default());
                 }
             }

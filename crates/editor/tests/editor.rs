@@ -9,6 +9,7 @@ use tangent_testkit as common;
 use egui_kittest::kittest::Queryable;
 use egui_kittest::{Harness, SnapshotOptions};
 use std::time::{Duration, Instant};
+use tangent_core::io::conventions::Units;
 use tangent_core::retarget::problem::RetargetSettings;
 use tangent_editor::session::TargetShow;
 use tangent_editor::{AppOptions, Command, TangentApp};
@@ -480,6 +481,53 @@ fn the_rest_reference_is_chosen_from_the_motion_menu() {
         |a| !a.state().busy() && kind(a) == Some(ReferenceKind::Frame(0)),
     );
     assert_eq!(h.state().state().spec().rest, RestChoice::Frame(0));
+
+    // The motion file's units: a glTF's cannot be given (the entries are disabled) …
+    h.get_by_label("Motion").click();
+    h.run_steps(2);
+    h.get_by_label("centimetres").click();
+    h.run_steps(2);
+    assert_eq!(h.state().state().spec().motion_units, None);
+    h.key_press(egui::Key::Escape);
+    h.run_steps(2);
+    // … a BVH's can, and the scene reloads in them (a CMU take read as inches: 2.54 times
+    // the performer the centimetres it is written in make).
+    let Some(bvh) = common::motion("002_01.bvh") else {
+        return;
+    };
+    // The performer's leg length (metres).
+    let performer_height = |a: &TangentApp| {
+        a.state()
+            .doc()
+            .map(|d| d.loaded.scene.performance().reference.leg_length)
+    };
+    h.state_mut().push(Command::OpenMotion(bvh));
+    step_until(&mut h, "the BVH motion", 300, |a| {
+        !a.state().busy()
+            && a.state().doc().is_some_and(|d| {
+                d.loaded
+                    .spec
+                    .motion
+                    .as_ref()
+                    .is_some_and(|m| m.extension().is_some_and(|e| e == "bvh"))
+            })
+    });
+    let decided = performer_height(h.state()).unwrap();
+    h.get_by_label("Motion").click();
+    h.run_steps(2);
+    h.get_by_label("inches").click();
+    h.run_steps(2);
+    step_until(&mut h, "the reload in inches", 300, |a| {
+        !a.state().busy()
+            && a.state()
+                .doc()
+                .is_some_and(|d| d.loaded.spec.motion_units == Some(Units::Inches))
+    });
+    let inches = performer_height(h.state()).unwrap();
+    assert!(
+        (inches / decided - 2.54).abs() < 0.01,
+        "performer {decided} m decided, {inches} m in inches"
+    );
 }
 
 #[test]

@@ -70,12 +70,24 @@ struct BvhJoint {
 
 /// Read and parse a BVH file; the character and clip take the file stem as their name.
 pub fn load_bvh(path: &Path) -> Result<(Character, Clip, Decided), FileError> {
+    load_bvh_in(path, None)
+}
+
+/// [`load_bvh`] in the given units (`None`: decided from the skeleton).
+pub fn load_bvh_in(
+    path: &Path,
+    units: Option<conventions::Units>,
+) -> Result<(Character, Clip, Decided), FileError> {
     let text = read::read_text_bounded(path, limits::FILE_BYTES)?;
     let name = path
         .file_stem()
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "bvh".to_string());
-    parse_bvh_with_options(&text, path, &name, BvhOptions::default())
+    let options = BvhOptions {
+        scale: units.map(|u| u.metres()),
+        ..BvhOptions::default()
+    };
+    parse_bvh_with_options(&text, path, &name, options)
 }
 
 /// Parse BVH text (`path` is used only in error messages), guessing the units.
@@ -150,6 +162,8 @@ pub fn parse_bvh_with_options(
     // miscount): ignored, counted for a note.
     let mut trailing = 0usize;
     let mut trailing_from = 0usize;
+    // … of which lines that hold one frame's worth of numbers (a miscount, not a table).
+    let mut trailing_frames = 0usize;
     for (ln, line) in lines.by_ref() {
         last_line = ln;
         if line.trim().is_empty() {
@@ -160,6 +174,15 @@ pub fn parse_bvh_with_options(
                 trailing_from = ln;
             }
             trailing += 1;
+            let mut tokens = line.split_ascii_whitespace();
+            let numbers = tokens
+                .by_ref()
+                .take(value_count + 1)
+                .take_while(|t| t.parse::<f32>().is_ok_and(f32::is_finite))
+                .count();
+            if numbers == value_count && tokens.next().is_none() {
+                trailing_frames += 1;
+            }
             continue;
         }
         let start = values.len();
@@ -184,7 +207,12 @@ pub fn parse_bvh_with_options(
         }
         frame += 1;
     }
-    if trailing > 0 {
+    if trailing_frames > 0 && trailing_frames == trailing {
+        decided.notes.push(format!(
+            "{trailing} line{} after the {frames} frames 'Frames:' declares (from line {trailing_from}) hold a frame's {value_count} values each: the file may miscount its frames; only the {frames} declared are read",
+            if trailing == 1 { "" } else { "s" }
+        ));
+    } else if trailing > 0 {
         decided.notes.push(format!(
             "{trailing} line{} after the {frames} frames 'Frames:' declares (from line {trailing_from}) ignored: not frames of this take (QAvimator writes its key-frame table there)",
             if trailing == 1 { "" } else { "s" }
@@ -199,7 +227,13 @@ pub fn parse_bvh_with_options(
     // ---- units ----
     let scale = match options.scale {
         Some(s) if s.is_finite() && s > 0.0 => {
-            decided.units = format!("{s} m per unit, as asked");
+            decided.units = match conventions::Units::ALL
+                .into_iter()
+                .find(|u| u.metres() == s)
+            {
+                Some(u) => format!("{}, as asked", u.name()),
+                None => format!("{s} m per unit, as asked"),
+            };
             s
         }
         Some(s) => {

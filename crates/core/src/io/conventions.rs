@@ -4,8 +4,9 @@
 //!   opposite foot, is 2–2.6 m on the shared motion capture (1.3–1.5 times their height). The
 //!   path, summed over bone lengths, does not depend on the pose; the unit is the one of
 //!   metres, centimetres, millimetres and inches that makes it nearest [`HUMAN_SPAN`] (on a log
-//!   scale: a centimetre file reads as inches only where its path would be under 1.44 m, a
-//!   person about a metre tall).
+//!   scale), except that inches are taken only while they make the path at most 2.9 m: a
+//!   child in centimetres (0.9 m tall, a path of about 130 units) would be nearer a person in
+//!   inches than in centimetres. The override is `SceneSpec::motion_units`.
 //! - **Up** ([`decide_up`]): the body axis (`rig::upright`) of the rest pose, where that is a
 //!   T- or A-pose (a straight body with its arms out or down, not along the body: a
 //!   MotionBuilder zero pose lies along X with its arms along the spine), else the mean over
@@ -16,10 +17,10 @@ use crate::rig::bone_axis::BoneAxis;
 use crate::rig::upright::pose_axis;
 use crate::rig::{fk, BoneMap, Character, Clip, ProfileBone, Skeleton, Transform};
 use glam::{Affine3A, Quat, Vec3};
-use serde::Serialize;
+use serde::{Deserialize, Serialize};
 
 /// A length unit a file may be in.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "snake_case")]
 pub enum Units {
     Metres,
@@ -46,6 +47,25 @@ impl Units {
         }
     }
 
+    /// A unit as an artist writes it: `m`, `cm`, `mm`, `in` or the full name.
+    pub fn parse(text: &str) -> Option<Units> {
+        Units::ALL.into_iter().find(|u| {
+            let t = text.trim();
+            t.eq_ignore_ascii_case(u.symbol())
+                || t.eq_ignore_ascii_case(u.name())
+                || t.eq_ignore_ascii_case(u.name().trim_end_matches('s'))
+        })
+    }
+
+    pub fn symbol(self) -> &'static str {
+        match self {
+            Units::Metres => "m",
+            Units::Centimetres => "cm",
+            Units::Millimetres => "mm",
+            Units::Inches => "in",
+        }
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             Units::Metres => "metres",
@@ -61,21 +81,53 @@ pub const HUMAN_SPAN: f32 = 2.3;
 
 /// The longest path between two joints of a skeleton, summing the lengths of the bones on it
 /// (file units): fingertip to fingertip, or head to toe. `offsets` are each joint's offset from
-/// its parent (roots' ignored).
+/// its parent (roots' ignored). The offsets down a root's chain of only children, to the first
+/// joint that branches, are no bones of the body but where it stands (a ground root, an
+/// armature node): a Bandai take's hips stand 4.6 m from its root joint. They are left out.
 pub fn longest_path(parents: &[Option<usize>], offsets: &[Vec3]) -> f32 {
     let n = parents.len();
+    let mut children = vec![0usize; n];
+    for p in parents.iter().flatten() {
+        if *p < n {
+            children[*p] += 1;
+        }
+    }
+    // Joints reached from a root through only children: their own offsets are placement (in a
+    // skeleton that branches somewhere; a lone chain is all bones).
+    let mut placement = vec![false; n];
+    let branches = children.iter().any(|&c| c > 1);
+    for j in (0..n).filter(|_| branches) {
+        placement[j] = match parents[j] {
+            None => true,
+            Some(p) => p < j && placement[p] && children[p] == 1,
+        };
+    }
     // Per joint, the longest way down into its subtree; the best path bends at some joint.
     let mut down = vec![0.0f32; n];
     let mut best = 0.0f32;
     for j in (0..n).rev() {
         if let Some(p) = parents[j] {
-            let through = down[j] + offsets[j].length();
+            if p >= n {
+                continue;
+            }
+            let bone = if placement[j] {
+                0.0
+            } else {
+                offsets[j].length()
+            };
+            let through = down[j] + bone;
             best = best.max(down[p] + through);
             down[p] = down[p].max(through);
         }
     }
     best
 }
+
+/// Inches are taken only while they make the longest path at most this (metres): between
+/// inches and centimetres the evidence is a body's size alone, and a child in centimetres (a
+/// 0.9 m child spans about 130 units) is likelier than a 3 m giant in inches. Second Life and
+/// Poser files, the inch pipelines, span 90–100 units (2.3–2.5 m in inches).
+const INCHES_AT_MOST: f32 = 2.9;
 
 /// The units that make a skeleton whose longest path is `span` (file units) a person's size,
 /// with the reason in words.
@@ -87,16 +139,24 @@ pub fn decide_units(span: f32) -> (Units, String) {
         );
     }
     let off = |u: Units| (span * u.metres() / HUMAN_SPAN).ln().abs();
-    let best = Units::ALL
+    let mut best = Units::ALL
         .iter()
         .copied()
         .min_by(|a, b| off(*a).total_cmp(&off(*b)))
         .unwrap_or(Units::Metres);
-    let why = format!(
-        "the longest path through the skeleton (a hand to the opposite foot) is {span:.1} units: {:.2} m in {} (a person's is about {HUMAN_SPAN} m)",
+    let mut why = format!(
+        "the longest path through the skeleton is {span:.1} units: {:.2} m in {} (a person's is about {HUMAN_SPAN} m)",
         span * best.metres(),
         best.name()
     );
+    if best == Units::Inches && span * Units::Inches.metres() > INCHES_AT_MOST {
+        best = Units::Centimetres;
+        why = format!(
+            "the longest path through the skeleton is {span:.1} units: {:.2} m in centimetres, a small body, rather than {:.2} m in inches (inches only up to {INCHES_AT_MOST} m)",
+            span * Units::Centimetres.metres(),
+            span * Units::Inches.metres()
+        );
+    }
     (best, why)
 }
 
@@ -314,7 +374,7 @@ pub fn stand_gltf(character: &mut Character, clips: &mut [Clip]) -> Decisions {
         line
     } else {
         format!(
-            "metres, as glTF is: the longest path through the skeleton (a hand to the opposite foot) is {span:.2} m (a person's is about {HUMAN_SPAN} m; only over {GLTF_TOO_BIG:.0} m is it read as another unit)"
+            "metres, as glTF is: the longest path through the skeleton is {span:.2} m (a person's is about {HUMAN_SPAN} m; only over {GLTF_TOO_BIG:.0} m is it read as another unit)"
         )
     };
     let map = standing_map(sk).unwrap_or_else(|| BoneMap::detect(sk));
@@ -408,6 +468,16 @@ mod tests {
         let parents = [None, Some(0), Some(1), Some(0), Some(1)];
         let offsets = [Vec3::ZERO, Vec3::X, Vec3::X * 2.0, Vec3::Y * 2.0, Vec3::Z];
         assert!((longest_path(&parents, &offsets) - 5.0).abs() < 1e-6);
+        // A ground root 4 units from the hips it alone holds: where the body stands, no bone.
+        let mut grounded = vec![None];
+        grounded.extend(parents.iter().map(|p| Some(p.map_or(0, |p| p + 1))));
+        let mut far = vec![Vec3::ZERO, Vec3::new(0.0, 0.0, 4.0)];
+        far.extend(&offsets[1..]);
+        assert!((longest_path(&grounded, &far) - 5.0).abs() < 1e-6);
+        // A lone chain is all bones.
+        let chain = [None, Some(0), Some(1)];
+        let steps = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        assert!((longest_path(&chain, &steps) - 2.0).abs() < 1e-6);
     }
 
     #[test]
@@ -420,6 +490,10 @@ mod tests {
             (2080.0, Units::Millimetres),
             (96.7, Units::Inches),
             (60.0, Units::Inches),
+            // A 0.9 m child in centimetres, nearer 2.3 m in inches on a log scale.
+            (130.0, Units::Centimetres),
+            (115.0, Units::Centimetres),
+            (113.0, Units::Inches),
         ] {
             assert_eq!(decide_units(span).0, want, "{span}");
         }

@@ -1,5 +1,6 @@
 //! Opening whatever the user names: a skinned body or a motion, by file extension.
 
+use super::conventions::Units;
 use super::{builtin, bvh, gltf_import, AnimationError, FileError, ImportError};
 use crate::rig::{Character, Clip};
 use std::path::Path;
@@ -45,11 +46,32 @@ pub fn load_character(path: &Path) -> Result<gltf_import::GltfAsset, FileError> 
 /// Load a motion: a BVH, or the animation called `animation` (default: the first) of a glTF
 /// (or `builtin:NAME`), with or without a mesh.
 pub fn load_motion(path: &Path, animation: Option<&str>) -> Result<Motion, FileError> {
+    load_motion_in(path, animation, None)
+}
+
+/// [`load_motion`] with the file's length unit given (`None`: decided from the skeleton).
+/// Only a BVH has a unit to give: a glTF is metres by its specification, and one that is not
+/// is scaled from the data.
+pub fn load_motion_in(
+    path: &Path,
+    animation: Option<&str>,
+    units: Option<Units>,
+) -> Result<Motion, FileError> {
     let resolved = builtin::resolve(path)?;
     let path = resolved.as_path();
-    match extension(path).as_str() {
+    let ext = extension(path);
+    if let Some(u) = units.filter(|_| ext != "bvh") {
+        return Err(FileError::new(
+            path,
+            ImportError::Unsupported(format!(
+                "motion units ({}) are given for a BVH only: a glTF is metres by its specification, and one that is not is scaled from its skeleton",
+                u.name()
+            )),
+        ));
+    }
+    match ext.as_str() {
         "bvh" => {
-            let (performer, clip, decided) = bvh::load_bvh(path)?;
+            let (performer, clip, decided) = bvh::load_bvh_in(path, units)?;
             Ok(Motion {
                 performer,
                 clip,

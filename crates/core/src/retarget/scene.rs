@@ -33,6 +33,9 @@ pub struct SceneSpec {
     pub target_map: Option<PathBuf>,
     /// The reference pose of the motion's skeleton (`--rest-frame N` names a frame).
     pub rest: RestChoice,
+    /// The motion file's length unit where the one decided from its skeleton is wrong (a BVH
+    /// only; `None`: decided, as `tangent inspect` shows).
+    pub motion_units: Option<crate::io::conventions::Units>,
 }
 
 /// Bone maps edited in memory (the editor's bone map panel); each replaces the file or the
@@ -448,7 +451,11 @@ impl Scene {
     pub fn load_with(spec: &SceneSpec, maps: &MapOverrides) -> Result<Scene, SceneError> {
         let source = load::load_character(&spec.source)?;
         let motion = match &spec.motion {
-            Some(m) => Some(load::load_motion(m, spec.animation.as_deref())?),
+            Some(m) => Some(load::load_motion_in(
+                m,
+                spec.animation.as_deref(),
+                spec.motion_units,
+            )?),
             None => None,
         };
         let target = load::load_character(&spec.target)?.character;
