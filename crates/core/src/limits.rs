@@ -38,6 +38,9 @@ pub const BVH_VALUES: usize = 300_000_000;
 pub const CLIP_SECONDS: f64 = 4.0 * 3600.0;
 /// Vertices in one character, all meshes together.
 pub const VERTICES: usize = 4_000_000;
+/// Vertices decoded for one character: primitives that share one vertex buffer each decode
+/// it whole before keeping the vertices they use.
+pub const DECODED_VERTICES: usize = 16 * VERTICES;
 /// Triangles in one character, all meshes together.
 pub const TRIANGLES: usize = 8_000_000;
 /// Sensors per bone (`l_count × phi_count`): 16 × the paper's 4 × 4; pair selection at 24 × 24

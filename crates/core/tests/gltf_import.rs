@@ -407,18 +407,47 @@ fn a_vrm_humanoid_is_the_bone_map() {
         (ProfileBone::Hips, "hips"),
         (ProfileBone::LeftUpperArm, "leftUpperArm"),
         (ProfileBone::LeftForearm, "leftLowerArm"),
+        (ProfileBone::RightUpperArm, "rightUpperArm"),
+        (ProfileBone::RightForearm, "rightLowerArm"),
+        (ProfileBone::LeftThigh, "leftUpperLeg"),
+        (ProfileBone::LeftShin, "leftLowerLeg"),
         (ProfileBone::RightThigh, "rightUpperLeg"),
+        (ProfileBone::RightShin, "rightLowerLeg"),
     ];
-    let mut bones = Vec::new();
-    for (b, name) in vrm {
-        let joint = &sk.names[map.get(b).unwrap()];
-        let node = names.iter().position(|n| n == joint).unwrap();
-        bones.push(json!({"bone": name, "node": node}));
-    }
+    let humanoid = |of: &[(ProfileBone, &str)]| -> serde_json::Value {
+        let bones: Vec<serde_json::Value> = of
+            .iter()
+            .map(|(b, name)| {
+                let joint = &sk.names[map.get(*b).unwrap()];
+                let node = names.iter().position(|n| n == joint).unwrap();
+                json!({"bone": name, "node": node})
+            })
+            .collect();
+        json!({"VRM": {"humanoid": {"humanBones": bones}}})
+    };
+    // A humanoid without the legs is no body to copy through: the names decide, and say so.
+    let mut partial = j.clone();
+    partial["extensions"] = humanoid(&vrm[..5]);
+    let asset = parse_gltf(
+        &common::glb_join(&partial, &bin),
+        std::path::Path::new("p.vrm"),
+    )
+    .unwrap();
+    let got = BoneMap::detect(&asset.character.skeleton);
+    assert_ne!(got.convention, "vrm");
+    assert_eq!(got.get(ProfileBone::Head), map.get(ProfileBone::Head));
+    assert!(
+        asset
+            .warnings
+            .iter()
+            .any(|w| w.contains("VRM 0.x") && w.contains("detected from the joints' names")),
+        "{:?}",
+        asset.warnings
+    );
     for (k, n) in j["nodes"].as_array_mut().unwrap().iter_mut().enumerate() {
         n["name"] = json!(format!("bone{k}"));
     }
-    j["extensions"] = json!({"VRM": {"humanoid": {"humanBones": bones}}});
+    j["extensions"] = humanoid(&vrm);
     let asset = parse_gltf(&common::glb_join(&j, &bin), std::path::Path::new("x.vrm")).unwrap();
     let got = BoneMap::detect(&asset.character.skeleton);
     assert_eq!(got.convention, "vrm");
@@ -434,7 +463,10 @@ fn a_vrm_humanoid_is_the_bone_map() {
     }
     assert_eq!(got.get(ProfileBone::Head), None, "only the file's bones");
     assert!(
-        asset.warnings.iter().any(|w| w.contains("VRM 0.x")),
+        asset
+            .warnings
+            .iter()
+            .any(|w| w.contains("VRM 0.x") && w.contains("is used")),
         "{:?}",
         asset.warnings
     );

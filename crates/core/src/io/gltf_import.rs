@@ -594,16 +594,24 @@ impl Importer<'_> {
                 )),
             }
         }
+        let version = match version {
+            super::vrm::Version::Zero => "0.x",
+            super::vrm::Version::One => "1.0",
+        };
+        if !map.has_hips_and_limbs() || map.fits(skeleton).is_err() {
+            self.warnings.push(format!(
+                "VRM {version}: the file's own humanoid bone map lacks the hips or a limb on the skeleton's joints ({} of {} profile bones): the map is detected from the joints' names instead",
+                map.mapped_count(),
+                crate::rig::ProfileBone::COUNT
+            ));
+            return None;
+        }
         self.warnings.push(format!(
-            "VRM {}: the file's own humanoid bone map is used ({} of {} profile bones)",
-            match version {
-                super::vrm::Version::Zero => "0.x",
-                super::vrm::Version::One => "1.0",
-            },
+            "VRM {version}: the file's own humanoid bone map is used ({} of {} profile bones)",
             map.mapped_count(),
             crate::rig::ProfileBone::COUNT
         ));
-        map.fits(skeleton).ok().map(|_| map)
+        Some(map)
     }
 
     fn materials(&mut self) -> Result<Vec<Material>, FileError> {
@@ -676,6 +684,7 @@ impl Importer<'_> {
         let get = |b: gltf::Buffer| Some(&buffers[b.index()][..]);
         let mut out = Vec::new();
         let (mut total_vertices, mut total_triangles) = (0usize, 0usize);
+        let mut decoded_vertices = 0usize;
         for node in nodes {
             let Some(mesh) = node.mesh() else { continue };
             let mesh_name = mesh
@@ -768,11 +777,18 @@ impl Importer<'_> {
                     return Err(self.err(format!("{pname}: POSITION holds NaN or infinity")));
                 }
                 let nv = positions.len();
-                total_vertices += nv;
-                if total_vertices > limits::VERTICES {
+                // Primitives may share one vertex buffer (one skin's vertices, each piece of
+                // the body its own index range): every piece decodes the buffer, bounded here,
+                // but binds, skins and counts only the vertices its triangles use.
+                decoded_vertices += nv;
+                if decoded_vertices > limits::DECODED_VERTICES {
                     return Err(FileError::new(
                         self.path,
-                        ImportError::over_limit("vertices", total_vertices, limits::VERTICES),
+                        ImportError::over_limit(
+                            "vertices decoded (primitives sharing vertex buffers)",
+                            decoded_vertices,
+                            limits::DECODED_VERTICES,
+                        ),
                     ));
                 }
                 // Per-vertex attributes must have one value per position; otherwise they are
@@ -802,7 +818,7 @@ impl Importer<'_> {
                         "{pname}: index {bad} is out of range ({nv} vertices)"
                     )));
                 }
-                let triangles: Vec<[u32; 3]> = indices
+                let mut triangles: Vec<[u32; 3]> = indices
                     .chunks_exact(3)
                     .map(|c| [c[0], c[1], c[2]])
                     .filter(|t| t[0] != t[1] && t[1] != t[2] && t[0] != t[2])
@@ -819,8 +835,18 @@ impl Importer<'_> {
                         ImportError::over_limit("triangles", total_triangles, limits::TRIANGLES),
                     ));
                 }
-                // Influences per vertex in skin-joint space.
-                let mut raw: Vec<Vec<(u16, f32)>> = vec![Vec::new(); nv];
+                let kept = keep_used_vertices(nv, &mut triangles);
+                total_vertices += kept.len();
+                if total_vertices > limits::VERTICES {
+                    return Err(FileError::new(
+                        self.path,
+                        ImportError::over_limit("vertices", total_vertices, limits::VERTICES),
+                    ));
+                }
+                let nk = kept.len();
+                let uvs = uvs.map(|t| kept.iter().map(|&v| t[v]).collect());
+                // Influences per kept vertex in skin-joint space.
+                let mut raw: Vec<Vec<(u16, f32)>> = vec![Vec::new(); nk];
                 let mut has_weights = false;
                 if skin_bind.is_some() {
                     for set in 0..2 {
@@ -837,41 +863,40 @@ impl Importer<'_> {
                                 "{pname}: JOINTS_{set}/WEIGHTS_{set} count differs from POSITION"
                             )));
                         }
-                        for v in 0..nv {
+                        for (r, &v) in raw.iter_mut().zip(&kept) {
                             for k in 0..4 {
                                 if !ws[v][k].is_finite() {
                                     return Err(
                                         self.err(format!("{pname}: WEIGHTS_{set} holds NaN"))
                                     );
                                 }
-                                raw[v].push((js[v][k], ws[v][k]));
+                                r.push((js[v][k], ws[v][k]));
                             }
                         }
                     }
                 }
                 let mut mesh_out = SkinnedMesh {
                     name: pname.clone(),
-                    positions: Vec::with_capacity(nv),
-                    normals: Vec::with_capacity(nv),
+                    positions: Vec::with_capacity(nk),
+                    normals: Vec::with_capacity(nk),
                     uvs,
                     triangles,
-                    joints: Vec::with_capacity(nv),
-                    weights: Vec::with_capacity(nv),
+                    joints: Vec::with_capacity(nk),
+                    weights: Vec::with_capacity(nk),
                     material: prim.material().index(),
                 };
                 match (&skin_bind, has_weights) {
                     (Some((map, bind)), true) => {
-                        for v in 0..nv {
-                            if let Some((j, _)) = raw[v]
-                                .iter()
-                                .find(|(j, w)| *w > 0.0 && *j as usize >= map.len())
+                        for (r, &v) in raw.iter().zip(&kept) {
+                            if let Some((j, _)) =
+                                r.iter().find(|(j, w)| *w > 0.0 && *j as usize >= map.len())
                             {
                                 return Err(self.err(format!(
                                     "{pname}: vertex {v} uses joint {j}, the skin has {}",
                                     map.len()
                                 )));
                             }
-                            let (js, ws) = SkinnedMesh::normalize_influences(&raw[v], 0);
+                            let (js, ws) = SkinnedMesh::normalize_influences(r, 0);
                             // Bind-pose world position: the rest skinning of the file.
                             let mut m = glam::Mat3A::ZERO;
                             let mut t = Vec3A::ZERO;
@@ -906,7 +931,7 @@ impl Importer<'_> {
                             continue;
                         };
                         let a = world[node.index()];
-                        for v in 0..nv {
+                        for &v in &kept {
                             mesh_out.positions.push(a.transform_point3(positions[v]));
                             let nrm = normals.as_ref().map(|n| n[v]).unwrap_or(Vec3::ZERO);
                             mesh_out.normals.push(transform_normal(&a, nrm));
@@ -919,10 +944,6 @@ impl Importer<'_> {
                         }
                     }
                 }
-                // Primitives that share one vertex buffer (one skin's vertices, each piece of
-                // the body its own index range) keep the vertices their triangles use: the
-                // body is skinned and measured once, not once per piece.
-                drop_unused_vertices(&mut mesh_out);
                 if normals.is_none() || mesh_out.normals.contains(&Vec3::ZERO) {
                     mesh_out.normals = smooth_normals(&mesh_out.positions, &mesh_out.triangles);
                 }
@@ -1215,40 +1236,24 @@ fn transform_normal(a: &Affine3A, n: Vec3) -> Vec3 {
     Vec3::from(inv_t * Vec3A::from(n)).normalize_or_zero()
 }
 
-/// Keep only the vertices `mesh`'s triangles use, renumbered in their order; returns how many
-/// were dropped.
-fn drop_unused_vertices(mesh: &mut SkinnedMesh) -> usize {
-    let nv = mesh.positions.len();
+/// The vertices of `nv` that `triangles` use, in their order; the triangles are renumbered
+/// onto them.
+fn keep_used_vertices(nv: usize, triangles: &mut [[u32; 3]]) -> Vec<usize> {
     let mut used = vec![false; nv];
-    for &v in mesh.triangles.iter().flatten() {
+    for &v in triangles.iter().flatten() {
         used[v as usize] = true;
     }
     let kept: Vec<usize> = (0..nv).filter(|&v| used[v]).collect();
-    if kept.len() == nv {
-        return 0;
-    }
-    // The kept vertices keep their order, so a file whose vertices are all used reads as
-    // written and one that shares a buffer reads as its own slice of it.
-    let mut new_index = vec![u32::MAX; nv];
-    for (k, &v) in kept.iter().enumerate() {
-        new_index[v] = k as u32;
-    }
-    for v in mesh.triangles.iter_mut().flatten() {
-        *v = new_index[*v as usize];
-    }
-    fn pick<T: Copy>(values: &mut Vec<T>, kept: &[usize]) {
-        if !values.is_empty() {
-            *values = kept.iter().map(|&v| values[v]).collect();
+    if kept.len() < nv {
+        let mut new_index = vec![u32::MAX; nv];
+        for (k, &v) in kept.iter().enumerate() {
+            new_index[v] = k as u32;
+        }
+        for v in triangles.iter_mut().flatten() {
+            *v = new_index[*v as usize];
         }
     }
-    pick(&mut mesh.positions, &kept);
-    pick(&mut mesh.normals, &kept);
-    pick(&mut mesh.joints, &kept);
-    pick(&mut mesh.weights, &kept);
-    if let Some(uvs) = &mut mesh.uvs {
-        pick(uvs, &kept);
-    }
-    nv - kept.len()
+    kept
 }
 
 /// Area-weighted vertex normals.

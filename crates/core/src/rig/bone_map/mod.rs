@@ -135,15 +135,20 @@ impl BoneMap {
         out
     }
 
+    /// The hips and every long limb bone are mapped: enough of a body to copy through.
+    pub fn has_hips_and_limbs(&self) -> bool {
+        self.get(Hips).is_some() && LIMB_CORE.iter().all(|b| self.get(*b).is_some())
+    }
+
     /// The file's own map where it has one (`Skeleton::humanoid`), else detected from joint
     /// names, falling back to topology; every limb is then checked against the skeleton's
     /// shape (`verify`: a collar taken for an upper arm moves down).
     pub fn detect(skeleton: &Skeleton) -> BoneMap {
-        // The file's own map (a VRM's humanoid), where it fits the skeleton.
+        // The file's own map (a VRM's humanoid), where it fits the skeleton and holds a body.
         if let Some(own) = skeleton
             .humanoid
             .as_ref()
-            .filter(|m| m.fits(skeleton).is_ok())
+            .filter(|m| m.fits(skeleton).is_ok() && m.has_hips_and_limbs())
         {
             return own.clone().checked_against_topology(skeleton);
         }
