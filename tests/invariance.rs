@@ -109,7 +109,9 @@ fn differ(
             a.frame_count()
         ));
     }
-    let hips = map.get(tangent_core::rig::ProfileBone::Hips)?;
+    let Some(hips) = map.get(tangent_core::rig::ProfileBone::Hips) else {
+        return Some("no hips mapped: the copies cannot be compared".into());
+    };
     let to_b: Vec<usize> = skeleton
         .names
         .iter()

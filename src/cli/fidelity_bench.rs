@@ -7,7 +7,7 @@ use std::fmt::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use tangent_core::perception::measures::fidelity::{fidelity, Fidelity};
-use tangent_core::perception::measures::placement;
+use tangent_core::perception::measures::placement::{self, Share};
 
 /// The bounds a human performer's copy must keep (degrees): mean and 95th percentile of the
 /// bone direction error, over every bone and frame.
@@ -48,6 +48,16 @@ pub fn miss(human: bool, f: &Fidelity) -> Option<String> {
     (!why.is_empty()).then(|| why.join("; "))
 }
 
+/// Why a result's sole misses: its skinned feet go further under the floor than the source
+/// body's by more than the bound (`Scene::sole`).
+pub fn sole_miss(s: Share) -> String {
+    format!(
+        "its feet's skin goes under the floor where the source's stands on it: 95th percentile {:.1} % of leg length > {} %",
+        s.p95_pct,
+        placement::SOLE_BOUND_PCT
+    )
+}
+
 /// Why a case's bone maps miss, if they do: a limb whose joint is one too high (a collar taken
 /// for the upper arm: `BoneMap::check`'s `JointSkipped`) on the performer, the source or the
 /// target. Fidelity cannot see it: it measures each side by its own map.
@@ -73,13 +83,17 @@ pub fn map_miss(scene: &tangent_core::retarget::scene::Scene) -> Option<String> 
 }
 
 /// One motion's row: its name, whether a person performed it, the fidelity of the motion worn
-/// by its wearer, and per body the fidelity of the result (or why there is none).
+/// by its wearer, and per body the fidelity and the sole of the result (or why there are none).
 type Row = (
     String,
     bool,
     Option<Fidelity>,
-    Vec<Result<Option<Fidelity>, Unmeasured>>,
+    Vec<Result<Measured, Unmeasured>>,
 );
+
+/// A result's fidelity against the performer and its sole against the source body's
+/// (`Scene::sole`).
+type Measured = (Option<Fidelity>, Option<Share>);
 
 /// Why a case has no fidelity: its scene did not load, or its result file is missing or
 /// holds no animation.
@@ -93,18 +107,23 @@ enum Unmeasured {
     NoAnimation(std::path::PathBuf),
 }
 
-/// The fidelity of one case's result: Tangent's copy, or the result file for it.
+/// The fidelity of the motion on its wearer and the measures of one case's result: Tangent's
+/// copy, or the result file for it.
 fn measure(
     case: &CorpusCase,
     results: Option<&Path>,
-) -> Result<(Option<Fidelity>, Option<Fidelity>), Unmeasured> {
+) -> Result<(Option<Fidelity>, Measured), Unmeasured> {
     let scene = case
         .scene
         .as_ref()
         .map_err(|e| Unmeasured::Scene(e.clone()))?;
     match results {
         // The scene loaded, so the copy's fidelity is there.
-        None => Ok(case.fidelity().unwrap_or((None, None))),
+        None => {
+            let (worn, copy) = case.fidelity().unwrap_or((None, None));
+            let sole = copy.as_ref().and_then(|f| scene.sole(&scene.copy, f));
+            Ok((worn, (copy, sole)))
+        }
         Some(dir) => {
             let file = result_file(dir, &case.motion.name, &corpus::body_name(&case.body));
             let asset = tangent_core::io::gltf_import::load_gltf(&file)?;
@@ -114,7 +133,9 @@ fn measure(
                 .ok_or_else(|| Unmeasured::NoAnimation(file.clone()))?
                 .by_joint_name(&asset.character.skeleton, &scene.target.skeleton);
             let p = scene.performance();
-            Ok((None, fidelity(&p, &scene.target_performance(&clip))))
+            let f = fidelity(&p, &scene.target_performance(&clip));
+            let sole = f.as_ref().and_then(|f| scene.sole(&clip, f));
+            Ok((None, (f, sole)))
         }
     }
 }
@@ -170,12 +191,12 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
     let worn_head = if results.is_some() { "" } else { " worn |" };
     writeln!(
         table,
-        "| motion |{worn_head} {} | ground | root | up |",
+        "| motion |{worn_head} {} | ground | sole | root | up |",
         names.join(" | ")
     )?;
     writeln!(
         table,
-        "|---|{}{}---:|---:|---:|",
+        "|---|{}{}---:|---:|---:|---:|",
         if results.is_some() { "" } else { "---:|" },
         "---:|".repeat(names.len())
     )?;
@@ -197,14 +218,22 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
         // The placement columns: the worst body's ground and root height (95th percentiles,
         // per cent of leg length) and the performer's up with the worst result's.
         let mut ground = (f32::NAN, String::new());
+        let mut sole = (f32::NAN, String::new());
         let mut root = (f32::NAN, String::new());
         let mut up = (f32::NAN, f32::NAN);
         let measured = worn.iter().map(|w| (w, "worn".to_string())).chain(
             cells.iter().zip(&names).filter_map(|(c, n)| match c {
-                Ok(Some(f)) => Some((f, n.clone())),
+                Ok((Some(f), _)) => Some((f, n.clone())),
                 _ => None,
             }),
         );
+        for (c, name) in cells.iter().zip(&names) {
+            if let Ok((_, Some(s))) = c {
+                if !(s.p95_pct <= sole.0) {
+                    sole = (s.p95_pct, name.clone());
+                }
+            }
+        }
         for (f, name) in measured {
             let p = &f.placement;
             if let Some(g) = p.ground.filter(|g| !(g.p95_pct <= ground.0)) {
@@ -228,16 +257,20 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
             }
         };
         let placement_cells = format!(
-            " {} | {} | {:.1} / {:.1} |",
+            " {} | {} | {} | {:.1} / {:.1} |",
             worst_of(&ground),
+            worst_of(&sole),
             worst_of(&root),
             up.0,
             up.1
         );
         for (c, name) in cells.iter().zip(&names) {
             match c {
-                Ok(Some(f)) => {
+                Ok((Some(f), sole)) => {
                     line += &format!(" {} |", cell(f));
+                    if let Some(s) = sole.filter(|s| s.p95_pct > placement::SOLE_BOUND_PCT) {
+                        misses.push(format!("{motion} on {name}: {}", sole_miss(s)));
+                    }
                     cases += 1;
                     all_mean += f.mean_deg as f64;
                     if f.p95_deg > worst.0 {
@@ -247,7 +280,7 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
                         misses.push(format!("{motion} on {name}: {why}"));
                     }
                 }
-                Ok(None) => {
+                Ok((None, _)) => {
                     line += " – |";
                     misses.push(format!("{motion} on {name}: no bone to compare"));
                 }
@@ -271,14 +304,17 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
          Where each copy stands (`perception::measures::placement`), the worst of the row's \
          bodies (worn included), 95th percentiles in per cent of leg length: **ground**, the \
          feet off the floor (each side against its own floor) over the frames the performer \
-         stands on its floor; **root**, the hips' height over their standing height where the \
+         stands on its floor; **sole**, the same from the skin (bodies only, not worn): how much \
+         further the feet's skin goes under the floor its rest stands on than the source body's \
+         does (`placement::sole`); **root**, the hips' height over their standing height where the \
          performer's feet are off the floor. **up**: the performer's body axis from the world's \
          up in its most upright frames / the worst body's at rest, degrees. Bounds for every \
-         performer: ground ≤ {}%, root ≤ {}%, up ≤ {}° (a performer lying down in every frame \
+         performer: ground ≤ {}%, sole ≤ {}%, root ≤ {}%, up ≤ {}° (a performer lying down in every frame \
          only where its rest pose does not stand either), whole-body tilt ≤ {}°, drift ≤ {}% \
          of the hip height; and no bone map with a limb one joint off.\n",
         corpus::BVH_WEARER,
         placement::GROUND_BOUND_PCT,
+        placement::SOLE_BOUND_PCT,
         placement::ROOT_BOUND_PCT,
         placement::UP_BOUND_DEG,
         tangent_core::perception::measures::fidelity::TILT_BOUND_DEG,

@@ -19,6 +19,7 @@ pub mod run;
 pub mod runs;
 pub mod scene;
 pub mod settings_check;
+pub mod sole;
 pub mod solver;
 pub mod spine_curve;
 #[cfg(test)]

@@ -2,6 +2,7 @@
 //! The CLI, the tests and the editor build it the same way.
 
 use super::copy::{copy_with_references, CopyError, CopySide};
+use super::sole::{floors, lift_soles, Soles};
 use crate::io::gltf_import::GltfAsset;
 use crate::io::load::{self, Motion};
 use crate::io::{FileError, ImportError};
@@ -501,7 +502,7 @@ impl Scene {
         if let (Some(m), Some(mpath)) = (motion, &spec.motion) {
             too_long(m.clip.frame_count(), m.performer.skeleton.len(), mpath)?;
         }
-        let (performer, source_clip, source_reference) = match (motion, &spec.motion) {
+        let (performer, source_clip, mut source_reference) = match (motion, &spec.motion) {
             (
                 Some(Motion {
                     performer,
@@ -580,9 +581,13 @@ impl Scene {
             MapRole::Target,
             &mut notes,
         )?;
-        let target_reference =
+        let mut target_reference =
             reference(&target, &target_map, None, RestChoice::Auto, &spec.target)?;
-        let copy = copy_with_references(
+        let target_soles = Soles::of(&target, &target_map);
+        if let Some(soles) = &target_soles {
+            target_reference.balls = soles.toeless_balls();
+        }
+        let mut copy = copy_with_references(
             CopySide {
                 skeleton: &source.skeleton,
                 map: &source_map,
@@ -612,6 +617,32 @@ impl Scene {
                 "",
             )
         })?;
+        // Skin that the joints' ground fit left under the floor (long toes at push-off), on
+        // the target and on a source that wears a motion: lifted after the copy, which follows
+        // the source's joints as they were copied from the performer.
+        let source_side = CopySide {
+            skeleton: &source.skeleton,
+            map: &source_map,
+            reference: &source_reference,
+        };
+        if let Some(soles) = &target_soles {
+            let floors = floors(source_side, &source_clip, &target_reference, soles);
+            lift_soles(&target.skeleton, soles, &floors, &mut copy);
+        }
+        let mut source_clip = source_clip;
+        let source_soles = Soles::of(&source, &source_map);
+        if let (Some(p), Some(soles)) = (&performer, &source_soles) {
+            let performer_side = CopySide {
+                skeleton: &p.character.skeleton,
+                map: &p.map,
+                reference: &p.reference,
+            };
+            let floors = floors(performer_side, &p.clip, &source_reference, soles);
+            lift_soles(&source.skeleton, soles, &floors, &mut source_clip);
+        }
+        if let Some(soles) = &source_soles {
+            source_reference.balls = soles.toeless_balls();
+        }
         let motion_name = |p: &Path| {
             p.file_name()
                 .map(|n| n.to_string_lossy().into_owned())
@@ -718,6 +749,33 @@ impl Scene {
             clip,
             reference: &self.target_reference,
         }
+    }
+
+    /// How much further a target clip's (the copy's or a solution's) skinned feet go under the
+    /// floor than the source body's wearing the motion (`placement::sole`), over the frames
+    /// where the performer stands on its floor; `fidelity` is the clip's against the performer.
+    /// `None` without skinned feet on either body or without such a frame.
+    pub fn sole(
+        &self,
+        clip: &Clip,
+        fidelity: &crate::perception::measures::Fidelity,
+    ) -> Option<crate::perception::measures::placement::Share> {
+        use crate::perception::measures::placement::{sole, Skinned};
+        sole(
+            Skinned {
+                character: &self.source,
+                map: &self.source_map,
+                clip: &self.source_clip,
+                leg: self.source_reference.leg_length,
+            },
+            Skinned {
+                character: &self.target,
+                map: &self.target_map,
+                clip,
+                leg: self.target_reference.leg_length,
+            },
+            &fidelity.performer_feet_above,
+        )
     }
 
     /// Which way the performer, the bodies and the copy face.

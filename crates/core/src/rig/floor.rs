@@ -16,9 +16,26 @@
 //! over the lowest foot joint in the standing reference), and the lowest of those is the
 //! level the feet stand on: the floor itself when a foot stands flat on it, or on its ball with
 //! the heel up.
+//!
+//! A foot without a toe joint has nothing at its ball: heel up, its ankle rises while the
+//! front of its sole, on the floor, stays. Such a foot's [`Ball`] (the front of its sole, from
+//! its skin: `retarget::sole`) is measured with the joints where a pose's rotations are known
+//! ([`Feet::level_posed`]), so a rigid foot on its ball stands where it stands.
 
 use super::{fk, BoneMap, Clip, ProfileBone, Skeleton};
-use glam::{Affine3A, Vec3};
+use glam::{Affine3A, Quat, Vec3};
+
+/// A foot stands on its sole while its up is within this of its up standing (degrees).
+pub const SOLE_UPRIGHT_DEG: f32 = 45.0;
+
+/// A point on a foot the joints do not mark: the front of the sole of a foot without toes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ball {
+    /// The joint that carries it (the foot).
+    pub joint: usize,
+    /// Where it is from the joint, in the joint's frame (its global rotation; metres).
+    pub offset: Vec3,
+}
 
 /// The joints whose height is "the feet".
 const FEET: [ProfileBone; 4] = [
@@ -92,6 +109,9 @@ pub fn hip_joints(map: &BoneMap, positions: &[Vec3]) -> Option<Vec3> {
 pub struct Feet {
     joints: Vec<usize>,
     standing: Vec<f32>,
+    /// Balls with their height over the lowest foot joint standing (metres) and the world's
+    /// up standing in their joint's frame (unit).
+    balls: Vec<(Ball, f32, Vec3)>,
 }
 
 impl Feet {
@@ -111,7 +131,49 @@ impl Feet {
             .map(|j| standing[*j].y)
             .fold(f32::INFINITY, f32::min);
         let standing = joints.iter().map(|j| standing[*j].y - low).collect();
-        Some(Feet { joints, standing })
+        Some(Feet {
+            joints,
+            standing,
+            balls: Vec::new(),
+        })
+    }
+
+    /// The feet of a reference (`rig::Reference`): its foot joints, and its balls with their
+    /// height standing (`positions` and `rotations` are its world positions and global
+    /// rotations).
+    pub fn of_reference(
+        map: &BoneMap,
+        positions: &[Vec3],
+        rotations: &[Quat],
+        balls: &[Ball],
+    ) -> Option<Feet> {
+        let mut feet = Feet::of(map, positions)?;
+        // Every foot joint's height less its standing height is the lowest joint's.
+        let low = positions[feet.joints[0]].y - feet.standing[0];
+        feet.balls = balls
+            .iter()
+            .filter(|b| b.joint < positions.len().min(rotations.len()))
+            .map(|b| {
+                let turn = rotations[b.joint];
+                let y = positions[b.joint].y + (turn * b.offset).y;
+                (*b, y - low, turn.inverse() * Vec3::Y)
+            })
+            .collect();
+        Some(feet)
+    }
+
+    /// [`Feet::level`] with the balls of the feet that stand on their soles (turned less than
+    /// [`SOLE_UPRIGHT_DEG`] from standing: a pointed foot in the air or a kneel's foot on its
+    /// top stands on no ball): `positions` and `rotations` are a pose's world positions and
+    /// global rotations.
+    pub fn level_posed(&self, positions: &[Vec3], rotations: &[Quat]) -> f32 {
+        self.balls
+            .iter()
+            .filter(|(b, _, up)| {
+                (rotations[b.joint] * *up).angle_between(Vec3::Y) <= SOLE_UPRIGHT_DEG.to_radians()
+            })
+            .map(|(b, s, _)| positions[b.joint].y + (rotations[b.joint] * b.offset).y - s)
+            .fold(self.level(positions), f32::min)
     }
 
     /// The level the feet of a pose stand on (metres, world Y): the lowest over the foot
@@ -234,5 +296,41 @@ mod tests {
         let lifted = [Vec3::new(0.0, 0.18, 0.0), Vec3::new(0.0, 0.12, 0.15)];
         assert!((feet.level(&lifted) - flat - 0.1).abs() < 1e-6);
         assert_eq!(Feet::of(&BoneMap::empty(), &standing), None);
+    }
+
+    /// A foot without toes, its ankle 8 cm up and the front of its sole 15 cm ahead on the
+    /// floor: pitched about that front (heel up 20°), it stands where it stands flat, though
+    /// the ankle rose; pitched about the ankle, its front goes into the floor by what it
+    /// dips.
+    #[test]
+    fn a_foot_without_toes_stands_on_the_front_of_its_sole() {
+        let mut map = BoneMap::empty();
+        map.set(ProfileBone::LeftFoot, Some(0));
+        let ankle = Vec3::new(0.0, 0.08, 0.0);
+        let ball = Ball {
+            joint: 0,
+            offset: Vec3::new(0.0, -0.08, 0.15),
+        };
+        let feet = Feet::of_reference(&map, &[ankle], &[Quat::IDENTITY], &[ball]).unwrap();
+        let flat = feet.level_posed(&[ankle], &[Quat::IDENTITY]);
+        assert!((flat - 0.08).abs() < 1e-6, "{flat}");
+        let pitch = Quat::from_rotation_x(20f32.to_radians());
+        let front = Vec3::new(0.0, 0.0, 0.15);
+        let heel_up = front - pitch * ball.offset;
+        assert!(heel_up.y > ankle.y + 0.04, "the ankle rose");
+        let level = feet.level_posed(&[heel_up], &[pitch]);
+        assert!((level - flat).abs() < 1e-5, "{level}");
+        let dipped = feet.level_posed(&[ankle], &[pitch]);
+        let dip = (pitch * ball.offset).y - ball.offset.y;
+        assert!(
+            (dipped - flat - dip).abs() < 1e-5 && dip < -0.04,
+            "{dipped}"
+        );
+        // Without rotations the joints alone: the risen ankle floats.
+        assert!(feet.level(&[heel_up]) > flat + 0.04);
+        // Pointed 60° in the air, the foot stands on no ball: the ankle alone.
+        let pointed = Quat::from_rotation_x(60f32.to_radians());
+        let up = [ankle + Vec3::Y * 0.3];
+        assert!((feet.level_posed(&up, &[pointed]) - feet.level(&up)).abs() < 1e-6);
     }
 }

@@ -25,7 +25,7 @@
 
 use super::body_frame::{BodyFrame, BodyFrameError};
 use super::bone_axis::BoneAxis;
-use super::floor::{clip_floor, lowest_foot, Feet, Floor, FloorSource};
+use super::floor::{clip_floor, lowest_foot, Ball, Feet, Floor, FloorSource};
 use super::rotation::{arc, circular_mean, frame_rotation, swing_angle, twist_angle};
 use super::{BoneMap, Clip, ProfileBone, Skeleton};
 use glam::{Affine3A, Quat, Vec3};
@@ -117,6 +117,10 @@ pub struct Reference {
     /// when the clip never stands there (a BVH whose zero pose hangs below the take's floor),
     /// or for a built reference the clip's. `hips_origin` stands on it.
     pub floor: Floor,
+    /// The fronts of the soles of feet without toes, from the skin (`retarget::sole`; empty
+    /// until a skinned body's are set): where such a foot stands on its ball
+    /// (`rig::floor::Feet::of_reference`).
+    pub balls: Vec<Ball>,
     /// How twists were decided and anything odd, for the report.
     pub notes: Vec<String>,
 }
@@ -517,6 +521,7 @@ impl Reference {
             positions: p,
             rest_facing,
             facing: frame.heading().unwrap_or(Vec3::Z),
+            balls: Vec::new(),
             notes: Vec::new(),
         })
     }
@@ -781,8 +786,15 @@ impl Reference {
             hip_joints_height: standing_hip_joints,
             pelvis_local,
             floor,
+            balls: Vec::new(),
             notes,
         })
+    }
+
+    /// Where this reference's feet stand (`rig::floor::Feet`), its balls with them; `None`
+    /// when no foot is mapped.
+    pub fn feet(&self, map: &BoneMap) -> Option<Feet> {
+        Feet::of_reference(map, &self.positions, &self.global_rotations, &self.balls)
     }
 
     /// The pelvis's world position in a pose where the hips joint is at `hips_position` with

@@ -10,8 +10,8 @@
 //!   or a fall does not make a standing performer lie down; a BVH's zero pose says nothing of
 //!   its up (MotionBuilder-style zero poses lie along X in Y-up files).
 //!
-//! [`Up`] is what fidelity reports ("up"); [`body_axis`] is what importers decide a file's up
-//! axis from.
+//! [`Up`] is what fidelity reports ("up"); the importers decide a file's up axis from the same
+//! axes (`io::conventions`).
 
 use super::bone_axis::BoneAxis;
 use super::floor::hip_joints;
@@ -129,28 +129,4 @@ pub fn clip_up(skeleton: &Skeleton, map: &BoneMap, clip: &Clip) -> Option<Up> {
         deg: angles[k],
         source: UpSource::Clip,
     })
-}
-
-/// The body axis of a skeleton, for deciding a file's up axis: the mean over `clip`'s frames
-/// (its length below 1 as the frames disagree), else its rest pose's when that is a straight
-/// body. `None` when neither tells.
-pub fn body_axis(
-    skeleton: &Skeleton,
-    map: &BoneMap,
-    clip: Option<&Clip>,
-) -> Option<(Vec3, UpSource)> {
-    if let Some(clip) = clip.filter(|c| c.frame_count() > 0) {
-        let axes = clip_axes(skeleton, map, clip);
-        if !axes.is_empty() {
-            return Some((
-                axes.iter().sum::<Vec3>() / axes.len() as f32,
-                UpSource::Clip,
-            ));
-        }
-    }
-    let torso = BoneAxis::torso(skeleton, map)?;
-    match pose_axis(&torso, map, &rest_positions(skeleton))? {
-        (axis, true) => Some((axis, UpSource::Rest)),
-        _ => None,
-    }
 }

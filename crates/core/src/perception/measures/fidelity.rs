@@ -31,7 +31,7 @@
 
 use super::placement::{placement, Placement, Track};
 use crate::rig::bone_axis::BoneAxis;
-use crate::rig::floor::{hip_joints, Feet};
+use crate::rig::floor::hip_joints;
 use crate::rig::reference::canonical_direction;
 use crate::rig::rotation::{twist_angle, wrap_angle};
 use crate::rig::upright::{clip_up, rest_up, straight_rest_up};
@@ -138,6 +138,11 @@ pub struct Fidelity {
     /// The mean direction error of each frame (0 where the performer collapses).
     #[serde(skip)]
     pub per_frame_deg: Vec<f32>,
+    /// How far the performer's feet stand over its floor in each frame (a share of its leg
+    /// length; NaN where it has no feet, collapses, or a foot is not upright): the frames
+    /// [`super::placement::sole`] holds a result's soles to the floor.
+    #[serde(skip)]
+    pub performer_feet_above: Vec<f32>,
 }
 
 /// The bones compared, with the name reports give them, and whether twist is compared.
@@ -344,12 +349,20 @@ struct FrameResult {
     direction: Vec<f32>,
     twist: Vec<f32>,
     tilt: f32,
-    /// Per side: the level the feet stand on (`rig::floor::Feet`, NaN without feet), the hip
-    /// joints' position and the pelvis's (metres, world).
-    feet_level: [f32; 2],
+    /// Per side: the level the feet stand on (`rig::floor::Feet`, with the balls of feet
+    /// without toes; NaN without feet) and the foot joints' alone, the hip joints' position and
+    /// the pelvis's (metres, world).
+    feet_level: [[f32; 2]; 2],
     hip_joints: [Option<Vec3>; 2],
     pelvis: [Option<Vec3>; 2],
+    /// The performer's mapped feet all stand upright (within [`FOOT_UPRIGHT_DEG`] of their
+    /// reference's turn from the world's up): a foot that lies on its side or its back puts
+    /// its skin elsewhere against its joints.
+    performer_feet_upright: bool,
 }
+
+/// A foot stands upright while its up stays within this of its reference's (degrees).
+pub const FOOT_UPRIGHT_DEG: f32 = 45.0;
 
 /// Per side, the buffers of one frame.
 struct Scratch {
@@ -445,7 +458,7 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
             Quat::from_rotation_y(sin.atan2(cos))
         }
     };
-    let feet = sides.map(|s| Feet::of(s.map, &s.reference.positions));
+    let feet = sides.map(|s| s.reference.feet(s.map));
     let measured: Vec<usize> = (0..frames).filter(|f| !collapsed[*f]).collect();
     let results: Vec<FrameResult> = measured
         .par_iter()
@@ -508,11 +521,22 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
                 twist,
                 tilt,
                 feet_level: [0, 1].map(|k| {
-                    feet[k]
-                        .as_ref()
-                        .map_or(f32::NAN, |ft| ft.level(&positions[k]))
+                    feet[k].as_ref().map_or([f32::NAN; 2], |ft| {
+                        [
+                            ft.level_posed(&positions[k], &s.rotation[k]),
+                            ft.level(&positions[k]),
+                        ]
+                    })
                 }),
                 hip_joints: [0, 1].map(|k| hip_joints(sides[k].map, &positions[k])),
+                performer_feet_upright: [ProfileBone::LeftFoot, ProfileBone::RightFoot]
+                    .iter()
+                    .filter_map(|b| sides[0].map.get(*b))
+                    .all(|j| {
+                        let turn =
+                            s.rotation[0][j] * sides[0].reference.global_rotations[j].inverse();
+                        (turn * Vec3::Y).angle_between(Vec3::Y) <= FOOT_UPRIGHT_DEG.to_radians()
+                    }),
                 pelvis: [0, 1].map(|k| {
                     let h = sides[k].map.get(ProfileBone::Hips)?;
                     let at = *positions[k].get(h)?;
@@ -543,19 +567,22 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
         per_bone.insert(b.name.to_string(), BoneFidelity { direction, twist });
     }
     means.sort_by(|a, b| b.1.total_cmp(&a.1));
-    let lows: [Vec<f32>; 2] = [0, 1].map(|k| {
-        if feet[k].is_some() {
-            results.iter().map(|r| r.feet_level[k]).collect()
-        } else {
-            Vec::new()
-        }
+    let lows: [[Vec<f32>; 2]; 2] = [0, 1].map(|k| {
+        [0, 1].map(|i| {
+            if feet[k].is_some() {
+                results.iter().map(|r| r.feet_level[k][i]).collect()
+            } else {
+                Vec::new()
+            }
+        })
     });
     let hip_track: [Option<Vec<Vec3>>; 2] =
         [0, 1].map(|k| results.iter().map(|r| r.hip_joints[k]).collect());
     let pelvis: [Option<Vec<Vec3>>; 2] =
         [0, 1].map(|k| results.iter().map(|r| r.pelvis[k]).collect());
     let track = |k: usize| Track {
-        lowest_foot: &lows[k],
+        lowest_foot: &lows[k][0],
+        foot_joints: &lows[k][1],
         hip_joints: hip_track[k].as_deref(),
         pelvis: pelvis[k].as_deref(),
         path_scale: sides[k].reference.hip_height,
@@ -588,6 +615,19 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
             .take(3)
             .map(|(n, _)| n.to_string())
             .collect(),
+        performer_feet_above: {
+            let (floor, leg) = (
+                sides[0].reference.floor.height,
+                sides[0].reference.leg_length.max(1e-3),
+            );
+            let mut above = vec![f32::NAN; frames];
+            for ((l, f), r) in lows[0][0].iter().zip(&measured).zip(&results) {
+                if r.performer_feet_upright {
+                    above[*f] = (l - floor) / leg;
+                }
+            }
+            above
+        },
         per_frame_deg: {
             let mut per_frame = vec![0.0f32; frames];
             for (r, f) in results.iter().zip(&measured) {

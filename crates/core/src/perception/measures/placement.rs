@@ -29,10 +29,22 @@
 //!   either, was read with the wrong up axis), and the result's body in its rest pose. A
 //!   result that lies down where its performer stands is fidelity's tilt.
 //!
-//! Shares are per cent of leg length; `mean`, `p95` and `max` are of the absolute values.
+//! - **Sole** ([`sole`]): the ground again, from the skin and not the joints: per frame how
+//!   much further the result's lowest skinned foot point (`ground::lowest_foot_cm`) goes
+//!   under the floor its rest pose stands on than the source body's goes under its own (each
+//!   in its own leg lengths), over the frames where the performer stands on its floor with its
+//!   feet upright. The copy places the hips by the joints' floor and feet (`rig::floor`), as
+//!   the ground measures them; the sole shares none of that, so a foot whose skin runs through
+//!   the floor where the source's stands on it (a long foot or long toes turned by a short
+//!   foot's push-off) shows in it, as the two views show it.
+//!
+//! Shares are per cent of leg length, drift's of the standing hip height; `mean`, `p95` and
+//! `max` are of the absolute values.
 
-use crate::rig::floor::ground_weight;
+use super::ground::lowest_foot_cm;
+use crate::rig::floor::{ground_weight, ON_FLOOR};
 use crate::rig::upright::Up;
+use crate::rig::{BoneMap, Character, Clip};
 use glam::{Quat, Vec3};
 use serde::Serialize;
 
@@ -43,6 +55,9 @@ pub const GROUND_BOUND_PCT: f32 = 3.0;
 pub const ROOT_BOUND_PCT: f32 = 5.0;
 /// A copy drifts off the performer's path when its 95th percentile passes this (per cent).
 pub const DRIFT_BOUND_PCT: f32 = 10.0;
+/// A result's skin goes through the floor when its sole's 95th percentile passes this (per
+/// cent of leg length), the ground's bound.
+pub const SOLE_BOUND_PCT: f32 = 3.0;
 /// A skeleton lies down when its up is further than this from the world's (degrees).
 pub const UP_BOUND_DEG: f32 = 5.0;
 
@@ -144,18 +159,65 @@ impl Placement {
     }
 }
 
-/// One side's track: per frame the level its feet stand on (`rig::floor::Feet`; empty
-/// without feet), the hip joints' position and the pelvis's (metres, world), with its floor,
+/// One side's track: per frame the level its feet stand on (`rig::floor::Feet`, a foot
+/// without toes on the front of its sole; empty without feet), the hip joints' position and the pelvis's (metres, world), with its floor,
 /// leg length, the hip joints' standing height over the floor and the standing hip height
 /// the copy scales the path by (metres).
 pub struct Track<'a> {
     pub lowest_foot: &'a [f32],
+    /// The same from the foot joints alone, without the balls of feet without toes (as the
+    /// copy's fit holds them): what the feet say of the body's height off the floor.
+    pub foot_joints: &'a [f32],
     pub hip_joints: Option<&'a [Vec3]>,
     pub pelvis: Option<&'a [Vec3]>,
     pub floor: f32,
     pub leg: f32,
     pub standing: f32,
     pub path_scale: f32,
+}
+
+/// A skinned body in a clip, for [`sole`]: its bone map and its leg length (metres).
+#[derive(Clone, Copy)]
+pub struct Skinned<'a> {
+    pub character: &'a Character,
+    pub map: &'a BoneMap,
+    pub clip: &'a Clip,
+    pub leg: f32,
+}
+
+impl Skinned<'_> {
+    /// Per frame, the lowest skinned foot point over the one at rest, a share of the leg;
+    /// `None` without feet.
+    fn soles(&self) -> Option<Vec<f32>> {
+        let rest = Clip::rest(&self.character.skeleton, 1, self.clip.fps, "rest");
+        let rest_low = *lowest_foot_cm(self.character, self.map, &rest).first()?;
+        let leg = 100.0 * self.leg.max(1e-3);
+        Some(
+            lowest_foot_cm(self.character, self.map, self.clip)
+                .into_iter()
+                .map(|low| (low - rest_low) / leg)
+                .collect(),
+        )
+    }
+}
+
+/// The sole of `result` against the `source` body's: per frame, how much further the result's
+/// lowest skinned foot point goes under its floor than the source's under its own (each over
+/// its own at rest, in its own leg lengths: what the two views show; 0 where the result's stays
+/// on or over it), over the frames where the performer stands on its floor with its feet
+/// upright (`performer_above`: `Fidelity::performer_feet_above`, NaN elsewhere). Standing too
+/// high is the ground's to see. `None` without feet on either body or without such a frame.
+pub fn sole(source: Skinned, result: Skinned, performer_above: &[f32]) -> Option<Share> {
+    let (s, r) = (source.soles()?, result.soles()?);
+    let under = |x: f32| (-x).max(0.0);
+    let errors: Vec<f32> = s
+        .iter()
+        .zip(&r)
+        .zip(performer_above)
+        .filter(|(_, a)| a.is_finite() && **a <= ON_FLOOR)
+        .map(|((s, r), _)| -(under(*r) - under(*s)).max(0.0))
+        .collect();
+    Share::of(&errors)
 }
 
 /// The placement of `result` against `performer`; `heading` turns the result's horizontal
@@ -169,10 +231,19 @@ pub fn placement(
     let frames = performer.lowest_foot.len().min(result.lowest_foot.len());
     let (lp, lr) = (performer.leg.max(1e-3), result.leg.max(1e-3));
     // Per frame, the feet's and the hip joints' errors (NaN where a side lacks them).
-    let feet_error = |f: usize| -> (f32, f32) {
-        let above = (performer.lowest_foot[f] - performer.floor) / lp;
-        let err = (result.lowest_foot[f] - result.floor) / lr - above;
-        (above, err)
+    // On the floor the level with the balls (a rigid foot stands on the front of its sole);
+    // between floor and air the joints' (off the floor a long foot's front says its length,
+    // not the body's height).
+    let feet_error = |f: usize, standing: bool| -> f32 {
+        let (p, r) = if standing {
+            (performer.lowest_foot, result.lowest_foot)
+        } else {
+            (performer.foot_joints, result.foot_joints)
+        };
+        match (p.get(f), r.get(f)) {
+            (Some(p), Some(r)) => (r - result.floor) / lr - (p - performer.floor) / lp,
+            _ => f32::NAN,
+        }
     };
     // Without feet on either side, every frame is held to the air (as the copy holds it).
     let frames = if performer.lowest_foot.is_empty() || result.lowest_foot.is_empty() {
@@ -204,7 +275,7 @@ pub fn placement(
         };
         let w = ground_weight(above);
         let feet = if f < frames {
-            feet_error(f).1
+            feet_error(f, w >= 1.0)
         } else {
             f32::NAN
         };
@@ -216,6 +287,9 @@ pub fn placement(
                 ground.push(feet);
             }
         } else if w > 0.0 && hips.is_finite() {
+            // Between floor and air a result without feet has nothing to blend the hips with,
+            // and the hips alone there read the legs' proportions (a kneel's hips stand higher
+            // in leg lengths on short legs), not where the body stands: not measured.
             if feet.is_finite() {
                 root.push(w * feet + (1.0 - w) * hips);
             }
@@ -258,6 +332,7 @@ mod tests {
     fn track<'a>(low: &'a [f32], hips: &'a [Vec3], floor: f32, leg: f32) -> Track<'a> {
         Track {
             lowest_foot: low,
+            foot_joints: low,
             hip_joints: Some(hips),
             pelvis: Some(hips),
             floor,
