@@ -10,90 +10,55 @@ pub struct Convention {
     /// Hips, spine, chest, upper chest, neck, head, then shoulder, upper arm, forearm, hand,
     /// thigh, shin, foot, toe of one side with `{}` where the side goes.
     pub bones: [&'static str; 14],
+    /// What goes before every name (a namespace such as `mixamorig:`).
+    pub prefix: &'static str,
     /// The left and right spellings that replace `{}`.
     pub sides: [&'static str; 2],
 }
+
+/// Mixamo's names without a namespace: Mixamo, its `Beta:` exports, Ready Player Me and
+/// HumanIK spell the same bones behind different prefixes.
+const MIXAMO: [&str; 14] = [
+    "Hips",
+    "Spine",
+    "Spine1",
+    "Spine2",
+    "Neck",
+    "Head",
+    "{}Shoulder",
+    "{}Arm",
+    "{}ForeArm",
+    "{}Hand",
+    "{}UpLeg",
+    "{}Leg",
+    "{}Foot",
+    "{}ToeBase",
+];
 
 /// Every convention, as each pipeline writes it.
 pub const CONVENTIONS: &[Convention] = &[
     Convention {
         name: "mixamo",
-        bones: [
-            "mixamorig:Hips",
-            "mixamorig:Spine",
-            "mixamorig:Spine1",
-            "mixamorig:Spine2",
-            "mixamorig:Neck",
-            "mixamorig:Head",
-            "mixamorig:{}Shoulder",
-            "mixamorig:{}Arm",
-            "mixamorig:{}ForeArm",
-            "mixamorig:{}Hand",
-            "mixamorig:{}UpLeg",
-            "mixamorig:{}Leg",
-            "mixamorig:{}Foot",
-            "mixamorig:{}ToeBase",
-        ],
+        bones: MIXAMO,
+        prefix: "mixamorig:",
         sides: ["Left", "Right"],
     },
     Convention {
         name: "mixamo Beta:",
-        bones: [
-            "Beta:Hips",
-            "Beta:Spine",
-            "Beta:Spine1",
-            "Beta:Spine2",
-            "Beta:Neck",
-            "Beta:Head",
-            "Beta:{}Shoulder",
-            "Beta:{}Arm",
-            "Beta:{}ForeArm",
-            "Beta:{}Hand",
-            "Beta:{}UpLeg",
-            "Beta:{}Leg",
-            "Beta:{}Foot",
-            "Beta:{}ToeBase",
-        ],
+        bones: MIXAMO,
+        prefix: "Beta:",
         sides: ["Left", "Right"],
     },
     Convention {
         name: "mixamo names bare (Ready Player Me)",
-        bones: [
-            "Hips",
-            "Spine",
-            "Spine1",
-            "Spine2",
-            "Neck",
-            "Head",
-            "{}Shoulder",
-            "{}Arm",
-            "{}ForeArm",
-            "{}Hand",
-            "{}UpLeg",
-            "{}Leg",
-            "{}Foot",
-            "{}ToeBase",
-        ],
+        bones: MIXAMO,
+        prefix: "",
         sides: ["Left", "Right"],
     },
     Convention {
         name: "HumanIK",
-        bones: [
-            "Character1_Hips",
-            "Character1_Spine",
-            "Character1_Spine1",
-            "Character1_Spine2",
-            "Character1_Neck",
-            "Character1_Head",
-            "Character1_{}Shoulder",
-            "Character1_{}Arm",
-            "Character1_{}ForeArm",
-            "Character1_{}Hand",
-            "Character1_{}UpLeg",
-            "Character1_{}Leg",
-            "Character1_{}Foot",
-            "Character1_{}ToeBase",
-        ],
+        bones: MIXAMO,
+        prefix: "Character1_",
         sides: ["Left", "Right"],
     },
     Convention {
@@ -114,6 +79,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "{}Foot",
             "{}ToeBase",
         ],
+        prefix: "",
         sides: ["Left", "Right"],
     },
     Convention {
@@ -134,6 +100,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "foot_{}",
             "ball_{}",
         ],
+        prefix: "",
         sides: ["l", "r"],
     },
     Convention {
@@ -154,6 +121,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "CC_Base_{}_Foot",
             "CC_Base_{}_ToeBase",
         ],
+        prefix: "",
         sides: ["L", "R"],
     },
     Convention {
@@ -174,6 +142,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "foot.{}",
             "toe1-1.{}",
         ],
+        prefix: "",
         sides: ["L", "R"],
     },
     Convention {
@@ -194,6 +163,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "foot.{}",
             "toe.{}",
         ],
+        prefix: "",
         sides: ["L", "R"],
     },
     Convention {
@@ -214,6 +184,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "foot.{}_Armature",
             "toes.{}_Armature",
         ],
+        prefix: "",
         sides: ["l", "r"],
     },
     Convention {
@@ -234,6 +205,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "Foot.{}",
             "Toes.{}",
         ],
+        prefix: "",
         sides: ["L", "R"],
     },
     Convention {
@@ -254,6 +226,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "foot.{}",
             "toes.{}",
         ],
+        prefix: "",
         sides: ["l", "r"],
     },
     Convention {
@@ -274,6 +247,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "{}Foot",
             "{}Toe",
         ],
+        prefix: "",
         sides: ["l", "r"],
     },
     Convention {
@@ -294,6 +268,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "mAnkle{}",
             "mToe{}",
         ],
+        prefix: "",
         sides: ["Left", "Right"],
     },
     Convention {
@@ -314,6 +289,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "{}Ankle",
             "{}Toe",
         ],
+        prefix: "",
         sides: ["Left", "Right"],
     },
     Convention {
@@ -334,6 +310,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "{}Foot",
             "{}Toe",
         ],
+        prefix: "",
         sides: ["Left", "Right"],
     },
     Convention {
@@ -354,6 +331,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "Bip01 {} Foot",
             "Bip01 {} Toe0",
         ],
+        prefix: "",
         sides: ["L", "R"],
     },
     Convention {
@@ -374,6 +352,7 @@ pub const CONVENTIONS: &[Convention] = &[
             "{}Foot",
             "{}Toes",
         ],
+        prefix: "",
         sides: ["left", "right"],
     },
 ];
@@ -406,10 +385,11 @@ impl Convention {
             RightFoot => (12, Some(1)),
             RightToe => (13, Some(1)),
         };
-        match side {
+        let name = match side {
             Some(s) => self.bones[k].replace("{}", self.sides[s]),
             None => self.bones[k].to_string(),
-        }
+        };
+        format!("{}{name}", self.prefix)
     }
 
     /// Every joint of `skeleton` named in this convention: the joints `map` maps by their
