@@ -471,3 +471,54 @@ fn a_vrm_humanoid_is_the_bone_map() {
         asset.warnings
     );
 }
+
+/// A two-joint body whose root is mirrored at rest (`"scale":[-1,1,1]`, as Blender writes a
+/// mirrored bone) with a clip that keys the root's scale at `keyed` (twice, 1 s apart).
+fn mirrored_root_with_scale_keys(keyed: [f32; 3]) -> String {
+    let f32s = |v: &[f32]| v.iter().flat_map(|x| x.to_le_bytes()).collect::<Vec<u8>>();
+    let mut bin = f32s(&[0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0]); // positions, 36 bytes
+    bin.extend([0u8, 1, 0, 0, 0, 1, 0, 0, 1, 0, 0, 0]); // joints, 12
+    bin.extend(f32s(&[0.5, 0.5, 0.0, 0.0].repeat(3))); // weights, 48
+    bin.extend(f32s(&[0.0, 1.0])); // key times at 96, 8
+    bin.extend(f32s(&keyed.repeat(2))); // scales at 104, 24
+    use base64::Engine;
+    let b64 = base64::engine::general_purpose::STANDARD.encode(&bin);
+    format!(
+        r#"{{"asset":{{"version":"2.0"}},
+        "buffers":[{{"uri":"data:application/octet-stream;base64,{b64}","byteLength":{}}}],
+        "bufferViews":[{{"buffer":0,"byteOffset":0,"byteLength":36}},{{"buffer":0,"byteOffset":36,"byteLength":12}},{{"buffer":0,"byteOffset":48,"byteLength":48}},{{"buffer":0,"byteOffset":96,"byteLength":8}},{{"buffer":0,"byteOffset":104,"byteLength":24}}],
+        "accessors":[{{"bufferView":0,"componentType":5126,"count":3,"type":"VEC3"}},
+                     {{"bufferView":1,"componentType":5121,"count":3,"type":"VEC4"}},
+                     {{"bufferView":2,"componentType":5126,"count":3,"type":"VEC4"}},
+                     {{"bufferView":3,"componentType":5126,"count":2,"type":"SCALAR","min":[0],"max":[1]}},
+                     {{"bufferView":4,"componentType":5126,"count":2,"type":"VEC3"}}],
+        "meshes":[{{"primitives":[{{"attributes":{{"POSITION":0,"JOINTS_0":1,"WEIGHTS_0":2}}}}]}}],
+        "nodes":[{{"name":"root","scale":[-1,1,1],"children":[1]}},{{"name":"tip","translation":[0,0.5,0]}},{{"mesh":0,"skin":0}}],
+        "skins":[{{"joints":[0,1]}}],
+        "animations":[{{"name":"keep","samplers":[{{"input":3,"output":4}}],"channels":[{{"sampler":0,"target":{{"node":0,"path":"scale"}}}}]}}],
+        "scenes":[{{"nodes":[0,2]}}]}}"#,
+        bin.len()
+    )
+}
+
+/// A mirrored joint keyed at its own rest scale keeps its size: its child stays where it is
+/// at rest, with no warning of a scaled joint (the scale's share was the signed mean, a third).
+#[test]
+fn a_mirrored_joint_keyed_at_its_rest_scale_keeps_its_children_in_place() {
+    for keyed in [[-1.0f32, 1.0, 1.0], [1.0, 1.0, 1.0]] {
+        let json = mirrored_root_with_scale_keys(keyed);
+        let asset = parse_gltf(json.as_bytes(), &std::env::temp_dir().join("mirror.gltf"))
+            .unwrap_or_else(|e| panic!("{keyed:?}: {e}"));
+        let clip = &asset.clips[0];
+        let tip = asset.character.skeleton.find("tip").unwrap();
+        for f in 0..clip.frame_count() {
+            let y = clip.translations_at(f)[tip].y;
+            assert!((y - 0.5).abs() < 1e-5, "{keyed:?} frame {f}: tip at {y}");
+        }
+        assert!(
+            !asset.warnings.iter().any(|w| w.contains("scale")),
+            "{keyed:?}: {:?}",
+            asset.warnings
+        );
+    }
+}

@@ -1001,7 +1001,7 @@ impl Importer<'_> {
                     Property::Translation => Kind::Translation,
                     Property::Scale => {
                         let rest = Vec3::from(target.node().transform().decomposed().2);
-                        Kind::Scale((rest.abs().element_sum() / 3.0).max(1e-12))
+                        Kind::Scale(mean_abs(&rest.to_array()).max(1e-12))
                     }
                     _ => continue,
                 };
@@ -1049,7 +1049,7 @@ impl Importer<'_> {
                 }
                 if let Kind::Scale(rest) = kind {
                     for v in &values {
-                        let off = ((v[0] + v[1] + v[2]) / 3.0 / rest - 1.0).abs();
+                        let off = (mean_abs(v) / rest - 1.0).abs();
                         if off.is_finite() {
                             scaled = scaled.max(off);
                         }
@@ -1149,9 +1149,7 @@ impl Importer<'_> {
                     match t.kind {
                         Kind::Rotation => local_r[t.joint] = Quat::from_array(v).normalize(),
                         Kind::Translation => local_t[t.joint] = Vec3::new(v[0], v[1], v[2]),
-                        Kind::Scale(rest) => {
-                            share[t.joint] = ((v[0] + v[1] + v[2]) / 3.0 / rest).max(0.0)
-                        }
+                        Kind::Scale(rest) => share[t.joint] = mean_abs(&v) / rest,
                     }
                 }
                 if any_scale {
@@ -1339,6 +1337,12 @@ fn sample(
             std::array::from_fn(|i| h00 * p0[i] + h10 * dt * m0[i] + h01 * p1[i] + h11 * dt * m1[i])
         }
     }
+}
+
+/// The mean size of a scale's three factors: a mirrored axis (−1) is as long as an unmirrored
+/// one, so a joint mirrored at rest and kept so in a clip keeps its size.
+fn mean_abs(v: &[f32]) -> f32 {
+    v.iter().take(3).map(|x| x.abs()).sum::<f32>() / 3.0
 }
 
 #[cfg(test)]
