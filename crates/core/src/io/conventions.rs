@@ -47,13 +47,18 @@ impl Units {
         }
     }
 
-    /// A unit as an artist writes it: `m`, `cm`, `mm`, `in` or the full name.
+    /// A unit as an artist writes it: `m`, `cm`, `mm`, `in`, or its name in either spelling,
+    /// one or many (`metre`, `meters`, `inch`, `inches`).
     pub fn parse(text: &str) -> Option<Units> {
+        let t = text.trim().to_ascii_lowercase();
+        let t = t.replace("meter", "metre");
         Units::ALL.into_iter().find(|u| {
-            let t = text.trim();
-            t.eq_ignore_ascii_case(u.symbol())
-                || t.eq_ignore_ascii_case(u.name())
-                || t.eq_ignore_ascii_case(u.name().trim_end_matches('s'))
+            let name = u.name();
+            let one = match u {
+                Units::Inches => "inch",
+                _ => name.trim_end_matches('s'),
+            };
+            t == u.symbol() || t == name || t == one
         })
     }
 
@@ -461,6 +466,26 @@ fn place(character: &mut Character, clips: &mut [Clip], m: Affine3A) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn units_are_read_as_artists_write_them() {
+        for (text, want) in [
+            ("m", Units::Metres),
+            ("metre", Units::Metres),
+            ("Meters", Units::Metres),
+            (" cm ", Units::Centimetres),
+            ("centimeter", Units::Centimetres),
+            ("millimetres", Units::Millimetres),
+            ("in", Units::Inches),
+            ("inch", Units::Inches),
+            ("INCHES", Units::Inches),
+        ] {
+            assert_eq!(Units::parse(text), Some(want), "{text:?}");
+        }
+        for text in ["", "inche", "feet", "km"] {
+            assert_eq!(Units::parse(text), None, "{text:?}");
+        }
+    }
 
     #[test]
     fn the_longest_path_bends_where_it_must() {
