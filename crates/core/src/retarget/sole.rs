@@ -5,8 +5,7 @@
 //! bodies are not built alike: a game mannequin's foot is half as long as its leg, with toes
 //! that run 15 cm past the toe joint, where a person's is under a third. Turned by a person's
 //! push-off, such a foot puts its ball and toes 5–14 cm into the floor while every joint
-//! stands where the fit put it. Per frame and per leg, where the skin of the foot and toes
-//! dips below the floor:
+//! stands where the fit put it. Per frame and per leg:
 //!
 //! 1. the ankle is raised by what the ball stands under its height at rest (the toe joint, or
 //!    on a foot without toes the front of its sole: a rigid foot pivots there at push-off),
@@ -23,19 +22,20 @@
 //! Nothing else moves. A leg whose ankle is itself under the floor (a body rising out of the
 //! ground) is left as it is, and so is a lift past [`MAX_RAISE`] of the leg.
 //!
-//! Points are the skin the foot and toes carry (vertices whose largest weight, at least half, is
-//! on the joint or a joint below it that the map does not name), in the joint's frame at rest;
+//! Points are the skin the foot and toes carry (`measures::ground::foot_vertices`, the skin the
+//! sole measure reads), in the joint's frame at rest;
 //! the floor is the lowest of them at rest (world Y, metres), where the copy's ground fit puts
 //! it again.
 
 use super::copy::CopySide;
+use crate::perception::measures::ground::foot_vertices;
 use crate::rig::floor::{Ball, Feet, SOLE_UPRIGHT_DEG};
 use crate::rig::{fk, skinning, BoneMap, Character, Clip, ProfileBone, Reference, Skeleton};
 use glam::{Affine3A, Quat, Vec3};
 use rayon::prelude::*;
 
 /// Most points kept per piece (every k-th of its vertices past this).
-const MAX_POINTS: usize = 128;
+const MAX_POINTS: usize = 512;
 /// The largest turn given to the toes (radians).
 const MAX_TURN: f32 = 1.05;
 /// The largest turn given to a foot without toes (radians, about 35°): a rigid foot rocks on
@@ -100,34 +100,19 @@ impl Soles {
     pub fn of(character: &Character, map: &BoneMap) -> Option<Soles> {
         use ProfileBone::*;
         let sk = &character.skeleton;
-        let bones = map.bone_per_joint(sk);
         let rest = Clip::rest(sk, 1, 30.0, "rest");
         let global = fk::global_pose(sk, &rest, 0);
         let mut skin = vec![Affine3A::IDENTITY; sk.len()];
         fk::skin_matrices_into(sk, &global, &mut skin);
         let order = [LeftFoot, RightFoot, LeftToe, RightToe];
         let mut points: Vec<Vec<Vec3>> = vec![Vec::new(); order.len()];
-        for mesh in &character.meshes {
-            for v in 0..mesh.positions.len() {
-                let (w, k) = mesh.weights[v]
-                    .iter()
-                    .enumerate()
-                    .fold(
-                        (f32::MIN, 0),
-                        |b, (k, w)| if *w > b.0 { (*w, k) } else { b },
-                    );
-                if w < 0.5 {
-                    continue;
+        for (m, vertices) in foot_vertices(character, map) {
+            let mesh = &character.meshes[m];
+            for (v, bone) in vertices {
+                if let Some(piece) = order.iter().position(|b| *b == bone) {
+                    let blend = skinning::blended_matrix(mesh, &skin, v);
+                    points[piece].push(blend.transform_point3(mesh.positions[v]));
                 }
-                let Some(bone) = bones.get(mesh.joints[v][k] as usize).copied().flatten() else {
-                    continue;
-                };
-                let Some(piece) = order.iter().position(|b| *b == bone) else {
-                    continue;
-                };
-                let p =
-                    skinning::blended_matrix(mesh, &skin, v).transform_point3(mesh.positions[v]);
-                points[piece].push(p);
             }
         }
         let at = |j: usize| Vec3::from(global[j].translation);
@@ -400,10 +385,10 @@ fn turn_toe(
     rot[piece.joint] = (parent_rot.inverse() * turned).normalize();
 }
 
-/// Step 1 for one leg of one frame: the ankle raised by what the foot's skin dips, or the toe
-/// joint under its height at rest (the skin under the ball lies that far below it; the toes
-/// are turned after), the thigh and shin turned so the knee bends in its plane, the foot's
-/// world turn kept.
+/// Step 1 for one leg of one frame: the ankle raised by what the ball (the toe joint, or the
+/// front of a toeless foot's sole) stands under its height at rest, the thigh and shin turned
+/// so the knee bends in its plane, the foot's world turn kept. The heel is not looked at (a
+/// heel term made the joints float where the source's feet stand flat).
 fn raise_ankle(skeleton: &Skeleton, leg: &Leg, floor: f32, global: &[Affine3A], rot: &mut [Quat]) {
     let Some((ball, height)) = leg.ball else {
         return;

@@ -99,7 +99,7 @@ pub struct Reference {
     /// hips, or for a built reference over the clip's floor by [`Reference::hip_height`].
     pub hips_origin: Vec3,
     /// Height of the pelvis (the hips, see `pelvis_local`) above the lowest foot joint in the
-    /// reference (metres): the skeleton's leg length.
+    /// reference (metres): how high the body's hips stand (for the legs alone, `leg_length`).
     pub hip_height: f32,
     /// The legs' length (metres): thigh, shin and the ankle's height over the floor in the
     /// reference, the mean of both legs ([`Reference::hip_height`] where no leg is mapped).

@@ -11,7 +11,8 @@
 //!   neck joint at different places on the neck (its line to the head leans 20° forward on
 //!   one, stands upright on another, the head level on both); the copy keeps each foot flat
 //!   and each head level, and the head's turn is what shows of the neck.
-//! - **Heading** is aligned once, about the vertical, at frame 0 (the turn of the result's hips
+//! - **Heading** is aligned once, about the vertical, at the first frame measured (frame 0
+//!   unless the performer collapses there; the turn of the result's hips
 //!   onto the performer's: the line between the thighs) and never per frame, so a body that
 //!   drifts round or tips over shows. [`Fidelity::heading_deg`] is that turn: about 0
 //!   when the copy keeps the performer's heading.
@@ -31,7 +32,7 @@
 
 use super::placement::{placement, Placement, Track};
 use crate::rig::bone_axis::BoneAxis;
-use crate::rig::floor::hip_joints;
+use crate::rig::floor::{hip_joints, SOLE_UPRIGHT_DEG};
 use crate::rig::reference::canonical_direction;
 use crate::rig::rotation::{twist_angle, wrap_angle};
 use crate::rig::upright::{clip_up, rest_up, straight_rest_up};
@@ -121,7 +122,7 @@ pub struct Fidelity {
     pub max_deg: f32,
     /// The largest whole-body rotation left between result and performer in any frame.
     pub tilt_deg: f32,
-    /// The turn about the vertical that aligned the two at frame 0.
+    /// The turn about the vertical that aligned the two at the first frame measured.
     pub heading_deg: f32,
     /// By bone: `torso`, `head` and the profile names of the limbs.
     pub per_bone: BTreeMap<String, BoneFidelity>,
@@ -355,14 +356,11 @@ struct FrameResult {
     feet_level: [[f32; 2]; 2],
     hip_joints: [Option<Vec3>; 2],
     pelvis: [Option<Vec3>; 2],
-    /// The performer's mapped feet all stand upright (within [`FOOT_UPRIGHT_DEG`] of their
+    /// The performer's mapped feet all stand upright (within `rig::floor::SOLE_UPRIGHT_DEG` of their
     /// reference's turn from the world's up): a foot that lies on its side or its back puts
     /// its skin elsewhere against its joints.
     performer_feet_upright: bool,
 }
-
-/// A foot stands upright while its up stays within this of its reference's (degrees).
-pub const FOOT_UPRIGHT_DEG: f32 = 45.0;
 
 /// Per side, the buffers of one frame.
 struct Scratch {
@@ -535,7 +533,7 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
                     .all(|j| {
                         let turn =
                             s.rotation[0][j] * sides[0].reference.global_rotations[j].inverse();
-                        (turn * Vec3::Y).angle_between(Vec3::Y) <= FOOT_UPRIGHT_DEG.to_radians()
+                        (turn * Vec3::Y).angle_between(Vec3::Y) <= SOLE_UPRIGHT_DEG.to_radians()
                     }),
                 pelvis: [0, 1].map(|k| {
                     let h = sides[k].map.get(ProfileBone::Hips)?;

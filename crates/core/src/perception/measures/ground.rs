@@ -13,7 +13,7 @@
 //!   joint). Summarised as its 5th, 50th and 95th percentiles, and, against the copy, as the
 //!   mean floating (height above the copy's, frames where it is above) and sinking (below).
 
-use crate::rig::{fk, skinning, BoneMap, Character, Clip, ProfileBone};
+use crate::rig::{fk, skinning, BoneMap, Character, Clip, ProfileBone, Skeleton};
 use glam::{Affine3A, Vec3};
 use serde::Serialize;
 
@@ -132,47 +132,67 @@ fn foot_positions(character: &Character, map: &BoneMap, clip: &Clip) -> [Option<
     out
 }
 
-/// Per frame, the height (cm) of the lowest foot point of `character` in `clip`: the lowest
-/// skinned vertex whose largest weight is on a foot or toe joint or a joint below one; without
-/// such vertices, the lowest foot or toe joint. Empty when the map has no feet.
-pub fn lowest_foot_cm(character: &Character, map: &BoneMap, clip: &Clip) -> Vec<f32> {
-    let sk = &character.skeleton;
-    let bones = map.bone_per_joint(sk);
-    let is_foot = |j: usize| {
-        matches!(
-            bones.get(j).copied().flatten(),
-            Some(
-                ProfileBone::LeftFoot
-                    | ProfileBone::RightFoot
-                    | ProfileBone::LeftToe
-                    | ProfileBone::RightToe
-            )
-        )
-    };
-    let foot_joints: Vec<usize> = (0..sk.len()).filter(|&j| is_foot(j)).collect();
-    if foot_joints.is_empty() {
-        return Vec::new();
-    }
-    // The vertices the feet carry, per mesh.
-    let vertices: Vec<(usize, Vec<usize>)> = character
+/// Per joint, the foot or toe it belongs to: its own bone, or the bone of the nearest mapped
+/// joint above it where the map does not name it (`BoneMap::bone_per_joint`).
+fn foot_per_joint(skeleton: &Skeleton, map: &BoneMap) -> Vec<Option<ProfileBone>> {
+    map.bone_per_joint(skeleton)
+        .into_iter()
+        .map(|b| {
+            b.filter(|b| {
+                matches!(
+                    b,
+                    ProfileBone::LeftFoot
+                        | ProfileBone::RightFoot
+                        | ProfileBone::LeftToe
+                        | ProfileBone::RightToe
+                )
+            })
+        })
+        .collect()
+}
+
+/// The skinned vertices the feet carry, per mesh: each vertex whose largest weight is on a
+/// foot or toe joint or a joint below one that the map does not name, with that bone. The
+/// measure of the lowest foot point and the copy's sole lift (`retarget::sole`) read the
+/// same skin.
+pub fn foot_vertices(
+    character: &Character,
+    map: &BoneMap,
+) -> Vec<(usize, Vec<(usize, ProfileBone)>)> {
+    let feet = foot_per_joint(&character.skeleton, map);
+    let foot = |j: usize| feet.get(j).copied().flatten();
+    character
         .meshes
         .iter()
         .enumerate()
         .map(|(m, mesh)| {
             let vs =
                 (0..mesh.positions.len())
-                    .filter(|&v| {
+                    .filter_map(|v| {
                         let (k, _) = mesh.weights[v].iter().enumerate().fold(
                             (0, f32::MIN),
                             |best, (k, w)| if *w > best.1 { (k, *w) } else { best },
                         );
-                        is_foot(mesh.joints[v][k] as usize)
+                        foot(mesh.joints[v][k] as usize).map(|b| (v, b))
                     })
                     .collect::<Vec<_>>();
             (m, vs)
         })
         .filter(|(_, vs)| !vs.is_empty())
-        .collect();
+        .collect()
+}
+
+/// Per frame, the height (cm) of the lowest foot point of `character` in `clip`: the lowest
+/// of its [`foot_vertices`]; without such vertices, the lowest foot or toe joint. Empty when
+/// the map has no feet.
+pub fn lowest_foot_cm(character: &Character, map: &BoneMap, clip: &Clip) -> Vec<f32> {
+    let sk = &character.skeleton;
+    let feet = foot_per_joint(sk, map);
+    let foot_joints: Vec<usize> = (0..sk.len()).filter(|&j| feet[j].is_some()).collect();
+    if foot_joints.is_empty() {
+        return Vec::new();
+    }
+    let vertices = foot_vertices(character, map);
     let mut g = vec![Affine3A::IDENTITY; sk.len()];
     let mut skin = vec![Affine3A::IDENTITY; sk.len()];
     (0..clip.frame_count())
@@ -188,7 +208,7 @@ pub fn lowest_foot_cm(character: &Character, map: &BoneMap, clip: &Clip) -> Vec<
                 let mut low = f32::INFINITY;
                 for (m, vs) in &vertices {
                     let mesh = &character.meshes[*m];
-                    for &v in vs {
+                    for &(v, _) in vs {
                         let p = skinning::blended_matrix(mesh, &skin, v)
                             .transform_point3(mesh.positions[v]);
                         low = low.min(p.y);

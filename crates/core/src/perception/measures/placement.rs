@@ -21,8 +21,8 @@
 //!   kneeling adult's), so comparing them there would blame the body's build. Between the
 //!   floor and the air (`rig::floor::ground_weight`) a frame is held to the blend of the two,
 //!   as the copy places it.
-//! - **Drift**: per frame, the pelvis's horizontal path from frame 0 (the result's turned by
-//!   the heading fidelity aligned at frame 0), in standing hip heights (the scale the copy
+//! - **Drift**: per frame, the pelvis's horizontal path from the first frame measured (the
+//!   result's turned by the heading fidelity aligned there), in standing hip heights (the scale the copy
 //!   gives the path), the distance between the two.
 //! - **Up** (`rig::upright`): the performer's body axis against the world's up in its most
 //!   upright frames (one that lies down in all of them, with a rest pose that does not stand
@@ -103,7 +103,8 @@ pub struct Placement {
     /// the frames the performer's feet are off its floor (blended with the ground's error as
     /// they leave it); `None` without hips or such a frame.
     pub root_height: Option<Share>,
-    /// The hips' horizontal path from frame 0, result against performer; `None` without hips.
+    /// The hips' horizontal path from the first frame measured, result against performer;
+    /// `None` without hips.
     pub drift: Option<Share>,
     /// The performer's up in its most upright frames (degrees from the world's up).
     pub performer_up: Option<Up>,
@@ -221,7 +222,7 @@ pub fn sole(source: Skinned, result: Skinned, performer_above: &[f32]) -> Option
 }
 
 /// The placement of `result` against `performer`; `heading` turns the result's horizontal
-/// path onto the performer's (the turn fidelity aligns the two with at frame 0).
+/// path onto the performer's (the turn fidelity aligns the two with at its first measured frame).
 pub fn placement(
     performer: &Track,
     result: &Track,
