@@ -251,38 +251,34 @@ pub fn lift_soles(skeleton: &Skeleton, soles: &Soles, floors: &[f32], clip: &mut
         .for_each_init(
             || (vec![Affine3A::IDENTITY; n], Vec::new()),
             |(global, offsets), ((rot, tr), floor)| {
+                // Each step that turns a joint poses the frame again for the next.
+                fk::global_pose_into(skeleton, rot, tr, global);
+                let pose = |changed: bool, rot: &[Quat], global: &mut [Affine3A]| {
+                    if changed {
+                        fk::global_pose_into(skeleton, rot, tr, global);
+                    }
+                };
                 for leg in &soles.legs {
-                    fk::global_pose_into(skeleton, rot, tr, global);
                     match (&leg.toe, &leg.foot) {
                         // The ankle rises by what the ball dips, then the toes turn.
                         (Some(toe), _) => {
-                            raise_ankle(skeleton, leg, *floor, global, rot);
-                            fk::global_pose_into(skeleton, rot, tr, global);
-                            turn_toe(
-                                skeleton,
-                                toe,
-                                *floor,
-                                global,
-                                offsets,
-                                rot,
-                                (MAX_TURN, true),
-                            );
+                            let raised = raise_ankle(skeleton, leg, *floor, global, rot);
+                            pose(raised, rot, global);
+                            let turn = (MAX_TURN, true);
+                            let turned =
+                                turn_toe(skeleton, toe, *floor, global, offsets, rot, turn);
+                            pose(turned, rot, global);
                         }
                         // A foot without toes turns whole at the ankle first where a turn
                         // stands it on the floor (a rigid foot rocks on its front or its
                         // heel), then the ankle rises by what its front still dips.
                         (None, Some(foot)) => {
-                            turn_toe(
-                                skeleton,
-                                foot,
-                                *floor,
-                                global,
-                                offsets,
-                                rot,
-                                (MAX_FOOT_TURN, false),
-                            );
-                            fk::global_pose_into(skeleton, rot, tr, global);
-                            raise_ankle(skeleton, leg, *floor, global, rot);
+                            let turn = (MAX_FOOT_TURN, false);
+                            let turned =
+                                turn_toe(skeleton, foot, *floor, global, offsets, rot, turn);
+                            pose(turned, rot, global);
+                            let raised = raise_ankle(skeleton, leg, *floor, global, rot);
+                            pose(raised, rot, global);
                         }
                         (None, None) => {}
                     }
@@ -308,7 +304,7 @@ fn lowest(piece: &Piece, global: &[Affine3A]) -> f32 {
 }
 
 /// Step 2 for one toe (or a foot without toes) of one frame: `global` is the frame's pose,
-/// `rot` its local rotations; where no turn up to `max_turn` (radians) stands it on the floor,
+/// `rot` its local rotations (whether it turned the piece is returned); where no turn up to `max_turn` (radians) stands it on the floor,
 /// the one that comes nearest if `nearest`, else none.
 fn turn_toe(
     skeleton: &Skeleton,
@@ -318,11 +314,11 @@ fn turn_toe(
     offsets: &mut Vec<Vec3>,
     rot: &mut [Quat],
     (max_turn, nearest): (f32, bool),
-) {
+) -> bool {
     let g = global[piece.joint];
     let pivot = Vec3::from(g.translation);
     if pivot.y < floor || lowest(piece, global) >= floor - TOLERANCE {
-        return;
+        return false;
     }
     offsets.clear();
     offsets.extend(piece.points.iter().map(|p| g.transform_point3(*p) - pivot));
@@ -330,7 +326,7 @@ fn turn_toe(
     // whichever stands the piece on the floor by the smaller angle.
     let f = g.transform_vector3(piece.forward);
     let Some(ahead) = Vec3::new(f.x, 0.0, f.z).try_normalize() else {
-        return;
+        return false;
     };
     let axis = ahead.cross(Vec3::Y).normalize();
     let low_at = |angle: f32| {
@@ -370,10 +366,10 @@ fn turn_toe(
         }
         best = hi;
     } else if !nearest {
-        return;
+        return false;
     }
     if best == 0.0 {
-        return;
+        return false;
     }
     // The piece's global rotation turned by `best` about `axis`, as a local rotation.
     let parent = skeleton.parents[piece.joint]
@@ -383,39 +379,46 @@ fn turn_toe(
     let (_, own, _) = g.to_scale_rotation_translation();
     let turned = Quat::from_axis_angle(axis, best) * own;
     rot[piece.joint] = (parent_rot.inverse() * turned).normalize();
+    true
 }
 
 /// Step 1 for one leg of one frame: the ankle raised by what the ball (the toe joint, or the
 /// front of a toeless foot's sole) stands under its height at rest, the thigh and shin turned
-/// so the knee bends in its plane, the foot's world turn kept. The heel is not looked at (a
+/// so the knee bends in its plane, the foot's world turn kept; whether it raised is returned. The heel is not looked at (a
 /// heel term made the joints float where the source's feet stand flat).
-fn raise_ankle(skeleton: &Skeleton, leg: &Leg, floor: f32, global: &[Affine3A], rot: &mut [Quat]) {
+fn raise_ankle(
+    skeleton: &Skeleton,
+    leg: &Leg,
+    floor: f32,
+    global: &[Affine3A],
+    rot: &mut [Quat],
+) -> bool {
     let Some((ball, height)) = leg.ball else {
-        return;
+        return false;
     };
     let depth = floor + height - ball_at(ball, global).y;
     let at = |j: usize| Vec3::from(global[j].translation);
     let (hip, knee, ankle) = (at(leg.thigh), at(leg.shin), at(leg.ankle));
     if !(depth > TOLERANCE) || ankle.y < floor || depth > MAX_RAISE * leg.length {
-        return;
+        return false;
     }
     let up = global[leg.ankle].transform_vector3(leg.up);
     if up.angle_between(Vec3::Y) > SOLE_UPRIGHT_DEG.to_radians() {
-        return;
+        return false;
     }
     let goal = ankle + Vec3::Y * depth;
     let (l1, l2) = (hip.distance(knee), knee.distance(ankle));
     let reach = goal - hip;
     let d = reach.length();
     if l1 < 1e-4 || l2 < 1e-4 || d < 1e-4 || d > l1 + l2 {
-        return;
+        return false;
     }
     let d = d.max((l1 - l2).abs() + 1e-4);
     let along = reach / reach.length();
     // The knee in the plane of hip, knee and goal, on the side it bends to now.
     let k = knee - hip;
     let Some(bend) = (k - along * k.dot(along)).try_normalize() else {
-        return;
+        return false;
     };
     let a = (l1 * l1 - l2 * l2 + d * d) / (2.0 * d);
     let h = (l1 * l1 - a * a).max(0.0).sqrt();
@@ -434,6 +437,7 @@ fn raise_ankle(skeleton: &Skeleton, leg: &Leg, floor: f32, global: &[Affine3A], 
     rot[leg.thigh] = (parent_rotation(leg.thigh).inverse() * thigh).normalize();
     rot[leg.shin] = (shin_parent.inverse() * shin).normalize();
     rot[leg.ankle] = (foot_parent.inverse() * rotation(leg.ankle)).normalize();
+    true
 }
 
 #[cfg(test)]
