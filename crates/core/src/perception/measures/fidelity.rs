@@ -448,8 +448,16 @@ pub fn fidelity(performer: &Performance, result: &Performance) -> Option<Fidelit
             let (mut sin, mut cos) = (0.0f32, 0.0f32);
             for b in bones.iter().filter(|b| HEADING_BONES.contains(&b.name)) {
                 let flat = |v: Vec3| Vec3::new(v.x, 0.0, v.z);
-                let p = flat(b.axis[0].vector_in(&s0.global[0]).normalize_or_zero());
-                let r = flat(b.axis[1].vector_in(&s0.global[1]).normalize_or_zero());
+                // As every frame measures them (the torso from the pelvis).
+                let [p, r] = [0, 1].map(|k| {
+                    flat(bone_vector(
+                        &b.axis[k],
+                        b.name,
+                        sides[k],
+                        &s0.global[k],
+                        &s0.rotation[k],
+                    ))
+                });
                 sin += r.cross(p).y;
                 cos += r.dot(p);
             }
