@@ -256,13 +256,20 @@ pub fn run(shared: Option<&Path>, results: Option<&Path>) -> anyhow::Result<Stri
                 format!("{v:.1} ({n})")
             }
         };
+        let deg = |v: f32| {
+            if v.is_nan() {
+                "–".to_string()
+            } else {
+                format!("{v:.1}")
+            }
+        };
         let placement_cells = format!(
-            " {} | {} | {} | {:.1} / {:.1} |",
+            " {} | {} | {} | {} / {} |",
             worst_of(&ground),
             worst_of(&sole),
             worst_of(&root),
-            up.0,
-            up.1
+            deg(up.0),
+            deg(up.1)
         );
         for (c, name) in cells.iter().zip(&names) {
             match c {
