@@ -143,7 +143,7 @@ fn misses_as(f: &str, (case, what, _): &(&str, &str, &str)) -> bool {
 /// The corpus fails on any miss not listed here, and on a listed one that no longer misses.
 const KNOWN_MISSES: &[(&str, &str, &str)] = {
     const MANNY: &str = "the KayKit mannequin's skin goes 1.5–6 cm under the floor from the first frame while its foot and toe joints stand at their heights (the joints' ground reads 2 %): the copy holds its big foot turned from flat (its heel, not its ball), which neither the ball's lift nor the toes' turn reaches";
-    const WITCH: &str = "the Witch's foot (no toe joint) stands 4 % under on the front of its sole by the joints' ground, where the skin's sole reads 0.3–1.5 %: the two disagree on the frames the performer's feet are not upright, not yet explained";
+    const WITCH: &str = "where the performer stands on tiptoe (its toe joints 4–5 % of the leg over their standing height, its toes' tips on the floor) the Witch's foot, with no toes to bend, stands on the front of its sole on the floor; the joints' ground compares that front with the performer's toe joints and reads 4–5 % under, where the skin's sole reads 0.1 % (Spawn_Ground adds two frames of a body rising out of the ground, its skin 11–17 % under)";
     &[
         ("002_01 on manny_med_mod", "skin goes under", MANNY),
         ("002_08 on manny_med_mod", "skin goes under", MANNY),
@@ -184,7 +184,7 @@ const KNOWN_MISSES: &[(&str, &str, &str)] = {
         (
             "kaykit_Med_General:Spawn_Ground on quaternius_Witch",
             "skin goes under",
-            "rising out of the ground, the Witch's long pointed foot would need a turn past MAX_FOOT_TURN (35°) or a lift past MAX_RAISE to stay out of the floor where the source's does",
+            "rising out of the ground (frames 6–7 of 25 on the floor), the Witch's skin is 11–17 % under the floor where the source's stands on it: its long pointed foot would need a turn past MAX_FOOT_TURN (35°) or a lift past MAX_RAISE",
         ),
     ]
 };
