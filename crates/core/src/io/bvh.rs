@@ -250,6 +250,7 @@ pub fn parse_bvh_with_options(
             units.metres()
         }
     };
+    decided.scaled = scale != 1.0;
 
     // ---- skeleton ----
     let names: Vec<String> = joints.iter().map(|j| j.name.clone()).collect();
@@ -336,7 +337,7 @@ pub fn parse_bvh_with_options(
 
     // ---- up axis ----
     let (mut skeleton, mut clip) = (skeleton, clip);
-    decided.up = stand_up(&mut skeleton, &mut clip);
+    (decided.up, decided.turned) = stand_up(&mut skeleton, &mut clip);
 
     let character = Character {
         name: name.to_string(),
@@ -357,6 +358,10 @@ pub struct Decided {
     pub up: String,
     /// What else the importer skipped or changed (lines after the frames).
     pub notes: Vec<String>,
+    /// The file was read in units other than metres.
+    pub scaled: bool,
+    /// The file was turned to Y up.
+    pub turned: bool,
 }
 
 impl Decided {
@@ -364,10 +369,10 @@ impl Decided {
     /// metres, an up axis other than +Y).
     pub fn notes(&self) -> Vec<String> {
         let mut out = Vec::new();
-        if !self.units.starts_with("metres") {
+        if self.scaled {
             out.push(format!("units: {}", self.units));
         }
-        if !self.up.starts_with("+Y") && !self.up.is_empty() {
+        if self.turned {
             out.push(format!("up: {}", self.up));
         }
         out.extend(self.notes.iter().cloned());
@@ -378,20 +383,25 @@ impl Decided {
 /// Decide the skeleton's up axis from its rest pose or its clip (`io::conventions`) and turn
 /// the file to Y up when it is another: every offset and position turned, every rotation
 /// conjugated (a BVH's rest rotations are the identity, and stay so). Returns the decision in
-/// words.
-fn stand_up(skeleton: &mut Skeleton, clip: &mut Clip) -> String {
+/// words, and whether the file was turned.
+fn stand_up(skeleton: &mut Skeleton, clip: &mut Clip) -> (String, bool) {
     // Names map any orientation; the topology needs Y up, so it is tried on each turn.
     let Some(map) = conventions::standing_map(skeleton) else {
-        return "+Y, as the file has it: no torso and legs to tell by".into();
+        return (
+            "+Y, as the file has it: no torso and legs to tell by".into(),
+            false,
+        );
     };
     match conventions::decide_up(skeleton, &map, Some(clip)) {
-        None => {
-            "+Y, as the file has it: neither the rest pose nor the clip stands along an axis".into()
-        }
-        Some((conventions::Axis::PosY, why)) => format!("+Y: {why}"),
+        None => (
+            "+Y, as the file has it: neither the rest pose nor the clip stands along an axis"
+                .into(),
+            false,
+        ),
+        Some((conventions::Axis::PosY, why)) => (format!("+Y: {why}"), false),
         Some((axis, why)) => {
             turn(skeleton, clip, axis.to_y_up());
-            format!("{}: {why}; turned to Y up", axis.name())
+            (format!("{}: {why}; turned to Y up", axis.name()), true)
         }
     }
 }
